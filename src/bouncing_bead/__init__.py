@@ -1,1 +1,39 @@
-"""placeholder"""
+"""Event-driven simulation of a single bead bouncing on a vibrating plate.
+
+Reference reproduction of J.-C. Geminard and C. Laroche, Phys. Rev. E 68, 031305 (2003).
+"""
+
+from importlib.metadata import PackageNotFoundError, version
+
+from .orbits import energy_k, gamma_k, mean_height_k, orbit_state, stability_bound
+from .seeds import point_seed
+from .simulate import (
+    SimulationBudgetError,
+    SimulationResult,
+    State,
+    initial_state,
+    simulate,
+    simulate_many,
+    trajectory,
+)
+
+try:
+    __version__ = version("bouncing-bead")
+except PackageNotFoundError:  # pragma: no cover - running from a source tree
+    __version__ = "0+unknown"
+
+__all__ = [
+    "SimulationBudgetError",
+    "SimulationResult",
+    "State",
+    "energy_k",
+    "gamma_k",
+    "initial_state",
+    "mean_height_k",
+    "orbit_state",
+    "point_seed",
+    "simulate",
+    "simulate_many",
+    "stability_bound",
+    "trajectory",
+]

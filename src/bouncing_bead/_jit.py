@@ -1,0 +1,19 @@
+"""The one place where the numba options of every kernel are set.
+
+``cache=True`` writes the compiled machine code next to the sources (``__pycache__``), so a
+second process that imports the package loads it instead of compiling. ``fastmath`` stays off:
+it would let LLVM reorder floating-point operations and break the bitwise reproducibility that
+the workflow relies on (same seed, same numbers, in every process).
+"""
+
+import functools
+
+import numba
+
+jit = functools.partial(numba.njit, cache=True, nogil=True, error_model="numpy")
+"""Decorator for serial kernels."""
+
+jit_parallel = functools.partial(
+    numba.njit, cache=True, nogil=True, error_model="numpy", parallel=True
+)
+"""Decorator for the kernels that loop over parameter points with ``numba.prange``."""

@@ -1,0 +1,22 @@
+"""Seeds that derive from the parameter point, never from job order or time."""
+
+import numpy as np
+
+SCALE = 10**6
+"""Parameters are rounded to 1e-6 before hashing, so 1.15 and 1.1500000000000001 (an arange
+artefact) give the same seed."""
+
+
+def point_seed(eps, gamma, nu_c, replicate, base=0):
+    """64-bit seed of ensemble member ``replicate`` at the point (eps, gamma, nu_c).
+
+    numpy's SeedSequence hashes the integers (base, round(1e6 eps), round(1e6 gamma),
+    round(1e6 nu_c), replicate) into a well-mixed seed; ``base`` is the config's global seed.
+    """
+    if replicate < 0 or base < 0:
+        raise ValueError(f"replicate and base must be >= 0, got {replicate!r}, {base!r}")
+    key = [int(base)] + [int(round(float(x) * SCALE)) for x in (eps, gamma, nu_c)]
+    if min(key) < 0:
+        raise ValueError(f"eps, gamma and nu_c must be >= 0 to derive a seed, got {key[1:]}")
+    ss = np.random.SeedSequence(key + [int(replicate)])
+    return int(ss.generate_state(1, dtype=np.uint64)[0])

@@ -1,0 +1,437 @@
+"""Public simulation API: input checks, initial conditions, and the calls into the kernels."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from . import model
+
+TWO_PI = model.TWO_PI
+ATTRACTORS = {
+    model.ATTRACTOR_CHAOTIC: "chaotic",
+    model.ATTRACTOR_PERIODIC: "periodic",
+    model.ATTRACTOR_STUCK: "stuck",
+}
+STATUSES = {
+    model.STATUS_OK: "ok",
+    model.STATUS_EVENT_BUDGET: "event_budget",
+    model.STATUS_ROOT_BUDGET: "root_budget",
+}
+EVENTS = {model.KIND_COLLISION: "collision", model.KIND_STICK: "stick", model.KIND_RELEASE: "release"}
+DEFAULT_H0_RANGE = (1.0, 10.0)
+
+
+class SimulationBudgetError(RuntimeError):
+    """A run hit one of its bounds (events per period, steps of a root search) before its end."""
+
+
+@dataclass(frozen=True)
+class State:
+    """Dimensionless state of the bead: plate phase t + phi in [0, 2 pi), height h and velocity
+    v (units A and A omega), whether it is stuck on the plate, and the elapsed time (1/omega)
+    since the start of the run that produced it (informative only: a run restarts its clock)."""
+
+    phase: float
+    h: float
+    v: float
+    stuck: bool = False
+    time: float = 0.0
+
+    def energy_at(self, gamma: float) -> float:
+        """H_b = Gamma v^2 / 2 + h."""
+        return 0.5 * gamma * self.v**2 + self.h
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """Observables of one run (see ``simulate``)."""
+
+    gamma: float
+    eps: float
+    nu_c: float
+    seed: int
+    n_periods: int
+    n_transient: int
+    cutoff: float
+    mean_H: float
+    sem_H: float
+    n_collisions: int
+    n_bead_events: int
+    n_rejected_renewals: int
+    stuck_fraction: float
+    attractor: str
+    period: int
+    n_bounces: int
+    status: str
+    initial_state: State
+    final_state: State
+
+
+# ------------------------------------------------------------------------------------------
+# Input checks
+# ------------------------------------------------------------------------------------------
+def _finite(name, value):
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a real number, got {value!r}") from None
+    if not math.isfinite(x):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    return x
+
+
+def _count(name, value, minimum):
+    if isinstance(value, bool) or not float(value).is_integer():
+        raise ValueError(f"{name} must be a whole number >= {minimum}, got {value!r}")
+    n = int(value)
+    if n < minimum:
+        raise ValueError(f"{name} must be a whole number >= {minimum}, got {value!r}")
+    return n
+
+
+def check_parameters(gamma, eps, nu_c=0.0, cutoff=1e-4):
+    """Validate the physical parameters; return them as floats. Raises ValueError naming the
+    parameter and its allowed range."""
+    gamma = _finite("gamma", gamma)
+    if gamma <= 0.0:
+        raise ValueError(f"gamma must be > 0 (dimensionless peak acceleration), got {gamma!r}")
+    eps = _finite("eps", eps)
+    if not 0.0 <= eps < 1.0:
+        raise ValueError(f"eps must be in [0, 1) (restitution coefficient), got {eps!r}")
+    nu_c = _finite("nu_c", nu_c)
+    if nu_c < 0.0:
+        raise ValueError(f"nu_c must be >= 0 (bead-bead events per plate period), got {nu_c!r}")
+    cutoff = _finite("cutoff", cutoff)
+    if cutoff <= 0.0:
+        raise ValueError(f"cutoff must be > 0 (sticking cutoff, units 1/omega), got {cutoff!r}")
+    return gamma, eps, nu_c, cutoff
+
+
+def initial_state(seed, *, h0=None, v0=None, phase0=None, h0_range=DEFAULT_H0_RANGE):
+    """The starting state of a run: given values are kept, missing ones are drawn from ``seed``.
+
+    Default draw: plate phase uniform in [0, 2 pi), height uniform in ``h0_range`` (units of A,
+    default [1, 10], above the plate's crest), velocity 0 when the height is drawn (the bead is
+    dropped from rest) and 0 when a height is given without a velocity. The draw uses its own
+    stream (numpy's SeedSequence over (seed, 1)), apart from the kernel's bead-bead stream.
+    """
+    lo, hi = (_finite("h0_range[0]", h0_range[0]), _finite("h0_range[1]", h0_range[1]))
+    if not -1.0 <= lo <= hi:
+        raise ValueError(f"h0_range must satisfy -1 <= low <= high, got {h0_range!r}")
+    rng = np.random.default_rng(np.random.SeedSequence([int(seed), 1]))
+    draw_phase, draw_h = rng.random(2)
+    phase = TWO_PI * draw_phase if phase0 is None else _finite("phase0", phase0)
+    h = lo + (hi - lo) * draw_h if h0 is None else _finite("h0", h0)
+    v = 0.0 if v0 is None else _finite("v0", v0)
+    if h < math.cos(phase) - 1e-12:
+        raise ValueError(
+            f"h0 = {h!r} is below the plate, which is at cos(phase0) = {math.cos(phase):.6g}; "
+            "the bead must start at or above it"
+        )
+    return State(phase=float(model.wrap_phase(phase)), h=float(max(h, math.cos(phase))), v=float(v))
+
+
+def _seed64(seed):
+    seed = _count("seed", seed, 0)
+    if seed >= 2**64:
+        raise ValueError(f"seed must be < 2**64, got {seed!r}")
+    return seed
+
+
+def _param_row(gamma, eps, nu_c, cutoff, n_transient, n_periods, state, max_events, n_batches):
+    row = np.empty(model.N_P)
+    row[model.P_GAMMA] = gamma
+    row[model.P_EPS] = eps
+    row[model.P_NU_C] = nu_c
+    row[model.P_CUTOFF] = cutoff
+    row[model.P_T_WINDOW] = TWO_PI * n_transient
+    row[model.P_T_END] = TWO_PI * (n_transient + n_periods)
+    row[model.P_THETA0] = state.phase
+    row[model.P_H0] = state.h
+    row[model.P_V0] = state.v
+    row[model.P_STUCK0] = 1.0 if state.stuck else 0.0
+    row[model.P_MAX_EVENTS] = max_events
+    row[model.P_N_BATCHES] = n_batches
+    return row
+
+
+def _event_budget(n_transient, n_periods, max_events_per_period):
+    return int(max_events_per_period * (n_transient + n_periods)) + 1000
+
+
+def _prepare(gamma, eps, nu_c, cutoff, n_periods, n_transient, seed, h0, v0, phase0, state,
+             n_batches, max_events_per_period, h0_range):
+    gamma, eps, nu_c, cutoff = check_parameters(gamma, eps, nu_c, cutoff)
+    n_periods = _count("n_periods", n_periods, 1)
+    n_transient = _count("n_transient", n_transient, 0)
+    n_batches = _count("n_batches", n_batches, 2)
+    seed = _seed64(seed)
+    per = _finite("max_events_per_period", max_events_per_period)
+    if per < 1:
+        raise ValueError(f"max_events_per_period must be >= 1, got {max_events_per_period!r}")
+    if state is None:
+        state = initial_state(seed, h0=h0, v0=v0, phase0=phase0, h0_range=h0_range)
+    elif not isinstance(state, State):
+        raise ValueError(f"state must be a bouncing_bead.State, got {type(state).__name__}")
+    elif not state.stuck and state.h < math.cos(state.phase) - 1e-12:
+        raise ValueError(f"state.h = {state.h!r} is below the plate (cos(phase) = "
+                         f"{math.cos(state.phase):.6g})")
+    budget = _event_budget(n_transient, n_periods, per)
+    row = _param_row(gamma, eps, nu_c, cutoff, n_transient, n_periods, state, budget, n_batches)
+    return row, seed, state, (gamma, eps, nu_c, cutoff, n_periods, n_transient)
+
+
+def _result(params, seed, state, out_f, out_i):
+    gamma, eps, nu_c, cutoff, n_periods, n_transient = params
+    final = State(
+        phase=float(out_f[model.F_THETA]),
+        h=float(out_f[model.F_H]),
+        v=float(out_f[model.F_V]),
+        stuck=bool(out_i[model.I_STUCK]),
+        time=float(out_f[model.F_ELAPSED]),
+    )
+    return SimulationResult(
+        gamma=gamma, eps=eps, nu_c=nu_c, seed=seed, n_periods=n_periods,
+        n_transient=n_transient, cutoff=cutoff,
+        mean_H=float(out_f[model.F_MEAN_H]), sem_H=float(out_f[model.F_SEM_H]),
+        n_collisions=int(out_i[model.I_COLLISIONS]),
+        n_bead_events=int(out_i[model.I_BEAD_EVENTS]),
+        n_rejected_renewals=int(out_i[model.I_REJECTED]),
+        stuck_fraction=float(out_f[model.F_STUCK_FRACTION]),
+        attractor=ATTRACTORS[int(out_i[model.I_ATTRACTOR])],
+        period=int(out_i[model.I_PERIOD]), n_bounces=int(out_i[model.I_BOUNCES]),
+        status=STATUSES[int(out_i[model.I_STATUS])], initial_state=state, final_state=final,
+    )
+
+
+def _budget_message(status, gamma, eps, nu_c, budget_note):
+    return (
+        f"simulation at gamma={gamma!r}, eps={eps!r}, nu_c={nu_c!r} stopped early: {status} "
+        f"({budget_note}). Chattering at eps close to 1 needs ~log(cutoff)/log(eps) collisions "
+        "per cycle: raise max_events_per_period or the cutoff, or pass allow_incomplete=True"
+    )
+
+
+# ------------------------------------------------------------------------------------------
+# Public API
+# ------------------------------------------------------------------------------------------
+def simulate(
+    gamma,
+    eps,
+    *,
+    n_periods,
+    n_transient=1000,
+    nu_c=0.0,
+    seed=0,
+    cutoff=1e-4,
+    h0=None,
+    v0=None,
+    phase0=None,
+    state=None,
+    h0_range=DEFAULT_H0_RANGE,
+    n_batches=20,
+    max_events_per_period=2000,
+    allow_incomplete=False,
+) -> SimulationResult:
+    """Simulate one bead on the plate and return its time-averaged observables.
+
+    Parameters
+    ----------
+    gamma : float
+        Dimensionless peak plate acceleration Gamma = A omega^2 / g, > 0.
+    eps : float
+        Restitution coefficient of the bead-plate collisions, in [0, 1)  (Eq. 2).
+    n_periods : int
+        Plate periods over which the averages are taken, >= 1.
+    n_transient : int
+        Plate periods simulated first and left out of the averages, >= 0.
+    nu_c : float
+        Rate of the non-dissipative bead-bead collisions, in events per plate period (nu_c/nu
+        of the paper), >= 0. Each keeps H_b and draws the phase and velocity anew (see
+        ``model.renew`` for what is done when a draw puts the bead below the plate).
+    seed : int
+        Fixes the initial draw and the bead-bead events; same arguments, same bits.
+    cutoff : float
+        The bead sticks to the plate when the time between two bounces falls below it (units of
+        1/omega; the paper's 1e-4). It leaves when Gamma cos(t + phi) = 1 with cos increasing;
+        for Gamma <= 1 a stuck bead never leaves and the run ends with attractor 'stuck'.
+    h0, v0, phase0 : float, optional
+        Initial height (units of A, at or above the plate), velocity (units of A omega) and plate
+        phase; missing ones are drawn from the seed (see ``initial_state``).
+    state : State, optional
+        Start from this state instead (e.g. the ``final_state`` of a previous run at another
+        Gamma, for a ramp); h0, v0 and phase0 are then ignored.
+    n_batches : int
+        Batches of the window for the batch-means standard error ``sem_H``.
+    max_events_per_period : float
+        Bound on events (collisions, releases, bead-bead events) per simulated period; a run
+        that hits it raises SimulationBudgetError unless allow_incomplete=True.
+
+    Returns
+    -------
+    SimulationResult
+        ``mean_H`` (time average of H_b = Gamma v^2/2 + h over the window, stuck intervals
+        integrated exactly), ``sem_H`` (batch means), ``n_collisions`` and ``n_bead_events`` in
+        the window, ``stuck_fraction`` of the window, ``attractor`` ('stuck', 'periodic' with
+        ``period`` plate periods and ``n_bounces`` bounces per period, or 'chaotic' when no
+        period of up to 512 events repeats), ``status`` and the ``final_state``.
+    """
+    row, seed, state, params = _prepare(
+        gamma, eps, nu_c, cutoff, n_periods, n_transient, seed, h0, v0, phase0, state,
+        n_batches, max_events_per_period, h0_range,
+    )
+    out_f = np.empty(model.N_F)
+    out_i = np.empty(model.N_I, dtype=np.int64)
+    empty_f = np.empty(0)
+    empty_i = np.empty(0, dtype=np.int64)
+    model.run_one(row, np.uint64(seed), out_f, out_i, empty_f, empty_f, empty_f, empty_f,
+                  empty_i, 0)
+    result = _result(params, seed, state, out_f, out_i)
+    if result.status != "ok" and not allow_incomplete:
+        raise SimulationBudgetError(
+            _budget_message(result.status, params[0], params[1], params[2],
+                            f"max_events_per_period={max_events_per_period}")
+        )
+    return result
+
+
+TABLE_DEFAULTS = {
+    "nu_c": 0.0,
+    "seed": 0,
+    "n_transient": 1000,
+    "cutoff": 1e-4,
+}
+
+
+def simulate_many(table, *, h0_range=DEFAULT_H0_RANGE, n_batches=20, max_events_per_period=2000,
+                  allow_incomplete=False) -> pd.DataFrame:
+    """Run many parameter points at once, in parallel over points (numba prange).
+
+    ``table`` is a DataFrame (or a mapping of equal-length columns) with columns gamma, eps,
+    n_periods and optionally nu_c, seed, n_transient, cutoff (defaults as in ``simulate``) and
+    h0, v0, phase0 (NaN or missing: drawn from the seed as in ``simulate``). Every row gives the
+    same numbers as ``simulate`` called with the same values, whatever the number of threads.
+
+    Returns the input columns followed by mean_H, sem_H, n_collisions, n_bead_events,
+    n_rejected_renewals, stuck_fraction, attractor, period, n_bounces, status and the final
+    state (final_phase, final_h, final_v, final_stuck).
+    """
+    df = pd.DataFrame(table).reset_index(drop=True)
+    for key in ("gamma", "eps", "n_periods"):
+        if key not in df.columns:
+            raise ValueError(f"simulate_many: the table has no column {key!r} (required: "
+                             "gamma, eps, n_periods)")
+    for key, value in TABLE_DEFAULTS.items():
+        if key not in df.columns:
+            df[key] = value
+    n = len(df)
+    params = np.empty((n, model.N_P))
+    seeds = np.empty(n, dtype=np.uint64)
+    states = []
+    for i, rec in enumerate(df.to_dict("records")):
+        def opt(key, rec=rec):
+            x = rec.get(key)
+            return None if x is None or (isinstance(x, float) and math.isnan(x)) else x
+
+        try:
+            row, seed, state, _ = _prepare(
+                rec["gamma"], rec["eps"], rec["nu_c"], rec["cutoff"], rec["n_periods"],
+                rec["n_transient"], rec["seed"], opt("h0"), opt("v0"), opt("phase0"), None,
+                n_batches, max_events_per_period, h0_range,
+            )
+        except ValueError as err:
+            raise ValueError(f"simulate_many: row {i}: {err}") from None
+        params[i] = row
+        seeds[i] = seed
+        states.append(state)
+    out_f = np.empty((n, model.N_F))
+    out_i = np.empty((n, model.N_I), dtype=np.int64)
+    if n:
+        model.run_many(params, seeds, out_f, out_i)
+    res = df.copy()
+    res["mean_H"] = out_f[:, model.F_MEAN_H]
+    res["sem_H"] = out_f[:, model.F_SEM_H]
+    res["n_collisions"] = out_i[:, model.I_COLLISIONS]
+    res["n_bead_events"] = out_i[:, model.I_BEAD_EVENTS]
+    res["n_rejected_renewals"] = out_i[:, model.I_REJECTED]
+    res["stuck_fraction"] = out_f[:, model.F_STUCK_FRACTION]
+    res["attractor"] = [ATTRACTORS[int(k)] for k in out_i[:, model.I_ATTRACTOR]]
+    res["period"] = out_i[:, model.I_PERIOD]
+    res["n_bounces"] = out_i[:, model.I_BOUNCES]
+    res["status"] = [STATUSES[int(k)] for k in out_i[:, model.I_STATUS]]
+    res["initial_phase"] = [s.phase for s in states]
+    res["initial_h"] = [s.h for s in states]
+    res["initial_v"] = [s.v for s in states]
+    res["final_phase"] = out_f[:, model.F_THETA]
+    res["final_h"] = out_f[:, model.F_H]
+    res["final_v"] = out_f[:, model.F_V]
+    res["final_stuck"] = out_i[:, model.I_STUCK].astype(bool)
+    bad = res[res["status"] != "ok"]
+    if len(bad) and not allow_incomplete:
+        r = bad.iloc[0]
+        raise SimulationBudgetError(
+            _budget_message(r["status"], r["gamma"], r["eps"], r["nu_c"],
+                            f"{len(bad)} of {n} rows; max_events_per_period="
+                            f"{max_events_per_period}")
+        )
+    return res
+
+
+def trajectory(gamma, eps, *, h0, v0, phase0, n_collisions, cutoff=1e-4, t_max=None,
+               stuck=False) -> pd.DataFrame:
+    """The first collisions of a bead that starts at t = 0 at height h0 with velocity v0, the
+    plate at phase phase0 (nu_c = 0, dimensionless units).
+
+    Stops after ``n_collisions`` collisions or at time ``t_max`` (units of 1/omega), whichever
+    comes first. With ``stuck=True`` the bead starts resting on the plate (h0 and v0 ignored).
+
+    Returns a DataFrame with one row per event: ``time``, plate ``phase`` (t + phi reduced to
+    [0, 2 pi)), ``v_before`` and ``v_after`` (bead velocity just before and after), ``event``
+    ('collision'; 'stick' for a collision after which the bead sticks, the flight having been
+    shorter than the cutoff; 'release' when a stuck bead leaves the plate) and ``stuck`` (the
+    bead is on the plate after the event).
+    """
+    gamma, eps, _, cutoff = check_parameters(gamma, eps, 0.0, cutoff)
+    n_collisions = _count("n_collisions", n_collisions, 1)
+    if t_max is None:
+        t_max = 1e9
+    t_max = _finite("t_max", t_max)
+    if t_max <= 0:
+        raise ValueError(f"t_max must be > 0, got {t_max!r}")
+    phase0 = _finite("phase0", phase0)
+    if stuck:
+        state = State(phase=float(model.wrap_phase(phase0)), h=math.cos(phase0),
+                      v=-math.sin(phase0), stuck=True)
+    else:
+        state = initial_state(0, h0=h0, v0=v0, phase0=phase0)
+    row = _param_row(gamma, eps, 0.0, cutoff, 0, 1, state, 4 * n_collisions + 16, 2)
+    row[model.P_T_END] = t_max
+    n_rec = 2 * n_collisions + 2
+    rec_t, rec_th, rec_vi, rec_vo = (np.empty(n_rec) for _ in range(4))
+    rec_k = np.empty(n_rec, dtype=np.int64)
+    out_f = np.empty(model.N_F)
+    out_i = np.empty(model.N_I, dtype=np.int64)
+    model.run_one(row, np.uint64(0), out_f, out_i, rec_t, rec_th, rec_vi, rec_vo, rec_k,
+                  n_collisions)
+    if out_i[model.I_STATUS] != model.STATUS_OK:
+        raise SimulationBudgetError(
+            f"trajectory at gamma={gamma!r}, eps={eps!r} stopped early: "
+            f"{STATUSES[int(out_i[model.I_STATUS])]}"
+        )
+    m = int(out_i[model.I_EVENTS])
+    kinds = rec_k[:m]
+    return pd.DataFrame(
+        {
+            "time": rec_t[:m],
+            "phase": rec_th[:m],
+            "v_before": rec_vi[:m],
+            "v_after": rec_vo[:m],
+            "event": pd.Categorical([EVENTS[int(k)] for k in kinds],
+                                    categories=list(EVENTS.values())),
+            "stuck": kinds == model.KIND_STICK,
+        }
+    )

@@ -1,0 +1,181 @@
+"""Kernels against independent oracles: brute-force root search, quadrature, uniformity tests."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy import integrate, stats
+
+from bouncing_bead import model
+
+
+def gap(gamma, h, v, theta, s):
+    return h + v * s - 0.5 * s * s / gamma - np.cos(theta + s)
+
+
+def brute_first_root(gamma, h, v, theta, s0, s_max, step=1e-4):
+    """First root of the gap in [s0, s_max] by a dense grid, refining every cell whose curvature
+    bound |f''| <= 1 + 1/gamma allows a dip below zero between two positive samples."""
+    m = 1.0 + 1.0 / gamma
+    s = np.arange(s0, s_max + step, step)
+    f = gap(gamma, h, v, theta, s)
+    suspicious = (f[1:] <= 0) | (np.minimum(f[:-1], f[1:]) - m * step**2 / 8 <= 0)
+    for i in np.flatnonzero(suspicious):
+        a, b = s[i], s[i + 1]
+        if f[i] <= 0:
+            return a
+        fine = np.linspace(a, b, 2001)
+        ff = gap(gamma, h, v, theta, fine)
+        neg = np.flatnonzero(ff <= 0)
+        if len(neg):
+            j = neg[0]
+            lo, hi = fine[j - 1], fine[j]
+            for _ in range(60):  # bisection to machine precision
+                mid = 0.5 * (lo + hi)
+                if gap(gamma, h, v, theta, mid) > 0:
+                    lo = mid
+                else:
+                    hi = mid
+            return hi
+    return -1.0
+
+
+def random_flights(n, seed):
+    rng = np.random.default_rng(seed)
+    for _ in range(n):
+        gamma = rng.uniform(0.3, 5.0)
+        theta = rng.uniform(0, 2 * np.pi)
+        h = np.cos(theta) + rng.exponential(0.5)
+        v = rng.uniform(-3, 3)
+        yield gamma, h, v, theta
+
+
+def test_first_contact_matches_brute_force_on_random_flights():
+    checked = 0
+    for gamma, h, v, theta in random_flights(150, seed=1):
+        s_max = 30.0
+        root, _ = model.first_contact(gamma, h, v, theta, model.flight_start(gamma, h, v, theta),
+                                      s_max)
+        ref = brute_first_root(gamma, h, v, theta, 0.0, s_max)
+        if ref < 0:
+            assert root == -1.0
+        else:
+            assert root == pytest.approx(ref, abs=1e-7), (gamma, h, v, theta)
+            checked += 1
+    assert checked > 100
+
+
+@pytest.mark.parametrize("offset", [-1e-6, -1e-9, -1e-11, 1e-9, 1e-6])
+@pytest.mark.parametrize("gamma,theta_g", [(2.0, 0.3), (3.0, -0.5), (1.3, 0.1), (5.0, 1.0)])
+def test_grazing_contacts_are_never_missed(gamma, theta_g, offset):
+    """A parabola tangent to the plate at u = 0 (where the plate is more curved than the
+    parabola), shifted by ``offset``. The flight starts from the last crossing before that
+    point (a take-off from the plate). Below the plate the search must stop just before the
+    tangency; above it, it must pass it."""
+    f2 = math.cos(theta_g) - 1 / gamma
+    assert f2 > 0  # local minimum of the gap at the tangency
+    v_g, h_g = -math.sin(theta_g), math.cos(theta_g) + offset
+    # parabola through (0, h_g) with slope v_g, expressed from an earlier time -tau
+    taus = np.arange(0.02, 40.0, 1e-3)
+    f_back = gap(gamma, h_g, -v_g, -theta_g, taus)  # time-reversed gap, same curvatures
+    tau = taus[np.flatnonzero(f_back <= 0)[0]]
+    lo, hi = tau - 1e-3, tau
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if gap(gamma, h_g, -v_g, -theta_g, mid) > 0 else (lo, mid)
+    tau = hi
+    theta0 = theta_g - tau
+    v0 = v_g + tau / gamma
+    h0 = math.cos(theta0)  # on the plate, moving away from it
+    start = model.flight_start(gamma, h0, v0, theta0)
+    root, _ = model.first_contact(gamma, h0, v0, theta0, start, tau + 3.0)
+    if offset < -1e-12:
+        width = math.sqrt(2 * -offset / f2)
+        assert tau - 1.5 * width <= root <= tau + 1e-12
+        assert abs(gap(gamma, h0, v0, theta0, root)) < 1e-10
+    else:
+        assert root == -1.0 or root > tau + 1e-3
+
+
+def test_flight_starting_on_the_plate_does_not_report_its_own_takeoff():
+    gamma, theta = 2.0, 1.0
+    h, v = math.cos(theta), -math.sin(theta) + 0.5  # moving away from the plate
+    start = model.flight_start(gamma, h, v, theta)
+    assert start > 0
+    root, _ = model.first_contact(gamma, h, v, theta, start, 50.0)
+    assert root == pytest.approx(brute_first_root(gamma, h, v, theta, 1e-3, 50.0), abs=1e-7)
+
+
+def test_release_happens_where_gamma_cos_equals_one_with_cos_increasing():
+    for gamma in (1.01, 1.5, 2.0, 4.0):
+        for theta in np.linspace(0, 2 * np.pi, 13)[:-1]:
+            d = model.release_delay(gamma, theta)
+            th = theta + d
+            if math.cos(theta) >= 1 / gamma:
+                assert d == 0.0
+            else:
+                assert gamma * math.cos(th) == pytest.approx(1.0, abs=1e-12)
+                assert math.sin(th) < 0  # d cos / dt = -sin > 0
+                assert 0 <= d < 2 * np.pi
+    assert model.release_delay(1.0, 3.0) == math.inf
+    assert model.release_delay(0.7, 0.0) == math.inf
+
+
+@pytest.mark.parametrize("gamma,theta,s", [(0.8, 0.0, 2 * np.pi), (2.0, 1.3, 0.7), (3.0, 5.0, 9.1)])
+def test_stuck_integral_matches_quadrature(gamma, theta, s):
+    ref, _ = integrate.quad(
+        lambda u: 0.5 * gamma * math.sin(theta + u) ** 2 + math.cos(theta + u), 0, s,
+        epsabs=1e-13, limit=200,
+    )
+    assert model.stuck_integral(gamma, theta, s) == pytest.approx(ref, abs=1e-11)
+
+
+def test_accumulate_splits_an_interval_exactly_over_batches():
+    gamma, batch_len, t_w = 1.7, 0.9, 2.0
+    batch = np.zeros(5)
+    # stuck interval starting before the window and ending inside batch 3
+    model.accumulate(batch, 1.0, 4.0, 0.0, True, 0.4, gamma, t_w, batch_len)
+    whole = model.stuck_integral(gamma, 0.4 + (t_w - 1.0), 3.0)
+    assert batch.sum() == pytest.approx(whole, abs=1e-12)
+    assert batch[4] == 0.0 and batch[3] != 0.0
+    batch[:] = 0
+    model.accumulate(batch, 0.0, 100.0, 2.5, False, 0.0, gamma, t_w, batch_len)
+    np.testing.assert_allclose(batch, 2.5 * batch_len, rtol=1e-13)
+
+
+def test_rng_is_uniform_and_fixed_by_the_seed():
+    state = np.empty(4, dtype=np.uint64)
+    model.rng_init(12345, state)
+    x = np.array([model.rng_uniform(state) for _ in range(20000)])
+    model.rng_init(12345, state)
+    y = np.array([model.rng_uniform(state) for _ in range(5)])
+    assert np.array_equal(x[:5], y)
+    assert stats.kstest(x, "uniform").pvalue > 1e-3
+    assert 0.0 <= x.min() and x.max() < 1.0
+
+
+def accepted_velocity_cdf(big_h, gamma, v):
+    """CDF of the renewed velocity: the paper's uniform draw of (phase, v), kept where the bead
+    is above the plate. Given v, a fraction 1 - arccos(h)/pi of the phases has cos < h."""
+    e = big_h if big_h >= 0 else big_h + 1
+    vmax = math.sqrt(2 * e / gamma)
+    grid = np.linspace(-vmax, vmax, 20001)
+    hh = big_h - 0.5 * gamma * grid**2
+    dens = np.where(hh >= 1, 1.0, 1 - np.arccos(np.clip(hh, -1, 1)) / np.pi)
+    cdf = integrate.cumulative_trapezoid(dens, grid, initial=0)
+    return np.interp(v, grid, cdf / cdf[-1])
+
+
+@pytest.mark.parametrize("big_h,gamma", [(20.0, 2.0), (1.5, 1.2), (0.2, 0.9), (-0.5, 0.8)])
+def test_renewal_keeps_the_energy_and_follows_the_papers_distribution(big_h, gamma):
+    state = np.empty(4, dtype=np.uint64)
+    model.rng_init(7, state)
+    vs = []
+    for _ in range(4000):
+        th, h, v, ok = model.renew(big_h, gamma, 0.0, math.nan, math.nan, state)
+        assert ok
+        assert 0.5 * gamma * v * v + h == pytest.approx(big_h, rel=1e-14, abs=1e-14)
+        assert h > math.cos(th)
+        vs.append(v)
+    res = stats.kstest(vs, lambda v: accepted_velocity_cdf(big_h, gamma, v))
+    assert res.pvalue > 1e-3

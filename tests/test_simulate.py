@@ -1,0 +1,199 @@
+"""The public API: conservation laws, sticking, Poisson events, determinism, input checks."""
+
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pandas as pd
+import pytest
+from scipy import stats
+
+import bouncing_bead as bb
+from tests.test_model import brute_first_root
+
+
+def test_energy_bookkeeping_per_collision():
+    gamma, eps = 2.0, 0.88
+    df = bb.trajectory(gamma, eps, h0=4.0, v0=0.0, phase0=0.3, n_collisions=3000)
+    ev = df["event"].to_numpy()
+    vb, va, ph = (df[c].to_numpy() for c in ("v_before", "v_after", "phase"))
+    # Eq. (2) at every collision the bead bounces from
+    bounce = ev == "collision"
+    assert bounce.sum() > 2900
+    np.testing.assert_allclose(va[bounce], ((1 + eps) * -np.sin(ph) - eps * vb)[bounce],
+                               atol=1e-12)
+    # H_b is conserved in flight: after bounce n it equals H_b just before the next contact
+    nxt = bounce[:-1] & (ev[1:] != "release")
+    h_after = (0.5 * gamma * va[:-1] ** 2 + np.cos(ph[:-1]))[nxt]
+    h_before = (0.5 * gamma * vb[1:] ** 2 + np.cos(ph[1:]))[nxt]
+    np.testing.assert_allclose(h_before, h_after, rtol=1e-10, atol=1e-10)
+
+
+def test_collision_times_agree_with_an_independent_event_finder():
+    """Second method: replay the first collisions with the brute-force root search."""
+    gamma, eps = 1.7, 0.8
+    df = bb.trajectory(gamma, eps, h0=2.0, v0=0.3, phase0=1.0, n_collisions=25)
+    t, theta, h, v = 0.0, 1.0, 2.0, 0.3
+    for row in df.itertuples():
+        s0 = 0.0 if t == 0.0 else 1e-6
+        s = brute_first_root(gamma, h, v, theta, s0, 60.0, step=1e-3)
+        t += s
+        theta = (theta + s) % (2 * math.pi)
+        assert row.time == pytest.approx(t, abs=1e-7)
+        vin = v - s / gamma
+        h, v = math.cos(theta), (1 + eps) * -math.sin(theta) - eps * vin
+        t, theta, v = row.time, row.phase, row.v_after  # re-anchor on the simulator's state
+
+
+def test_takeoff_from_rest_at_gamma_cos_equal_one():
+    gamma = 2.0
+    df = bb.trajectory(gamma, 0.5, h0=None, v0=None, phase0=math.pi, n_collisions=3, stuck=True)
+    first = df.iloc[0]
+    assert first["event"] == "release"
+    assert gamma * math.cos(first["phase"]) == pytest.approx(1.0, abs=1e-12)
+    assert math.sin(first["phase"]) < 0
+    assert first["phase"] == pytest.approx(2 * math.pi - math.acos(1 / gamma), abs=1e-12)
+
+
+@pytest.mark.parametrize("gamma", [0.3, 0.8, 0.999])
+def test_bead_at_rest_below_gamma_one_stays_for_the_whole_run(gamma):
+    state = bb.State(phase=2.0, h=math.cos(2.0), v=-math.sin(2.0), stuck=True)
+    r = bb.simulate(gamma, 0.7, n_periods=50, n_transient=3, state=state)
+    assert r.status == "ok" and r.attractor == "stuck"
+    assert r.stuck_fraction == pytest.approx(1.0, abs=1e-12)
+    assert r.n_collisions == 0
+    # <Gamma sin^2/2 + cos> over whole periods is Gamma/4
+    assert r.mean_H == pytest.approx(gamma / 4, abs=1e-12)
+
+
+def test_dropped_bead_below_gamma_1_without_periodic_orbit_ends_stuck():
+    eps = 0.5
+    gamma = 0.5 * bb.gamma_k(1, eps)  # no period-1 orbit, and Gamma < 1
+    r = bb.simulate(gamma, eps, n_periods=100, n_transient=100, h0=3.0, phase0=0.0)
+    assert r.attractor == "stuck" and r.final_state.stuck
+    assert r.mean_H == pytest.approx(gamma / 4, abs=1e-9)
+
+
+def test_bead_bead_event_count_is_poisson():
+    nu_c, n_periods, n_runs = 0.5, 400, 200
+    counts = np.array([
+        bb.simulate(1.8, 0.8, n_periods=n_periods, n_transient=5, nu_c=nu_c, seed=s).n_bead_events
+        for s in range(n_runs)
+    ])
+    lam = nu_c * n_periods
+    # mean: the sum of the counts is Poisson(n_runs * lam)
+    total = counts.sum()
+    assert stats.poisson.cdf(total, n_runs * lam) > 1e-4
+    assert stats.poisson.sf(total - 1, n_runs * lam) > 1e-4
+    # dispersion: (n - 1) s^2 / mean ~ chi2(n - 1) for Poisson counts
+    d = (n_runs - 1) * counts.var(ddof=1) / counts.mean()
+    assert 1e-4 < stats.chi2.cdf(d, n_runs - 1) < 1 - 1e-4
+
+
+def test_mean_and_batch_sem_agree_with_a_replay_of_the_collisions():
+    """Second method for the time average: integrate H_b piecewise from the recorded collisions
+    (numpy, outside the kernel) and form the batch means by hand."""
+    gamma, eps, n_periods, nb = 2.6, 0.85, 5000, 20
+    st = bb.initial_state(2)
+    r = bb.simulate(gamma, eps, n_periods=n_periods, n_transient=0, state=st, n_batches=nb)
+    t_end = 2 * np.pi * n_periods
+    df = bb.trajectory(gamma, eps, h0=st.h, v0=st.v, phase0=st.phase,
+                       n_collisions=r.n_collisions + 10, t_max=t_end)
+    assert (df["event"] == "collision").all()  # no sticking in this stretch: H_b is piecewise flat
+    t = np.r_[0.0, df["time"].to_numpy(), t_end]
+    big_h = np.r_[0.5 * gamma * st.v**2 + st.h,
+                  0.5 * gamma * df["v_after"].to_numpy() ** 2 + np.cos(df["phase"].to_numpy())]
+    cum = np.r_[0.0, np.cumsum(big_h * np.diff(t))]
+
+    def integral_to(x):
+        i = np.clip(np.searchsorted(t, x, side="right") - 1, 0, len(big_h) - 1)
+        return cum[i] + big_h[i] * (x - t[i])
+
+    batch_means = np.diff(integral_to(np.linspace(0, t_end, nb + 1))) / (t_end / nb)
+    assert r.mean_H == pytest.approx(batch_means.mean(), rel=1e-10)
+    assert r.sem_H == pytest.approx(batch_means.std(ddof=1) / np.sqrt(nb), rel=1e-8)
+
+
+def test_same_seed_same_bits_in_another_process():
+    code = ("import bouncing_bead as bb; r = bb.simulate(1.9, 0.85, n_periods=3000, nu_c=0.3, "
+            "seed=99); print(r.mean_H.hex(), r.sem_H.hex(), r.n_collisions, r.n_bead_events)")
+    out = [subprocess.run([sys.executable, "-c", code], check=True, capture_output=True,
+                          text=True).stdout for _ in range(2)]
+    r = bb.simulate(1.9, 0.85, n_periods=3000, nu_c=0.3, seed=99)
+    here = f"{r.mean_H.hex()} {r.sem_H.hex()} {r.n_collisions} {r.n_bead_events}\n"
+    assert out[0] == out[1] == here
+    assert bb.simulate(1.9, 0.85, n_periods=3000, nu_c=0.3, seed=100).mean_H != r.mean_H
+
+
+def test_simulate_many_equals_point_by_point():
+    table = pd.DataFrame({
+        "gamma": [0.9, 1.2, 2.0, 2.5, 1.05, 3.0],
+        "eps": [0.88, 0.7, 0.88, 0.95, 0.9, 0.5],
+        "nu_c": [0.0, 0.0, 0.3, 1.0, 0.0, 0.0],
+        "seed": [1, 2, 3, 4, 5, 6],
+        "n_periods": [2000, 1000, 3000, 1500, 500, 800],
+    })
+    many = bb.simulate_many(table)
+    for rec, row in zip(table.to_dict("records"), many.itertuples(), strict=True):
+        r = bb.simulate(**rec)
+        assert (row.mean_H, row.sem_H, row.n_collisions, row.attractor, row.final_h) == (
+            r.mean_H, r.sem_H, r.n_collisions, r.attractor, r.final_state.h)
+
+
+def test_final_state_continues_a_run():
+    """Two halves chained through final_state give the same averages as one run over both."""
+    kw = dict(gamma=1.9, eps=0.8, seed=4)
+    whole = bb.simulate(n_periods=2000, n_transient=0, **kw)
+    first = bb.simulate(n_periods=1000, n_transient=0, **kw)
+    second = bb.simulate(n_periods=1000, n_transient=0, state=first.final_state, **kw)
+    assert 0.5 * (first.mean_H + second.mean_H) == pytest.approx(whole.mean_H, rel=1e-9)
+
+
+def test_budget_is_reported_not_hung():
+    """Just above Gamma = 1 a released bead chatters back onto the plate every period, with
+    ~log(cutoff)/log(eps) ~ 60 bounces: more than a budget of 10 events per period allows."""
+    kw = dict(gamma=1.01, eps=0.9, n_periods=200, n_transient=0, max_events_per_period=10,
+              state=bb.State(phase=3.0, h=math.cos(3.0), v=-math.sin(3.0), stuck=True))
+    with pytest.raises(bb.SimulationBudgetError, match="max_events_per_period"):
+        bb.simulate(**kw)
+    assert bb.simulate(**kw, allow_incomplete=True).status == "event_budget"
+    r = bb.simulate(**(kw | dict(max_events_per_period=2000)))
+    assert r.status == "ok" and r.attractor == "periodic" and r.period == 1
+    assert r.n_bounces > 30  # the chattering cycle: many bounces, one release, per period
+
+
+@pytest.mark.parametrize(
+    "kwargs,name",
+    [
+        (dict(eps=1.0), "eps"),
+        (dict(eps=-0.1), "eps"),
+        (dict(gamma=0.0), "gamma"),
+        (dict(gamma=float("nan")), "gamma"),
+        (dict(gamma="fast"), "gamma"),
+        (dict(n_periods=0), "n_periods"),
+        (dict(n_periods=2.5), "n_periods"),
+        (dict(nu_c=-1.0), "nu_c"),
+        (dict(cutoff=0.0), "cutoff"),
+        (dict(h0=-2.0, phase0=0.0), "h0"),
+        (dict(seed=-1), "seed"),
+        (dict(n_transient=-5), "n_transient"),
+    ],
+)
+def test_bad_input_names_the_parameter(kwargs, name):
+    args = dict(gamma=1.5, eps=0.8, n_periods=10) | kwargs
+    with pytest.raises(ValueError, match=name):
+        bb.simulate(**args)
+
+
+def test_simulate_many_names_the_bad_row_and_missing_column():
+    with pytest.raises(ValueError, match="row 1: eps"):
+        bb.simulate_many({"gamma": [1.5, 1.5], "eps": [0.8, 1.5], "n_periods": [10, 10]})
+    with pytest.raises(ValueError, match="n_periods"):
+        bb.simulate_many({"gamma": [1.5], "eps": [0.8]})
+
+
+def test_point_seed_depends_on_the_point_only():
+    assert bb.point_seed(0.88, 1.15, 0.0, 3) == bb.point_seed(0.88, 1.1500000000000001, 0.0, 3)
+    seeds = {bb.point_seed(0.88, g, 0.0, r) for g in (1.0, 1.05) for r in range(4)}
+    assert len(seeds) == 8
