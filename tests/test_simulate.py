@@ -134,8 +134,10 @@ def test_simulate_many_equals_point_by_point():
         "seed": [1, 2, 3, 4, 5, 6],
         "n_periods": [2000, 1000, 3000, 1500, 500, 800],
     })
-    many = bb.simulate_many(table)
-    for rec, row in zip(table.to_dict("records"), many.itertuples(), strict=True):
+    parallel = bb.simulate_many(table, threads=2)
+    serial = bb.simulate_many(table, threads=1)
+    pd.testing.assert_frame_equal(parallel, serial, check_exact=True)
+    for rec, row in zip(table.to_dict("records"), parallel.itertuples(), strict=True):
         r = bb.simulate(**rec)
         assert (row.mean_H, row.sem_H, row.n_collisions, row.attractor, row.final_h) == (
             r.mean_H, r.sem_H, r.n_collisions, r.attractor, r.final_state.h)

@@ -13,6 +13,7 @@ from .simulate import (
     State,
     initial_state,
     simulate,
+    simulate_columns,
     simulate_many,
     trajectory,
 )
@@ -33,6 +34,7 @@ __all__ = [
     "orbit_state",
     "point_seed",
     "simulate",
+    "simulate_columns",
     "simulate_many",
     "stability_bound",
     "trajectory",

@@ -555,6 +555,19 @@ def run_one(params, seed, out_f, out_i, rec_t, rec_theta, rec_vin, rec_vout, rec
     _run_row(params, seed, out_f, out_i, rec_t, rec_theta, rec_vin, rec_vout, rec_kind, rec_stop)
 
 
+@jit
+def run_rows(params, seeds, out_f, out_i):
+    """Serial loop over the rows of ``params``: the same numbers as ``run_many``, without the
+    start-up cost of the parallel runtime (for one-thread jobs)."""
+    no_rec_f = np.empty(0, dtype=np.float64)
+    no_rec_i = np.empty(0, dtype=np.int64)
+    for i in range(params.shape[0]):
+        _run_row(
+            params[i], seeds[i], out_f[i], out_i[i],
+            no_rec_f, no_rec_f, no_rec_f, no_rec_f, no_rec_i, 0,
+        )
+
+
 @jit_parallel
 def run_many(params, seeds, out_f, out_i):
     """Parallel entry point: every row of ``params`` (n, N_P), one thread per point at a time.

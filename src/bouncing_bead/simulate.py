@@ -6,7 +6,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import pandas as pd
 
 from . import model
 
@@ -307,40 +306,42 @@ TABLE_DEFAULTS = {
 }
 
 
-def simulate_many(table, *, h0_range=DEFAULT_H0_RANGE, n_batches=20, max_events_per_period=2000,
-                  allow_incomplete=False) -> pd.DataFrame:
-    """Run many parameter points at once, in parallel over points (numba prange).
+def simulate_columns(columns, *, threads=None, h0_range=DEFAULT_H0_RANGE, n_batches=20,
+                     max_events_per_period=2000, allow_incomplete=False):
+    """Like ``simulate_many``, on a mapping of equal-length columns, returning a dict of numpy
+    arrays (no pandas: the workflow's simulation jobs import only numpy, numba and pyarrow).
 
-    ``table`` is a DataFrame (or a mapping of equal-length columns) with columns gamma, eps,
-    n_periods and optionally nu_c, seed, n_transient, cutoff (defaults as in ``simulate``) and
-    h0, v0, phase0 (NaN or missing: drawn from the seed as in ``simulate``). Every row gives the
-    same numbers as ``simulate`` called with the same values, whatever the number of threads.
-
-    Returns the input columns followed by mean_H, sem_H, n_collisions, n_bead_events,
-    n_rejected_renewals, stuck_fraction, attractor, period, n_bounces, status and the final
-    state (final_phase, final_h, final_v, final_stuck).
+    ``threads``: None uses numba's default thread count; 1 runs the serial kernel.
     """
-    df = pd.DataFrame(table).reset_index(drop=True)
+    cols = {k: np.asarray(v) for k, v in dict(columns).items()}
     for key in ("gamma", "eps", "n_periods"):
-        if key not in df.columns:
+        if key not in cols:
             raise ValueError(f"simulate_many: the table has no column {key!r} (required: "
                              "gamma, eps, n_periods)")
+    n = len(cols["gamma"])
+    for key, col in cols.items():
+        if col.shape != (n,):
+            raise ValueError(f"simulate_many: column {key!r} has shape {col.shape}, expected "
+                             f"({n},) like 'gamma'")
     for key, value in TABLE_DEFAULTS.items():
-        if key not in df.columns:
-            df[key] = value
-    n = len(df)
+        if key not in cols:
+            cols[key] = np.full(n, value)
     params = np.empty((n, model.N_P))
     seeds = np.empty(n, dtype=np.uint64)
     states = []
-    for i, rec in enumerate(df.to_dict("records")):
-        def opt(key, rec=rec):
-            x = rec.get(key)
-            return None if x is None or (isinstance(x, float) and math.isnan(x)) else x
 
+    def opt(key, i):
+        if key not in cols:
+            return None
+        x = cols[key][i]
+        return None if x is None or (isinstance(x, float) and math.isnan(x)) else x
+
+    for i in range(n):
         try:
             row, seed, state, _ = _prepare(
-                rec["gamma"], rec["eps"], rec["nu_c"], rec["cutoff"], rec["n_periods"],
-                rec["n_transient"], rec["seed"], opt("h0"), opt("v0"), opt("phase0"), None,
+                cols["gamma"][i], cols["eps"][i], cols["nu_c"][i], cols["cutoff"][i],
+                cols["n_periods"][i], cols["n_transient"][i], int(cols["seed"][i]),
+                opt("h0", i), opt("v0", i), opt("phase0", i), None,
                 n_batches, max_events_per_period, h0_range,
             )
         except ValueError as err:
@@ -350,39 +351,74 @@ def simulate_many(table, *, h0_range=DEFAULT_H0_RANGE, n_batches=20, max_events_
         states.append(state)
     out_f = np.empty((n, model.N_F))
     out_i = np.empty((n, model.N_I), dtype=np.int64)
-    if n:
-        model.run_many(params, seeds, out_f, out_i)
-    res = df.copy()
+    if threads is not None:
+        threads = _count("threads", threads, 1)
+    if n and (threads == 1 or n == 1):
+        model.run_rows(params, seeds, out_f, out_i)
+    elif n:
+        import numba
+
+        old = numba.get_num_threads()
+        numba.set_num_threads(min(threads or old, numba.config.NUMBA_NUM_THREADS))
+        chunk = numba.set_parallel_chunksize(1)  # points differ in cost: hand them out one by one
+        try:
+            model.run_many(params, seeds, out_f, out_i)
+        finally:
+            numba.set_parallel_chunksize(chunk)
+            numba.set_num_threads(old)
+    res = dict(cols)
     res["mean_H"] = out_f[:, model.F_MEAN_H]
     res["sem_H"] = out_f[:, model.F_SEM_H]
     res["n_collisions"] = out_i[:, model.I_COLLISIONS]
     res["n_bead_events"] = out_i[:, model.I_BEAD_EVENTS]
     res["n_rejected_renewals"] = out_i[:, model.I_REJECTED]
     res["stuck_fraction"] = out_f[:, model.F_STUCK_FRACTION]
-    res["attractor"] = [ATTRACTORS[int(k)] for k in out_i[:, model.I_ATTRACTOR]]
+    res["attractor"] = np.array([ATTRACTORS[int(k)] for k in out_i[:, model.I_ATTRACTOR]])
     res["period"] = out_i[:, model.I_PERIOD]
     res["n_bounces"] = out_i[:, model.I_BOUNCES]
-    res["status"] = [STATUSES[int(k)] for k in out_i[:, model.I_STATUS]]
-    res["initial_phase"] = [s.phase for s in states]
-    res["initial_h"] = [s.h for s in states]
-    res["initial_v"] = [s.v for s in states]
+    res["status"] = np.array([STATUSES[int(k)] for k in out_i[:, model.I_STATUS]])
+    res["initial_phase"] = np.array([s.phase for s in states])
+    res["initial_h"] = np.array([s.h for s in states])
+    res["initial_v"] = np.array([s.v for s in states])
     res["final_phase"] = out_f[:, model.F_THETA]
     res["final_h"] = out_f[:, model.F_H]
     res["final_v"] = out_f[:, model.F_V]
     res["final_stuck"] = out_i[:, model.I_STUCK].astype(bool)
-    bad = res[res["status"] != "ok"]
+    bad = np.flatnonzero(res["status"] != "ok")
     if len(bad) and not allow_incomplete:
-        r = bad.iloc[0]
+        i = bad[0]
         raise SimulationBudgetError(
-            _budget_message(r["status"], r["gamma"], r["eps"], r["nu_c"],
+            _budget_message(res["status"][i], res["gamma"][i], res["eps"][i], res["nu_c"][i],
                             f"{len(bad)} of {n} rows; max_events_per_period="
                             f"{max_events_per_period}")
         )
     return res
 
 
+def simulate_many(table, *, threads=None, **kwargs):
+    """Run many parameter points at once, in parallel over points (numba prange).
+
+    ``table`` is a DataFrame (or a mapping of equal-length columns) with columns gamma, eps,
+    n_periods and optionally nu_c, seed, n_transient, cutoff (defaults as in ``simulate``) and
+    h0, v0, phase0 (NaN or missing: drawn from the seed as in ``simulate``). Every row gives the
+    same numbers as ``simulate`` called with the same values, whatever the number of threads
+    (``threads``: None for numba's default, 1 for the serial kernel). Keyword arguments
+    h0_range, n_batches, max_events_per_period and allow_incomplete are as in ``simulate``.
+
+    Returns a DataFrame: the input columns followed by mean_H, sem_H, n_collisions,
+    n_bead_events, n_rejected_renewals, stuck_fraction, attractor, period, n_bounces, status,
+    the initial state (initial_phase, initial_h, initial_v) and the final state (final_phase,
+    final_h, final_v, final_stuck).
+    """
+    import pandas as pd
+
+    if isinstance(table, pd.DataFrame):
+        table = {k: table[k].to_numpy() for k in table.columns}
+    return pd.DataFrame(simulate_columns(table, threads=threads, **kwargs))
+
+
 def trajectory(gamma, eps, *, h0, v0, phase0, n_collisions, cutoff=1e-4, t_max=None,
-               stuck=False) -> pd.DataFrame:
+               stuck=False):
     """The first collisions of a bead that starts at t = 0 at height h0 with velocity v0, the
     plate at phase phase0 (nu_c = 0, dimensionless units).
 
@@ -422,6 +458,8 @@ def trajectory(gamma, eps, *, h0, v0, phase0, n_collisions, cutoff=1e-4, t_max=N
             f"trajectory at gamma={gamma!r}, eps={eps!r} stopped early: "
             f"{STATUSES[int(out_i[model.I_STATUS])]}"
         )
+    import pandas as pd
+
     m = int(out_i[model.I_EVENTS])
     kinds = rec_k[:m]
     return pd.DataFrame(
