@@ -54,6 +54,19 @@ cmd=(uv run --project "$ROOT" snakemake
      --latency-wait 10
      --retries 0
      "$@")
+# cancel leftover SLURM jobs of this run (job names are "<prefix>_<uuid>")
+cancel_run_jobs() {
+    local left
+    left="$(squeue -h -o '%i %j' 2>/dev/null | awk -v p="${PREFIX}_" 'index($2, p) == 1 {print $1}' | tr '\n' ' ')"
+    if [[ -n "${left// /}" ]]; then
+        echo "run_workflow.sh: cancelling SLURM jobs $left" >&2
+        # shellcheck disable=SC2086
+        scancel $left || true
+    fi
+}
+trap 'cancel_run_jobs; exit 130' INT
+trap 'cancel_run_jobs; exit 143' TERM
+
 echo "run_workflow.sh: timeout -s KILL $TMO ${cmd[*]}"
 t0=$(date +%s)
 timeout -s KILL "$TMO" "${cmd[@]}"
@@ -62,15 +75,9 @@ echo "run_workflow.sh: snakemake exited with $rc after $(( $(date +%s) - t0 )) s
 
 if [[ $rc -ne 0 ]]; then
     [[ $rc -eq 137 ]] && echo "run_workflow.sh: KILLED after timeout of $TMO s" >&2
-    # cancel leftover jobs of this run (job names are "<prefix>_<uuid>")
-    left="$(squeue -h -o '%i %j' 2>/dev/null | awk -v p="${PREFIX}_" 'index($2, p) == 1 {print $1}' | tr '\n' ' ')"
-    if [[ -n "${left// /}" ]]; then
-        echo "run_workflow.sh: cancelling SLURM jobs $left" >&2
-        # shellcheck disable=SC2086
-        scancel $left || true
-    fi
+    cancel_run_jobs
     if [[ -d .snakemake/slurm_logs ]]; then
-        echo "run_workflow.sh: SLURM logs newer than this run:" >&2
+        echo "run_workflow.sh: SLURM logs written during this run:" >&2
         find .snakemake/slurm_logs -name '*.log' -newermt "@$t0" -print 2>/dev/null | sort | while read -r f; do
             echo "----- $f -----" >&2
             tail -n 40 "$f" >&2

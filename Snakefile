@@ -1,0 +1,33 @@
+# Reproduction of Geminard & Laroche, Phys. Rev. E 68, 031305 (2003), end to end:
+#   uv run snakemake -j2                      full reproduction (config/config.yaml)
+#   uv run snakemake -j2 fig1                 one figure and only what it needs
+#   uv run snakemake --report results/report.html
+from snakemake.utils import min_version, validate
+
+min_version("9.0")
+
+
+configfile: "config/config.yaml"
+
+
+validate(config, "workflow/schemas/config.schema.yaml")
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/simulate.smk"
+include: "workflow/rules/fit.smk"
+include: "workflow/rules/figures.smk"
+include: "workflow/rules/experiment.smk"
+include: "workflow/rules/report.smk"
+
+
+report: "workflow/report/workflow.rst"
+
+
+rule all:
+    input:
+        TABLES,
+        FIGURES,
+        EXPERIMENT_OUTPUTS,
+        "results/report/comparison.html",
+    default_target: True

@@ -1,0 +1,7 @@
+# Default command-line options for local runs (Snakemake reads this profile automatically).
+cores: 2                   # this project's reference machine has 2 cores; override with -j
+printshellcmds: true
+rerun-incomplete: true     # after a crash, redo jobs whose outputs were left incomplete
+keep-going: false
+latency-wait: 5
+show-failed-logs: true

@@ -1,0 +1,172 @@
+"""Figures 1, 4, 5 of the paper and the supporting figures of the fits (tables in, files out).
+
+Every function takes the tables written by the fit rule and returns a matplotlib Figure; ``draw``
+reads the tables and saves PNG and PDF atomically.
+"""
+
+from __future__ import annotations
+
+import math
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+
+from . import fit  # noqa: E402
+from .io import atomic_path  # noqa: E402
+
+
+def _constants(constants):
+    return dict(zip(constants["constant"], constants["value"], strict=True))
+
+
+def _colors(n):
+    return plt.cm.viridis(np.linspace(0.0, 0.9, max(n, 1)))
+
+
+def fig1(points, runs, constants, **_):
+    """<H_b> vs Gamma for each eps (nu_c = 0), every initial condition as a dot, the ensemble
+    as symbols, and Eq. (3) with the fitted a, b, Gamma_s."""
+    c = _constants(constants)
+    pts = points[points["sweep"] == "free"]
+    raw = runs[runs["sweep"] == "free"]
+    fig, ax = plt.subplots(figsize=(6.4, 4.8))
+    eps_values = sorted(pts["eps"].unique())
+    for color, e in zip(_colors(len(eps_values)), eps_values, strict=True):
+        r = raw[raw["eps"] == e]
+        ax.plot(r["gamma"], r["mean_H"], ".", ms=2, color=color, alpha=0.35)
+        p = pts[pts["eps"] == e]
+        ax.errorbar(p["gamma"], p["H"], yerr=p["sem"], fmt="o", ms=3.5, color=color,
+                    label=f"$\\epsilon$ = {e:g}")
+        g = np.linspace(max(c["Gamma_s0"], p["gamma"].min()), p["gamma"].max(), 100)
+        ax.plot(g, fit.eq3_height(g, e, c["a0"], c["b"], c["Gamma_s0"]), "-", lw=1,
+                color=color)
+    ax.set_yscale("log")
+    ax.set_xlabel(r"$\Gamma$")
+    ax.set_ylabel(r"$\langle H_b \rangle$")
+    ax.set_title(f"Fig. 1: a = {c['a0']:.2f}, b = {c['b']:.2f}, "
+                 f"$\\Gamma_s$ = {c['Gamma_s0']:.3f} (lines, Eq. 3)", fontsize=9)
+    ax.legend(fontsize=7, ncol=2)
+    return fig
+
+
+def _collision_axes(ax, pts, eps, nu_values, c, per_eps, dashed):
+    for color, nu in zip(_colors(len(nu_values)), nu_values, strict=True):
+        p = pts[(pts["eps"] == eps) & (pts["nu_c"] == nu)]
+        ax.errorbar(p["gamma"], p["H"], yerr=p["sem"], fmt="o", ms=3.5, color=color,
+                    label=f"$\\nu_c/\\nu$ = {nu:g}")
+        if dashed:
+            star = c["nu_c_star_prefactor"] * (1 - eps) ** c["nu_c_star_exponent"]
+            gs = fit.eq7_gamma_s(nu, c["Gamma_s0"], star)
+            a = fit.eq8_a(nu, c["a0"], c["a_star"], star)
+            g = np.linspace(p["gamma"].min(), p["gamma"].max(), 50)
+            ax.plot(g, fit.eq3_height(g, eps, a, c["b"], gs), "--", lw=1, color=color)
+    ax.set_xlabel(r"$\Gamma$")
+    ax.set_ylabel(r"$\langle H_b \rangle$")
+
+
+def fig4(points, constants, per_eps, params, **_):
+    """<H_b> vs Gamma at one eps for every nu_c of the sweep."""
+    pts = points[points["sweep"] == "collisions"]
+    eps = params["fig4_eps"]
+    nus = sorted(pts.loc[np.isclose(pts["eps"], eps), "nu_c"].unique())
+    fig, ax = plt.subplots(figsize=(6.4, 4.8))
+    _collision_axes(ax, pts, eps, nus, _constants(constants), per_eps, dashed=False)
+    ax.set_title(f"Fig. 4: $\\epsilon$ = {eps:g}")
+    ax.legend(fontsize=7)
+    return fig
+
+
+def fig5(points, constants, per_eps, params, **_):
+    """Simulations (symbols) and Eq. (3) with Gamma_s from Eq. (7) and a from Eq. (8), with the
+    fitted nu_c* power law (dashed), one panel per eps."""
+    pts = points[points["sweep"] == "collisions"]
+    c = _constants(constants)
+    eps_values = params["fig5_eps"]
+    fig, axes = plt.subplots(1, len(eps_values), figsize=(4.0 * len(eps_values), 4.0),
+                             squeeze=False)
+    for ax, e in zip(axes[0], eps_values, strict=True):
+        _collision_axes(ax, pts, e, params["fig5_nu_c"], c, per_eps, dashed=True)
+        ax.set_title(f"$\\epsilon$ = {e:g}")
+    axes[0][0].legend(fontsize=7)
+    fig.suptitle("Fig. 5: simulations and Eqs. (3), (7), (8)")
+    fig.tight_layout()
+    return fig
+
+
+def gamma_s_nu_c(lines, constants, per_eps, **_):
+    """Gamma_s / Gamma_s0 and (a - a*) / (a0 - a*) against nu_c / nu_c*, with Eqs. (7)-(8)."""
+    c = _constants(constants)
+    li = lines[lines["sweep"] == "collisions"].merge(per_eps, on="eps")
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(9.0, 4.0))
+    for color, e in zip(_colors(per_eps["eps"].nunique()), sorted(per_eps["eps"]), strict=True):
+        sel = li[li["eps"] == e]
+        x = sel["nu_c"] / sel["nu_c_star"]
+        ax1.plot(x, sel["gamma_s"] / sel["gamma_s0"], "o", color=color, label=f"{e:g}")
+        ax2.plot(x, (sel["a"] - c["a_star"]) / (c["a0"] - c["a_star"]), "o", color=color)
+    xx = np.logspace(-3, 3, 200)
+    for ax in (ax1, ax2):
+        ax.plot(xx, np.exp(-xx), "k-", lw=1)
+        ax.set_xscale("symlog", linthresh=1e-2)
+        ax.set_xlabel(r"$\nu_c / \nu_c^*(\epsilon)$")
+    ax1.set_ylabel(r"$\Gamma_s / \Gamma_s^0$ (Eq. 7)")
+    ax2.set_ylabel(r"$(a - a^*) / (a^0 - a^*)$ (Eq. 8)")
+    ax1.legend(title=r"$\epsilon$", fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def nu_c_star(per_eps, constants, **_):
+    """nu_c* per eps (fits of Eq. 7) against 1 - eps, log axes, with the fitted power law and
+    the paper's 1.4 (1 - eps)^1.5."""
+    c = _constants(constants)
+    fig, ax = plt.subplots(figsize=(5.0, 4.0))
+    x = 1 - per_eps["eps"]
+    ax.loglog(x, per_eps["nu_c_star"], "o", label="fit of Eq. (7) per $\\epsilon$")
+    xx = np.logspace(math.log10(x.min() / 1.5), math.log10(x.max() * 1.5), 50)
+    ax.loglog(xx, c["nu_c_star_prefactor"] * xx ** c["nu_c_star_exponent"], "-",
+              label=f"{c['nu_c_star_prefactor']:.2f} $(1-\\epsilon)^{{"
+                    f"{c['nu_c_star_exponent']:.2f}}}$ (ours)")
+    ax.loglog(xx, 1.4 * xx**1.5, "k:", label=r"1.4 $(1-\epsilon)^{1.5}$ (paper)")
+    ax.set_xlabel(r"$1 - \epsilon$")
+    ax.set_ylabel(r"$\nu_c^* / \nu$")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def gamma_s_eps(lines, constants, **_):
+    """Per-eps Gamma_s of the nu_c = 0 lines, against the global fit of Eq. (3) and the paper's
+    0.85 +- 0.01: does Gamma_s depend on eps?"""
+    c = _constants(constants)
+    li = lines[lines["sweep"] == "free"]
+    fig, ax = plt.subplots(figsize=(5.0, 4.0))
+    ax.errorbar(li["eps"], li["gamma_s"], yerr=li["se_gamma_s"], fmt="o", label="line fits")
+    ax.axhline(c["Gamma_s0"], color="C1", label=f"Eq. (3) fit: {c['Gamma_s0']:.3f}")
+    ax.axhspan(0.84, 0.86, color="0.8", label="paper: 0.85 $\\pm$ 0.01")
+    ax.set_xlabel(r"$\epsilon$")
+    ax.set_ylabel(r"$\Gamma_s = \alpha / \beta$")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+FIGURES = {f.__name__: f for f in (fig1, fig4, fig5, gamma_s_nu_c, nu_c_star, gamma_s_eps)}
+
+
+def draw(name, inputs, params, outputs):
+    """Read the tables named in ``inputs``, draw figure ``name``, save it to every path in
+    ``outputs`` (format from the extension), atomically."""
+    if name not in FIGURES:
+        raise ValueError(f"unknown figure {name!r}; known: {sorted(FIGURES)}")
+    tables = {k: pd.read_csv(v) for k, v in inputs.items() if str(v).endswith(".csv")}
+    if "runs" in inputs:
+        tables["runs"] = pd.read_parquet(inputs["runs"])
+    fig = FIGURES[name](params=params, **tables)
+    for path in outputs:
+        with atomic_path(path) as tmp:
+            fig.savefig(tmp, format=str(path).rsplit(".", 1)[-1], dpi=150)
+    plt.close(fig)

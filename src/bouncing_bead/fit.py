@@ -1,0 +1,301 @@
+"""Fits of the paper's constants: Eq. (3) (a, b, Gamma_s), Eq. (7) (nu_c*), Eq. (8) (a*).
+
+Everything works on an ``Ensemble``: the per-run mean heights of one sweep arranged as a matrix
+(point x replicate), so that the bootstrap over initial conditions is an index draw.
+
+Eq. (3) in dimensionless form: <H_b> = <E>/(m g A) = a (Gamma - Gamma_s) / D(eps) with
+D(eps) = (1 - eps) + b (1 - eps)^2, i.e. a straight line -alpha + beta Gamma with
+beta = a / D(eps) and Gamma_s = alpha / beta.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass, replace
+
+import numpy as np
+from scipy import optimize
+
+PAPER = {
+    # constant: (value, error) as printed in the paper
+    "a0": (3.8, 0.1),
+    "b": (4.45, 0.02),
+    "Gamma_s0": (0.85, 0.01),
+    "nu_c_star_prefactor": (1.4, 0.3),
+    "nu_c_star_exponent": (1.5, 0.1),
+    "a_star": (1.7, 0.1),
+}
+CONSTANTS = list(PAPER)
+
+
+@dataclass(frozen=True)
+class FitChoices:
+    """The open choices of the fits (see config ``fit``)."""
+
+    gamma_range: tuple = (1.0, 2.5)
+    exclude_attractors: tuple = ()
+    ensemble: str = "mean"
+    weights: str = "relative"
+
+    @classmethod
+    def from_config(cls, cfg):
+        base = cls()
+        kw = {}
+        if "gamma_range" in cfg:
+            lo, hi = (float(x) for x in cfg["gamma_range"])
+            if not lo < hi:
+                raise ValueError(f"fit.gamma_range must be [low, high] with low < high, got "
+                                 f"{cfg['gamma_range']!r}")
+            kw["gamma_range"] = (lo, hi)
+        if "exclude_attractors" in cfg:
+            kw["exclude_attractors"] = tuple(cfg["exclude_attractors"])
+        for key in ("ensemble", "weights"):
+            if key in cfg:
+                kw[key] = cfg[key]
+        if kw.get("ensemble", base.ensemble) not in ("mean", "median"):
+            raise ValueError(f"fit.ensemble must be 'mean' or 'median', got {kw['ensemble']!r}")
+        if kw.get("weights", base.weights) not in ("relative", "absolute"):
+            raise ValueError(f"fit.weights must be 'relative' or 'absolute', got "
+                             f"{kw['weights']!r}")
+        return replace(base, **kw)
+
+
+@dataclass(frozen=True)
+class Ensemble:
+    """One sweep's runs as matrices: ``mean_H[p, r]`` for point p and replicate r (NaN where
+    a run is missing or excluded), with the point coordinates ``eps``, ``nu_c``, ``gamma``."""
+
+    eps: np.ndarray
+    nu_c: np.ndarray
+    gamma: np.ndarray
+    mean_H: np.ndarray
+
+    @classmethod
+    def from_runs(cls, runs, exclude_attractors=()):
+        """Build from a DataFrame of runs (columns eps, nu_c, gamma, replicate, mean_H,
+        attractor): one row per point, one column per replicate."""
+        runs = runs.copy()
+        runs.loc[runs["attractor"].isin(list(exclude_attractors)), "mean_H"] = np.nan
+        wide = runs.pivot_table(index=["eps", "nu_c", "gamma"], columns="replicate",
+                                values="mean_H", aggfunc="first", dropna=False)
+        idx = wide.index.to_frame(index=False)
+        return cls(idx["eps"].to_numpy(float), idx["nu_c"].to_numpy(float),
+                   idx["gamma"].to_numpy(float), wide.to_numpy(float))
+
+    def statistic(self, how, index=None):
+        """Per-point mean or median over replicates (optionally resampled by ``index``)."""
+        h = self.mean_H if index is None else np.take_along_axis(self.mean_H, index, axis=1)
+        with warnings.catch_warnings():  # all-NaN points (every run excluded) stay NaN
+            warnings.simplefilter("ignore", RuntimeWarning)
+            return np.nanmedian(h, axis=1) if how == "median" else np.nanmean(h, axis=1)
+
+    def spread(self):
+        """Per-point standard error of the mean over replicates, and the replicate count."""
+        n = np.sum(np.isfinite(self.mean_H), axis=1)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            sd = np.nanstd(self.mean_H, axis=1, ddof=1)
+        return np.where(n > 1, sd / np.sqrt(np.maximum(n, 1)), np.nan), n
+
+
+def denominator(eps, b):
+    """D(eps) = (1 - eps) + b (1 - eps)^2 of Eq. (3)."""
+    x = 1.0 - np.asarray(eps, dtype=float)
+    return x + b * x * x
+
+
+def eq3_height(gamma, eps, a, b, gamma_s):
+    """<H_b> of Eq. (3) in units of A: a (Gamma - Gamma_s) / D(eps)."""
+    return a * (np.asarray(gamma) - gamma_s) / denominator(eps, b)
+
+
+def eq7_gamma_s(nu_c, gamma_s0, nu_c_star):
+    """Eq. (7): Gamma_s = Gamma_s0 exp(-nu_c / nu_c*)."""
+    return gamma_s0 * np.exp(-np.asarray(nu_c) / nu_c_star)
+
+
+def eq8_a(nu_c, a0, a_star, nu_c_star):
+    """Eq. (8): a = a* + (a0 - a*) exp(-nu_c / nu_c*)."""
+    return a_star + (a0 - a_star) * np.exp(-np.asarray(nu_c) / nu_c_star)
+
+
+# ------------------------------------------------------------------------------------------
+# Line fits, one per (eps, nu_c)
+# ------------------------------------------------------------------------------------------
+def line_fits(eps, nu_c, gamma, height, gamma_range):
+    """Least-squares line <H_b> = -alpha + beta Gamma per (eps, nu_c) inside gamma_range.
+
+    Returns a dict of arrays (one entry per line): eps, nu_c, n, alpha, beta, gamma_s and the
+    standard errors se_beta, se_gamma_s (from the residual scatter; NaN with fewer than 3
+    points)."""
+    lo, hi = gamma_range
+    keep = (gamma >= lo - 1e-9) & (gamma <= hi + 1e-9) & np.isfinite(height)
+    keys = np.unique(np.stack([eps, nu_c], axis=1), axis=0)
+    out = {k: np.full(len(keys), np.nan) for k in ("n", "alpha", "beta", "gamma_s", "se_beta",
+                                                   "se_gamma_s")}
+    out["eps"], out["nu_c"] = keys[:, 0], keys[:, 1]
+    for j, (e, nu) in enumerate(keys):
+        sel = keep & (eps == e) & (nu_c == nu)
+        x, y = gamma[sel], height[sel]
+        out["n"][j] = len(x)
+        if len(x) < 2:
+            continue
+        xm, ym = x.mean(), y.mean()
+        sxx = np.sum((x - xm) ** 2)
+        if sxx <= 0:
+            continue
+        beta = np.sum((x - xm) * (y - ym)) / sxx
+        intercept = ym - beta * xm
+        out["alpha"][j], out["beta"][j] = -intercept, beta
+        out["gamma_s"][j] = -intercept / beta
+        if len(x) > 2:
+            s2 = np.sum((y - intercept - beta * x) ** 2) / (len(x) - 2)
+            var_b = s2 / sxx
+            var_i = s2 * (1 / len(x) + xm * xm / sxx)
+            cov = -xm * s2 / sxx
+            g = -intercept / beta  # gradient of -i/b: (-1/b, i/b^2)
+            var_g = (var_i + g * g * var_b + 2 * g * cov) / beta**2
+            out["se_beta"][j] = math.sqrt(var_b)
+            out["se_gamma_s"][j] = math.sqrt(max(var_g, 0.0))
+    return out
+
+
+# ------------------------------------------------------------------------------------------
+# Eq. (3), Eq. (7), Eq. (8)
+# ------------------------------------------------------------------------------------------
+def fit_eq3(eps, gamma, height, gamma_range, weights="relative"):
+    """Global fit of Eq. (3) to the nu_c = 0 points: returns (a, b, gamma_s).
+
+    The start is taken from the data, not from the paper: Gamma_s from the median of the per-eps
+    lines, and a, b from the linear regression 1/beta = (1-eps)/a + (b/a)(1-eps)^2."""
+    lo, hi = gamma_range
+    sel = (gamma >= lo - 1e-9) & (gamma <= hi + 1e-9) & np.isfinite(height) & (height > 0)
+    e, g, h = eps[sel], gamma[sel], height[sel]
+    if len(np.unique(e)) < 2 or len(h) < 4:
+        raise ValueError(f"Eq. (3) needs points at >= 2 eps values inside gamma_range "
+                         f"{gamma_range}; got {len(h)} points at eps {sorted(set(e))}")
+    lines = line_fits(e, np.zeros_like(e), g, h, gamma_range)
+    ok = np.isfinite(lines["beta"]) & (lines["beta"] > 0)
+    x = 1.0 - lines["eps"][ok]
+    coef, *_ = np.linalg.lstsq(np.stack([x, x * x], axis=1), 1.0 / lines["beta"][ok], rcond=None)
+    a0 = 1.0 / coef[0] if coef[0] > 0 else 1.0
+    b0 = max(coef[1] * a0, 0.0)
+    gs0 = float(np.nanmedian(lines["gamma_s"][ok])) if ok.any() else 0.5
+
+    def resid(p):
+        m = eq3_height(g, e, *p)
+        return (m - h) / h if weights == "relative" else m - h
+
+    sol = optimize.least_squares(resid, [a0, b0, gs0], method="lm", x_scale="jac")
+    return tuple(float(v) for v in sol.x)
+
+
+def fit_eq7(nu_c, gamma_s):
+    """Fit Eq. (7) to one eps: returns (gamma_s0, nu_c_star). Start: Gamma_s(0) and the
+    nu_c at which Gamma_s first falls below Gamma_s(0)/e."""
+    ok = np.isfinite(gamma_s)
+    nu, gs = nu_c[ok], gamma_s[ok]
+    order = np.argsort(nu)
+    nu, gs = nu[order], gs[order]
+    if len(nu) < 3 or nu.max() <= 0:
+        return math.nan, math.nan
+    g0 = gs[0]
+    below = np.flatnonzero(gs < g0 / math.e)
+    star0 = nu[below[0]] if len(below) else nu.max()
+    star0 = max(star0, nu[nu > 0].min())
+
+    def resid(p):
+        return eq7_gamma_s(nu, p[0], math.exp(p[1])) - gs
+
+    sol = optimize.least_squares(resid, [g0, math.log(star0)], method="lm")
+    return float(sol.x[0]), float(math.exp(sol.x[1]))
+
+
+def fit_power_law(one_minus_eps, nu_c_star):
+    """nu_c* = c (1 - eps)^p by a straight line in log-log: returns (c, p)."""
+    ok = np.isfinite(nu_c_star) & (nu_c_star > 0)
+    if ok.sum() < 2:
+        return math.nan, math.nan
+    p, logc = np.polyfit(np.log(one_minus_eps[ok]), np.log(nu_c_star[ok]), 1)
+    return float(math.exp(logc)), float(p)
+
+
+def fit_a_star(nu_c, a, a0, nu_c_star):
+    """Eq. (8) with a0 and nu_c* known: a - a0 e = a* (1 - e), e = exp(-nu_c/nu_c*), solved by
+    linear least squares for the single unknown a*."""
+    e = np.exp(-nu_c / nu_c_star)
+    ok = np.isfinite(a) & np.isfinite(e)
+    w = 1.0 - e[ok]
+    if not np.any(w > 0):
+        return math.nan
+    return float(np.sum(w * (a[ok] - a0 * e[ok])) / np.sum(w * w))
+
+
+# ------------------------------------------------------------------------------------------
+# All constants from the two sweeps
+# ------------------------------------------------------------------------------------------
+def constants(free: Ensemble, coll: Ensemble, choices: FitChoices, index_free=None,
+              index_coll=None):
+    """The six constants (dict) and the intermediate tables (dict of dicts of arrays).
+
+    index_free / index_coll resample the replicates (bootstrap); None uses them as they are.
+    """
+    h_free = free.statistic(choices.ensemble, index_free)
+    a0, b, gs0 = fit_eq3(free.eps, free.gamma, h_free, choices.gamma_range, choices.weights)
+    lines_free = line_fits(free.eps, free.nu_c, free.gamma, h_free, choices.gamma_range)
+    h_coll = coll.statistic(choices.ensemble, index_coll)
+    lines = line_fits(coll.eps, coll.nu_c, coll.gamma, h_coll, choices.gamma_range)
+    lines["a"] = lines["beta"] * denominator(lines["eps"], b)
+    per_eps = {"eps": np.unique(lines["eps"])}
+    per_eps["gamma_s0"] = np.full(len(per_eps["eps"]), np.nan)
+    per_eps["nu_c_star"] = np.full(len(per_eps["eps"]), np.nan)
+    for j, e in enumerate(per_eps["eps"]):
+        sel = lines["eps"] == e
+        per_eps["gamma_s0"][j], per_eps["nu_c_star"][j] = fit_eq7(lines["nu_c"][sel],
+                                                                  lines["gamma_s"][sel])
+    c, p = fit_power_law(1.0 - per_eps["eps"], per_eps["nu_c_star"])
+    star_of_line = np.interp(lines["eps"], per_eps["eps"], per_eps["nu_c_star"])
+    a_star = fit_a_star(lines["nu_c"], lines["a"], a0, star_of_line)
+    values = {"a0": a0, "b": b, "Gamma_s0": gs0, "nu_c_star_prefactor": c,
+              "nu_c_star_exponent": p, "a_star": a_star}
+    return values, {"lines_free": lines_free, "lines_collisions": lines, "per_eps": per_eps}
+
+
+def bootstrap(free: Ensemble, coll: Ensemble, choices: FitChoices, n_boot, seed):
+    """Constants refitted on ``n_boot`` resamples of the replicates at every point (the same
+    draw for every point of one resample is not assumed: each point draws its own)."""
+    rng = np.random.default_rng(np.random.SeedSequence([int(seed), 3]))
+    out = {k: np.full(n_boot, np.nan) for k in CONSTANTS}
+    for i in range(n_boot):
+        idx_f = rng.integers(0, free.mean_H.shape[1], size=free.mean_H.shape)
+        idx_c = rng.integers(0, coll.mean_H.shape[1], size=coll.mean_H.shape)
+        try:
+            values, _ = constants(free, coll, choices, idx_f, idx_c)
+        except (ValueError, np.linalg.LinAlgError):
+            continue
+        for k, v in values.items():
+            out[k][i] = v
+    return out
+
+
+def verdict_table(values, boot, confidence=0.95, sigmas=2.0):
+    """Rows: constant, value, se (bootstrap std), ci_low, ci_high, paper_value, paper_error,
+    difference, n_sigma, verdict ('agrees' if |value - paper| <= sigmas * sqrt(se^2 +
+    paper_error^2), else 'disagrees'; 'undetermined' without a value)."""
+    rows = []
+    q = (1 - confidence) / 2
+    for k in CONSTANTS:
+        v = values[k]
+        bk = boot[k][np.isfinite(boot[k])]
+        se = float(np.std(bk, ddof=1)) if len(bk) > 1 else math.nan
+        lo, hi = (np.quantile(bk, [q, 1 - q]) if len(bk) > 1 else (math.nan, math.nan))
+        pv, pe = PAPER[k]
+        comb = math.sqrt((se if math.isfinite(se) else 0.0) ** 2 + pe**2)
+        n_sig = abs(v - pv) / comb if math.isfinite(v) else math.nan
+        verdict = ("undetermined" if not math.isfinite(v)
+                   else "agrees" if n_sig <= sigmas else "disagrees")
+        rows.append(dict(constant=k, value=v, se=se, ci_low=float(lo), ci_high=float(hi),
+                         paper_value=pv, paper_error=pe, difference=v - pv, n_sigma=n_sig,
+                         verdict=verdict, n_bootstrap=len(bk)))
+    return rows

@@ -1,0 +1,130 @@
+"""Files the workflow writes: atomic parquet and CSV with provenance, and provenance itself.
+
+Every output is written to a temporary name in its own directory and renamed into place, so a
+killed job never leaves a half-written file where a later rule could read it.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import subprocess
+import tempfile
+from contextlib import contextmanager
+from pathlib import Path
+
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+
+@contextmanager
+def atomic_path(path):
+    """Yield a temporary path next to ``path``; rename it onto ``path`` if the block succeeds,
+    remove it otherwise. Errors name the path that could not be written."""
+    path = Path(path)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+        os.close(fd)
+    except OSError as err:
+        raise OSError(f"cannot write {path}: {err.strerror or err}") from err
+    try:
+        yield Path(tmp)
+        os.replace(tmp, path)
+    except OSError as err:
+        Path(tmp).unlink(missing_ok=True)
+        raise OSError(f"cannot write {path}: {err.strerror or err}") from err
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+@contextmanager
+def log_to(path):
+    """Send stdout and stderr of the block to the file ``path`` (a rule's log)."""
+    import contextlib
+    import sys
+
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "w") as fh, contextlib.redirect_stdout(fh), contextlib.redirect_stderr(fh):
+        try:
+            yield fh
+        except BaseException:
+            import traceback
+
+            traceback.print_exc(file=fh)
+            raise
+        finally:
+            sys.stdout.flush()
+
+
+def write_parquet(table, path, metadata=None):
+    """Write a pyarrow Table, a pandas DataFrame or a dict of columns to ``path`` atomically,
+    with ``metadata`` (str -> str) in the file's key-value metadata."""
+    if isinstance(table, dict):
+        table = pa.table(table)
+    elif not isinstance(table, pa.Table):
+        table = pa.Table.from_pandas(table, preserve_index=False)
+    if metadata:
+        meta = dict(table.schema.metadata or {})
+        meta.update({str(k).encode(): str(v).encode() for k, v in metadata.items()})
+        table = table.replace_schema_metadata(meta)
+    with atomic_path(path) as tmp:
+        pq.write_table(table, tmp)
+
+
+def read_metadata(path):
+    """The key-value metadata of a parquet file (str -> str), pandas' own entry left out."""
+    meta = pq.read_schema(path).metadata or {}
+    return {k.decode(): v.decode() for k, v in meta.items() if k != b"pandas"}
+
+
+def write_text(text, path):
+    """Write a text file atomically."""
+    with atomic_path(path) as tmp:
+        Path(tmp).write_text(text)
+
+
+def write_csv(df, path, comment=None):
+    """Write a DataFrame as CSV atomically, with optional '# ' comment lines on top."""
+    head = "".join(f"# {line}\n" for line in (comment or "").splitlines())
+    write_text(head + df.to_csv(index=False), path)
+
+
+def config_hash(config):
+    """SHA-256 (first 16 hex digits) of the configuration as canonical JSON."""
+    blob = json.dumps(config, sort_keys=True, separators=(",", ":"), default=str)
+    return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+
+def git_commit(directory="."):
+    """Commit of the checkout at ``directory`` ('-dirty' appended when tracked files changed),
+    or 'unknown' outside git."""
+    try:
+        sha = subprocess.run(["git", "rev-parse", "HEAD"], cwd=directory, check=True,
+                             capture_output=True, text=True, timeout=10).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
+                               cwd=directory, check=True, capture_output=True, text=True,
+                               timeout=10).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+    return sha + ("-dirty" if dirty else "")
+
+
+def provenance(config, directory="."):
+    """What every table records: package version, git commit, config hash, Snakemake version."""
+    from . import __version__
+
+    try:
+        import snakemake
+
+        smk = snakemake.__version__
+    except ImportError:  # pragma: no cover - the package is usable without the workflow
+        smk = "none"
+    return {
+        "bouncing_bead_version": __version__,
+        "git_commit": git_commit(directory),
+        "config_hash": config_hash(config),
+        "snakemake_version": smk,
+    }

@@ -1,0 +1,2 @@
+# Synthetic experiment branch (placeholder until issue 4 lands).
+EXPERIMENT_OUTPUTS = []

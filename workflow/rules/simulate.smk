@@ -1,0 +1,34 @@
+# Simulation jobs (one per sweep, eps and nu_c: a line of points over Gamma) and the table of
+# all runs.
+
+
+rule simulate:
+    input:
+        SIM_SOURCES,
+    output:
+        "results/sims/{sweep}/eps{eps}_nuc{nu_c}.parquet",
+    params:
+        job=job_params,
+    log:
+        "results/logs/simulate/{sweep}/eps{eps}_nuc{nu_c}.log",
+    benchmark:
+        "results/benchmarks/simulate/{sweep}/eps{eps}_nuc{nu_c}.tsv"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=30,
+    group:
+        "simulate"
+    script:
+        "../scripts/simulate.py"
+
+
+rule aggregate:
+    input:
+        sim_outputs(),
+    output:
+        "results/tables/simulations.parquet",
+    log:
+        "results/logs/aggregate.log",
+    script:
+        "../scripts/aggregate.py"

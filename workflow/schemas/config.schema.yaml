@@ -1,0 +1,112 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+description: >
+  Configuration of the bouncing-bead reproduction (config/config.yaml). Every key is described
+  here; unknown keys are errors, so a misspelt key stops the workflow before any job runs.
+type: object
+additionalProperties: false
+definitions:
+  eps_list:
+    type: array
+    minItems: 1
+    uniqueItems: true
+    items: {type: number, minimum: 0, exclusiveMaximum: 1}
+    description: restitution coefficients, each in [0, 1)
+  gamma_grid:
+    type: object
+    additionalProperties: false
+    description: inclusive grid start, start + step, ..., stop of the peak acceleration Gamma
+    properties:
+      start: {type: number, exclusiveMinimum: 0, description: first Gamma (> 0)}
+      stop: {type: number, exclusiveMinimum: 0, description: last Gamma (>= start)}
+      step: {type: number, exclusiveMinimum: 0, description: grid step (> 0)}
+    required: [start, stop, step]
+  gamma_range:
+    type: array
+    minItems: 2
+    maxItems: 2
+    items: {type: number, exclusiveMinimum: 0}
+    description: "[low, high] window of Gamma used by the fits"
+  sweep:
+    type: object
+    additionalProperties: false
+    properties:
+      eps: {$ref: "#/definitions/eps_list"}
+      nu_c:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: number, minimum: 0}
+        description: bead-bead collision rates in events per plate period (nu_c / nu), >= 0
+      gamma: {$ref: "#/definitions/gamma_grid"}
+      n_periods: {type: integer, minimum: 1, description: plate periods averaged per run}
+      n_seeds: {type: integer, minimum: 1, description: initial conditions per point}
+    required: [eps, nu_c, gamma, n_periods, n_seeds]
+  fit_choices:
+    type: object
+    additionalProperties: false
+    properties:
+      name: {type: string, description: label of a sensitivity variant}
+      gamma_range: {$ref: "#/definitions/gamma_range"}
+      exclude_attractors:
+        type: array
+        uniqueItems: true
+        items: {enum: [chaotic, periodic, stuck]}
+        description: attractors whose runs are left out of the ensemble averages
+      ensemble: {enum: [mean, median], description: statistic over the seeds of one point}
+      weights: {enum: [relative, absolute], description: residuals of the fit of Eq. (3)}
+      n_bootstrap: {type: integer, minimum: 2, description: bootstrap resamples of the seeds}
+      confidence: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+      agreement_sigmas: {type: number, exclusiveMinimum: 0}
+properties:
+  seed:
+    type: integer
+    minimum: 0
+    default: 0
+    description: global seed mixed into every run's seed
+  simulation:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      n_transient: {type: integer, minimum: 0, default: 1000, description: periods discarded first}
+      cutoff: {type: number, exclusiveMinimum: 0, default: 1.0e-4, description: sticking cutoff}
+      n_batches: {type: integer, minimum: 2, default: 20, description: batches for sem_H}
+      h0_range:
+        type: array
+        minItems: 2
+        maxItems: 2
+        items: {type: number, minimum: -1}
+        default: [1.0, 10.0]
+        description: initial heights drawn uniformly in [low, high] (units of A)
+      max_events_per_period: {type: number, minimum: 1, default: 2000}
+  sweeps:
+    type: object
+    additionalProperties: false
+    properties:
+      free: {$ref: "#/definitions/sweep"}
+      collisions: {$ref: "#/definitions/sweep"}
+    required: [free, collisions]
+  fit:
+    allOf:
+      - {$ref: "#/definitions/fit_choices"}
+      - required: [gamma_range, exclude_attractors, ensemble, weights, n_bootstrap, confidence,
+                   agreement_sigmas]
+  sensitivity:
+    type: array
+    default: []
+    items:
+      allOf:
+        - {$ref: "#/definitions/fit_choices"}
+        - required: [name]
+  figures:
+    type: object
+    additionalProperties: false
+    properties:
+      fig4_eps: {type: number, minimum: 0, exclusiveMaximum: 1}
+      fig5_eps: {$ref: "#/definitions/eps_list"}
+      fig5_nu_c: {type: array, minItems: 1, items: {type: number, minimum: 0}}
+    required: [fig4_eps, fig5_eps, fig5_nu_c]
+  experiment:
+    type: object
+    description: synthetic-experiment branch, validated by experiment.schema.yaml
+required: [sweeps, fit, figures]

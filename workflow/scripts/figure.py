@@ -1,0 +1,14 @@
+"""Draw one figure of the reproduction (bouncing_bead.figures.FIGURES[name])."""
+
+from bouncing_bead.figures import draw
+from bouncing_bead.io import log_to
+
+
+def main(smk):
+    with log_to(smk.log[0]):
+        draw(smk.wildcards.name, dict(smk.input), smk.params.figures,
+             [smk.output.png, smk.output.pdf])
+
+
+if __name__ == "__main__":
+    main(snakemake)  # noqa: F821 - injected by Snakemake
