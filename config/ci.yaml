@@ -25,7 +25,7 @@ sweeps:
 
 fit:
   gamma_range: [1.0, 2.5]
-  exclude_attractors: []
+  exclude_attractors: [periodic, stuck]
   ensemble: mean
   weights: relative
   n_bootstrap: 20
@@ -33,7 +33,7 @@ fit:
   agreement_sigmas: 2.0
 
 sensitivity:
-  - {name: "chaotic runs only", exclude_attractors: [periodic, stuck]}
+  - {name: "all attractors", exclude_attractors: []}
   - {name: "median over seeds", ensemble: median}
 
 figures:
@@ -41,4 +41,54 @@ figures:
   fig5_eps: [0.80, 0.90]
   fig5_nu_c: [0.0, 1.0]
 
-experiment: {}
+experiment:
+  source: synthetic          # synthetic: simulate the ramp and record it; recordings: analyse `recordings` below
+  seed: 2003                 # base seed of the sensor noise (per setting: derived with its step and Gamma)
+  g: 9.81                    # gravity (m/s^2)
+  nu: 60.0                   # drive frequency of the ramp (Hz), as in Figs. 2-3
+  eps: 0.88                  # restitution coefficient (simulation; E_k, Gamma_k and Eq. (3) in fig3)
+  bead:
+    diameter: 0.010          # m (the paper's steel bead, D = 10 mm)
+    density: 7800.0          # kg/m^3 (steel); mass = density pi D^3 / 6
+  ramp:
+    gamma_max: 3.0           # the ramp goes down from here ...
+    gamma_min: 0.0           # ... to here, then back up
+    step: 0.5                # Gamma step between settings (13 settings)
+    gamma_floor: 0.05        # smallest Gamma simulated: the model is undefined at Gamma = 0
+    duration: 0.5            # s recorded per setting (CI: short)
+    wait: 0.2                # s run unrecorded after each change of amplitude
+    settle: 0.5              # s run unrecorded at the first Gamma after the drop
+    h0: 0.005                # m: the bead is dropped from rest this high above the plate's mean position
+    kick_velocity: 0.1       # m/s given to a stuck bead at each new setting (a real bead is never at rest); 0 = pure model
+  sensor:
+    sampling_rate: 60000.0   # Hz (the paper's 60 kHz)
+    ring_frequency: 6000.0   # Hz: ringing of each collision pulse (damped sine)
+    ring_decay: 1.5e-4       # s: decay time of the ringing
+    gain: 500.0              # V per N s: pulse amplitude per unit impulse
+    pickup_per_gamma: 0.3    # V per unit Gamma: pickup of the plate's vibration (its acceleration)
+    pickup_harmonic2: 0.01   # relative second harmonic of the pickup (shaker distortion)
+    noise_rms: 0.002         # V rms white noise
+    adc_bits: 16             # converter resolution
+    adc_range: 10.0          # V: the converter spans [-10, +10) V
+    format: parquet          # file format of the synthetic recordings (parquet or csv)
+  recordings: []             # source = recordings: [{file: ..., nu: 60, gamma: 1.2, direction: down, mass: 0.0041}, ...]
+  detect:
+    n_harmonics: 3           # harmonics of nu removed as vibration pickup
+    threshold_sigma: 6.0     # detection threshold, in units of the matched filter's noise rms
+    dead_time: 1.0e-3        # s: minimum time between two detected collisions (> the ringing)
+    template_frequency: 6000.0  # Hz: ringing frequency of the matched filter (sensor calibration)
+    template_decay: 1.5e-4   # s: ringing decay of the matched filter (sensor calibration)
+    template_decays: 6.0     # template length, in decay times
+    pickup_polarity: 1       # +1: the signal rises with the plate's upward acceleration
+    min_samples_per_period: 100  # reject recordings with fewer samples per plate period
+    lock_tolerance: 0.02     # a flight is locked on k if |Delta_tau nu - k| < 0.02
+    lock_fraction: 0.9       # a setting is locked on k if such flights cover 90% of the flight time
+    match_tolerance: 2.0e-4  # s: scoring, a detection matches a true collision within this
+  figures:
+    fig2:                    # settings shown in fig2 (the nearest to each Gamma in that direction)
+      - {gamma: 2.5, direction: down}
+      - {gamma: 1.5, direction: down}
+      - {gamma: 0.9, direction: down}
+      - {gamma: 0.9, direction: up}
+      - {gamma: 0.5, direction: up}
+    detection: {gamma: 1.5, direction: down, start: 0.1, duration: 0.1}  # stretch of raw signal drawn (s)

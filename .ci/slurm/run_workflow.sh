@@ -15,6 +15,7 @@
 #   BB_SLURM_RUN_TIMEOUT  seconds before Snakemake is killed       [3600]
 #   BB_SLURM_JOBS         max. concurrent SLURM jobs (--jobs)       [4]
 #   BB_SLURM_PREFIX       SLURM job-name prefix of this run         [bbci<pid>]
+#   BB_SLURM_CORES        --cores: max. CPUs of one (group) job     [1]
 #
 # CI-cluster specific flags (not in the profile, a real cluster doesn't need them):
 #   --slurm-status-command squeue   no accounting DB here, so sacct fails
@@ -24,6 +25,12 @@
 #   --slurm-keep-successful-logs    keep all logs for inspection
 #   --slurm-jobname-prefix          to find (and cancel) this run's jobs
 #   --latency-wait 10, --retries 0  same file system; fail fast and reproducibly
+#   --cores 1                       caps the CPUs (and thereby the size of the
+#                                   parallel layer) of a group job; without it a
+#                                   group of n 1-thread jobs asks for n CPUs and
+#                                   stays PENDING (PartitionConfig) forever if n
+#                                   exceeds the node's CPUs. The jobstep plugin
+#                                   runs group members one after another anyway.
 set -uo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
@@ -37,6 +44,7 @@ CFG="$1"; shift
 
 TMO="${BB_SLURM_RUN_TIMEOUT:-3600}"
 JOBS="${BB_SLURM_JOBS:-4}"
+CORES="${BB_SLURM_CORES:-1}"
 PREFIX="${BB_SLURM_PREFIX:-bbci$$}"
 
 command -v sbatch >/dev/null || { echo "run_workflow.sh: sbatch not found (run .ci/slurm/install.sh)" >&2; exit 2; }
@@ -47,6 +55,7 @@ cmd=(uv run --project "$ROOT" snakemake
      --profile "$ROOT/profiles/slurm"
      --configfile "$CFG"
      --jobs "$JOBS"
+     --cores "$CORES"
      --slurm-status-command squeue
      --slurm-init-seconds-before-status-checks 5
      --slurm-keep-successful-logs
@@ -74,8 +83,12 @@ rc=$?
 echo "run_workflow.sh: snakemake exited with $rc after $(( $(date +%s) - t0 )) s"
 
 if [[ $rc -ne 0 ]]; then
-    [[ $rc -eq 137 ]] && echo "run_workflow.sh: KILLED after timeout of $TMO s" >&2
     cancel_run_jobs
+    if [[ $rc -eq 137 ]]; then
+        echo "run_workflow.sh: KILLED after timeout of $TMO s; removing the stale Snakemake lock" >&2
+        timeout -s KILL 120 uv run --project "$ROOT" snakemake --profile "$ROOT/profiles/slurm" \
+            --configfile "$CFG" --unlock "$@" >/dev/null 2>&1 || true
+    fi
     if [[ -d .snakemake/slurm_logs ]]; then
         echo "run_workflow.sh: SLURM logs written during this run:" >&2
         find .snakemake/slurm_logs -name '*.log' -newermt "@$t0" -print 2>/dev/null | sort | while read -r f; do

@@ -4,8 +4,10 @@
 #
 #  - writes /etc/munge/munge.key if missing, starts munged as user munge
 #  - writes /etc/slurm/slurm.conf (node line from `slurmd -C`)
-#  - starts slurmctld and slurmd in the foreground mode (-D), detached with
-#    setsid, and records their PIDs in $BB_SLURM_STATE/pids/<name>.pid
+#  - starts slurmctld -c and slurmd -N localhost in foreground mode (-D),
+#    detached with setsid (no systemd), and records the daemons' own PIDs
+#    (read from their pid files) in $BB_SLURM_STATE/pids/<name>.pid
+#  - logs: $BB_SLURM_STATE/logs/{slurmctld,slurmd}.log, logs/munge/munged.log
 #  - waits (bounded) until the node is idle and a trivial job completes
 #
 # Safe to re-run: if the daemons recorded in the state dir are alive and the
@@ -31,12 +33,13 @@ log() { echo "start.sh: $*"; }
 
 die() {
     echo "start.sh: ERROR: $*" >&2
+    local f n
     for f in "$LOGS"/munge/munged.log "$LOGS"/slurmctld.log "$LOGS"/slurmd.log \
-             "$LOGS"/slurmctld.out "$LOGS"/slurmd.out "$LOGS"/munged.out; do
-        if [[ -s "$f" ]]; then
-            echo "----- tail -n 60 $f -----" >&2
-            tail -n 60 "$f" >&2
-        fi
+             "$LOGS"/munged.out "$LOGS"/slurmctld.out "$LOGS"/slurmd.out; do
+        [[ -s "$f" ]] || continue
+        n=40; [[ "$f" == *.out ]] && n=10
+        echo "----- tail -n $n $f -----" >&2
+        tail -n "$n" "$f" >&2
     done
     echo "----- sinfo / squeue -----" >&2
     timeout 10 sinfo -N -l >&2 || true
@@ -55,7 +58,46 @@ pid_alive() {
     [[ -s "$f" ]] || return 1
     pid="$(cat "$f")"
     [[ -r "/proc/$pid/comm" ]] || return 1
-    [[ "$(cat "/proc/$pid/comm")" == "$1"* ]]
+    [[ "$(cat "/proc/$pid/comm" 2>/dev/null)" == "$1"* ]] || return 1
+    # a zombie (killed, not yet reaped) is not alive
+    [[ "$(sed 's/.*) //' "/proc/$pid/stat" 2>/dev/null | cut -d' ' -f1)" != Z ]]
+}
+
+# print "pid:comm" of every live (non-zombie) munge/SLURM daemon process
+list_daemons() {
+    local c p name st
+    for c in /proc/[0-9]*/comm; do
+        name="$(cat "$c" 2>/dev/null)" || continue
+        case "$name" in
+            munged|slurmctld*|slurmscriptd|slurmd|slurmd-wlm|slurmstepd) ;;
+            *) continue;;
+        esac
+        p="${c#/proc/}"; p="${p%/comm}"
+        st="$(sed 's/.*) //' "/proc/$p/stat" 2>/dev/null | cut -d' ' -f1)"
+        [[ -n "$st" && "$st" != Z ]] && echo "$p:$name"
+    done
+}
+
+# launch NAME PIDFILE OUT CMD... : start CMD detached (own session), then
+# wait until the daemon has written PIDFILE with a live NAME process and
+# record that PID in $PIDS/NAME.pid (the PID of the daemon itself, whether
+# setsid forked or not).
+launch() {
+    local name="$1" pidfile="$2" out="$3" pid=""
+    shift 3
+    rm -f "$pidfile"
+    setsid "$@" </dev/null >"$out" 2>&1 &
+    for _ in $(seq 1 100); do
+        if [[ -s "$pidfile" ]]; then
+            pid="$(tr -dc '0-9' <"$pidfile")"
+            if [[ -n "$pid" && -r "/proc/$pid/comm" && "$(cat "/proc/$pid/comm")" == "$name"* ]]; then
+                echo "$pid" > "$PIDS/$name.pid"
+                return 0
+            fi
+        fi
+        sleep 0.2
+    done
+    die "$name did not start (no live pid in $pidfile after 20 s)"
 }
 
 # smoke test: node idle and a trivial batch job completes
@@ -109,11 +151,10 @@ if compgen -G "$PIDS/*.pid" >/dev/null; then
 fi
 
 # refuse to fight with daemons somebody else started (port/socket conflicts)
-for d in munged slurmctld slurmctld-wlm slurmd slurmd-wlm; do
-    if others="$(pgrep -x "$d")"; then
-        die "a $d not started by this script is running (pid(s) $(echo $others)); stop it first"
-    fi
-done
+# (an orphaned slurmstepd of a crashed slurmd is no conflict: the new slurmd
+# takes it over or cleans it up)
+others="$(list_daemons | { grep -v -e ':slurmstepd$' -e ':slurmscriptd$' || true; } | tr '\n' ' ')"
+[[ -z "$others" ]] || die "SLURM/munge processes not started by this script are running: $others; stop them first"
 
 # ---------------------------------------------------------------- munge
 if [[ ! -s /etc/munge/munge.key ]]; then
@@ -127,11 +168,9 @@ install -d -o munge -g munge -m 0755 /run/munge
 install -d -o munge -g munge -m 0700 /var/lib/munge /var/log/munge
 rm -f /run/munge/munge.socket.2 /run/munge/munge.socket.2.lock /run/munge/munged.pid
 install -d -o munge -g munge -m 0755 "$LOGS/munge"
-# setpriv execs (no fork), so $! is munged itself; -F keeps it in foreground
-setsid setpriv --reuid=munge --regid=munge --init-groups \
-    munged -F --log-file="$LOGS/munge/munged.log" \
-    </dev/null >"$LOGS/munged.out" 2>&1 &
-echo $! > "$PIDS/munged.pid"
+launch munged /run/munge/munged.pid "$LOGS/munged.out" \
+    setpriv --reuid=munge --regid=munge --init-groups \
+    munged -F --log-file="$LOGS/munge/munged.log" --pid-file=/run/munge/munged.pid
 for _ in $(seq 1 50); do
     munge -n </dev/null 2>/dev/null | unmunge >/dev/null 2>&1 && break
     pid_alive munged || die "munged exited"
@@ -199,8 +238,8 @@ log "wrote $CONF: $hw"
 
 # ---------------------------------------------------------------- slurm daemons
 : > "$LOGS/slurmctld.log"; : > "$LOGS/slurmd.log"
-setsid slurmctld -D -c -f "$CONF" </dev/null >"$LOGS/slurmctld.out" 2>&1 &
-echo $! > "$PIDS/slurmctld.pid"
+launch slurmctld "$STATE/slurmctld.pidfile" "$LOGS/slurmctld.out" \
+    slurmctld -D -c -f "$CONF"
 for _ in $(seq 1 "$TIMEOUT"); do
     timeout 5 scontrol ping 2>/dev/null | grep -q "is UP" && break
     pid_alive slurmctld || die "slurmctld exited"
@@ -209,10 +248,8 @@ done
 timeout 5 scontrol ping 2>/dev/null | grep -q "is UP" || die "slurmctld does not answer"
 log "slurmctld running (pid $(cat "$PIDS/slurmctld.pid"))"
 
-setsid slurmd -D -N "$NODE" -f "$CONF" </dev/null >"$LOGS/slurmd.out" 2>&1 &
-echo $! > "$PIDS/slurmd.pid"
-sleep 1
-pid_alive slurmd || die "slurmd exited"
+launch slurmd "$STATE/slurmd.pidfile" "$LOGS/slurmd.out" \
+    slurmd -D -N "$NODE" -f "$CONF"
 log "slurmd running (pid $(cat "$PIDS/slurmd.pid"))"
 
 healthy "$TIMEOUT" || die "cluster did not become healthy within $TIMEOUT s"

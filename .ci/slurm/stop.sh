@@ -14,7 +14,23 @@ log() { echo "stop.sh: $*"; }
 
 # alive NAME PID -> 0 if PID runs and is a NAME process (guards PID reuse)
 alive() {
-    [[ -r "/proc/$2/comm" ]] && [[ "$(cat "/proc/$2/comm" 2>/dev/null)" == "$1"* ]]
+    [[ -r "/proc/$2/comm" ]] && [[ "$(cat "/proc/$2/comm" 2>/dev/null)" == "$1"* ]] \
+        && [[ "$(sed 's/.*) //' "/proc/$2/stat" 2>/dev/null | cut -d' ' -f1)" != Z ]]
+}
+
+# print "pid:comm" of every live (non-zombie) munge/SLURM daemon process
+list_daemons() {
+    local c p name st
+    for c in /proc/[0-9]*/comm; do
+        name="$(cat "$c" 2>/dev/null)" || continue
+        case "$name" in
+            munged|slurmctld*|slurmscriptd|slurmd|slurmd-wlm|slurmstepd) ;;
+            *) continue;;
+        esac
+        p="${c#/proc/}"; p="${p%/comm}"
+        st="$(sed 's/.*) //' "/proc/$p/stat" 2>/dev/null | cut -d' ' -f1)"
+        [[ -n "$st" && "$st" != Z ]] && echo "$p:$name"
+    done
 }
 
 if ! compgen -G "$PIDS/*.pid" >/dev/null; then
@@ -66,7 +82,12 @@ for name in slurmd slurmctld munged; do
 done
 
 # report (do not kill) anything SLURM/munge-like that is still around
-left="$(pgrep -a -x 'slurmd|slurmd-wlm|slurmctld|slurmctld-wlm|slurmstepd|munged' || true)"
+left=""
+for _ in 1 2 3 4 5; do
+    left="$(list_daemons)"
+    [[ -z "$left" ]] && break
+    sleep 1
+done
 if [[ -n "$left" ]]; then
     log "WARNING: still running (not started by start.sh or not stoppable):"
     echo "$left" | sed 's/^/    /'

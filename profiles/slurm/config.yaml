@@ -28,12 +28,23 @@ default-resources:
   # Memory per job in MB (sbatch --mem).
   mem_mb: 2000
 
-# Group jobs into fewer, larger SLURM jobs: with N components per group, up to
-# N independent jobs of the group "simulate" (rules with `group: "simulate"`)
-# are bundled into one sbatch job. Override on the command line with
-# `--group-components simulate=<n>`. Has no effect on local (non-cluster) runs.
+# Group jobs into fewer, larger SLURM jobs: up to N independent jobs of the
+# group "simulate" (rules with `group: "simulate"`) are bundled into one
+# sbatch job (saves queueing time and the ~4 s Snakemake start-up per job).
+# Override on the command line with `--group-components simulate=<n>`
+# (1 = no bundling). Has no effect on local (non-cluster) runs.
 group-components:
   simulate: 4
+
+# In SLURM mode --cores is NOT a global limit: it caps the CPUs of ONE SLURM
+# job (rules with more threads are scaled down to it) and the width of the
+# parallel layer of a group job. Keep it equal to the threads of the grouped
+# rules (1): the jobstep plugin (0.6.x) runs the members of a group job one
+# after another, so a group must request 1 CPU and n x runtime. Without it a
+# group of n 1-thread jobs requests n CPUs but only 1 x runtime (TIMEOUT risk)
+# and never starts if n exceeds the CPUs of a node. Raise it if a rule needs
+# more threads (and then use group-components 1 for it).
+cores: 1
 
 # Seconds to wait for output files to appear on the shared file system after
 # a job has finished (network file systems can lag behind).
@@ -42,8 +53,8 @@ latency-wait: 60
 # Re-submit a failed job this many times (e.g. node failures, preemption).
 retries: 1
 
-# Print the shell command of failed jobs (the SLURM log lies in
-# .snakemake/slurm_logs/<rule_or_group>/<wildcards>/<slurm_jobid>.log).
+# Print the shell command of every job (SLURM logs of failed jobs are kept in
+# .snakemake/slurm_logs/{rule_<rule>/<wildcards>|group_<group>_<rules>}/<slurm_jobid>.log).
 printshellcmds: true
 
 # Keep going with independent jobs when one job fails.

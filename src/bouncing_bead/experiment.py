@@ -27,7 +27,11 @@ import pandas as pd
 
 from .simulate import State, simulate, trajectory
 
-SAMPLES_PER_SETTING_NAME = "{step:03d}_{direction}_G{gamma:.3f}"
+RECORDING_PARQUET = {"compression": "zstd", "use_dictionary": ["signal"],
+                     "column_encoding": {"time_s": "BYTE_STREAM_SPLIT"}}
+"""Parquet options of the recordings: ~1 MB per 8 s at 60 kHz (the 16-bit codes take a
+dictionary; the uniform times compress once their bytes are split)."""
+RECORDING_NAME = "{step:03d}_{direction}_G{gamma:.3f}"
 
 
 # ------------------------------------------------------------------------------------------
@@ -217,30 +221,33 @@ def setting_seed(base, step, gamma):
 # ------------------------------------------------------------------------------------------
 # Files
 # ------------------------------------------------------------------------------------------
-def write_table(df, path):
+def write_table(df, path, **parquet_options):
     """Write ``df`` atomically (temporary name in the same directory, then os.replace):
-    Parquet via pyarrow, or CSV when the name ends in .csv."""
+    Parquet via pyarrow (``parquet_options`` go to pyarrow's write_table), or CSV when the
+    name ends in .csv."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
     if path.suffix == ".csv":
-        df.to_csv(tmp, index=False)
+        df.to_csv(tmp, index=False, float_format="%.10g")
     else:
-        df.to_parquet(tmp, engine="pyarrow", index=False)
+        df.to_parquet(tmp, engine="pyarrow", index=False, **parquet_options)
     os.replace(tmp, path)
 
 
 def recording_name(step, direction, gamma):
     """File stem of a setting's recording, e.g. ``007_down_G2.300``."""
-    return SAMPLES_PER_SETTING_NAME.format(step=step, direction=direction, gamma=gamma)
+    return RECORDING_NAME.format(step=step, direction=direction, gamma=gamma)
 
 
 def run_ramp(cfg, recording_paths, manifest_path, truth_collisions_path, truth_settings_path):
     """Run the whole synthetic experiment of the ``experiment`` config section.
 
     The bead is dropped from rest at ``ramp.h0`` (m above the plate's mean position) and
-    settles for ``ramp.settle`` s at the first Gamma; then each setting of ``gamma_ramp`` is
-    held for ``ramp.duration`` s, its state carried over to the next (``carry_state``).
+    settles for ``ramp.settle`` s at the first Gamma; then, for each setting of ``gamma_ramp``,
+    the state of the previous one is carried over (``carry_state``), a stuck bead is tapped
+    (``tap``, if ``ramp.kick_velocity`` > 0), the bead runs unrecorded for ``ramp.wait`` s and
+    is then recorded for ``ramp.duration`` s.
     Writes one recording per setting to ``recording_paths`` (in ramp order; CSV or Parquet by
     suffix), the manifest (what a user lists in the config: file, nu, gamma, direction, bead
     diameter and density) and, apart, the ground truth: every true collision and per-setting
@@ -264,10 +271,14 @@ def run_ramp(cfg, recording_paths, manifest_path, truth_collisions_path, truth_s
     manifest, truths, all_coll = [], [], []
     gamma_prev = gamma0
     kick = float(ramp.get("kick_velocity", 0.0))
+    n_wait = int(round(ramp.get("wait", 0.0) * nu))
     for row, path in zip(settings.itertuples(index=False), recording_paths, strict=True):
         state = carry_state(state, gamma_prev, row.gamma, eps)
         if state.stuck and kick > 0.0:
             state = tap(state, kick / (amplitude(row.gamma, nu, g) * omega))
+        if n_wait > 0:  # the lab waits after changing the amplitude, then records
+            state = simulate(row.gamma, eps, n_periods=n_wait, n_transient=0, state=state,
+                             max_events_per_period=400).final_state
         phase0 = state.phase
         coll, truth, state = simulate_setting(row.gamma, eps, nu, ramp["duration"], state,
                                               mass, g)
@@ -276,7 +287,7 @@ def run_ramp(cfg, recording_paths, manifest_path, truth_collisions_path, truth_s
         t, x = sensor_signal(coll["time_s"], coll["impulse_Ns"], row.gamma, nu, phase0,
                              sensor, ramp["duration"], rng)
         rec = pd.DataFrame({"time_s": t, "signal": x.astype(np.float32)})
-        write_table(rec, path)
+        write_table(rec, path, **RECORDING_PARQUET)
         common = {"step": row.step, "direction": row.direction, "gamma": row.gamma}
         manifest.append({"file": str(path), "nu": nu, **common,
                          "diameter": bead["diameter"], "density": bead["density"]})
@@ -288,3 +299,145 @@ def run_ramp(cfg, recording_paths, manifest_path, truth_collisions_path, truth_s
     write_table(coll[["step"] + [c for c in coll.columns if c != "step"]],
                 truth_collisions_path)
     write_table(pd.DataFrame(truths).assign(omega=omega, mass=mass), truth_settings_path)
+
+
+# ------------------------------------------------------------------------------------------
+# Scoring the analysis against the ground truth
+# ------------------------------------------------------------------------------------------
+def match_times(detected, true, tolerance):
+    """One-to-one matching of sorted ``detected`` to sorted ``true`` times within
+    ``tolerance`` (s), nearest first. Returns (i_detected, i_true) of the matched pairs."""
+    detected, true = np.asarray(detected, float), np.asarray(true, float)
+    if len(detected) == 0 or len(true) == 0:
+        return np.empty(0, int), np.empty(0, int)
+    j = np.clip(np.searchsorted(true, detected), 1, len(true) - 1) if len(true) > 1 else \
+        np.zeros(len(detected), int)
+    if len(true) > 1:
+        j = np.where(np.abs(true[j - 1] - detected) <= np.abs(true[j] - detected), j - 1, j)
+    err = np.abs(true[j] - detected)
+    order = np.argsort(err, kind="stable")
+    used_t, pairs = set(), []
+    for i in order:
+        if err[i] > tolerance:
+            break
+        if j[i] not in used_t:
+            used_t.add(int(j[i]))
+            pairs.append((int(i), int(j[i])))
+    pairs.sort()
+    if not pairs:
+        return np.empty(0, int), np.empty(0, int)
+    a, b = np.array(pairs).T
+    return a, b
+
+
+def score_detection(events, settings, truth_collisions, truth_settings, params, gain, g=9.81):
+    """Join the analysis with the ground truth: per-event matches, per-setting scores.
+
+    A detection matches a true collision within ``params['match_tolerance']`` (s). Missed
+    collisions are split into ``missed_close`` (less than ``params['dead_time']`` after the
+    previous true collision: chattering micro-bounces inside the ringing), ``missed_weak``
+    (pulse amplitude gain x impulse below the detection threshold) and ``missed_other``.
+    Adds the true <E>, the energy of Eq. (5) from the *true* collision times (what a perfect
+    detector would give), and the relative biases. Returns (events, settings).
+    """
+    tol, dead = float(params["match_tolerance"]), float(params["dead_time"])
+    ev_out, rows = [], []
+    truth_by_step = dict(tuple(truth_collisions.groupby("step")))
+    tset = truth_settings.set_index("step")
+    for s in settings.to_dict("records"):
+        step = s["step"]
+        ev = events[events["step"] == step].copy()
+        tc = truth_by_step.get(step, truth_collisions.iloc[0:0])
+        tt = tc["time_s"].to_numpy()
+        i_d, i_t = match_times(ev["time_s"].to_numpy(), tt, tol)
+        ev["true_time_s"] = np.nan
+        ev.iloc[i_d, ev.columns.get_loc("true_time_s")] = tt[i_t]
+        ev["timing_error_s"] = ev["time_s"] - ev["true_time_s"]
+        ev_out.append(ev)
+        missed = np.ones(len(tt), bool)
+        missed[i_t] = False
+        gap = np.diff(tt, prepend=-np.inf)
+        close = missed & (gap < dead)
+        weak = missed & ~close & (gain * tc["impulse_Ns"].to_numpy() < s["threshold"])
+        err = ev["timing_error_s"].to_numpy()[i_d]
+        tr = tset.loc[step]
+        e_true = float(tr["true_mean_E"])
+        e_perfect = detect_mean_energy(tt, s["mass"], g)
+        rows.append({
+            **s, "true_mean_E": e_true, "true_mean_E_u": e_true / s["energy_unit"],
+            "mean_E_eq5_true_times_u": e_perfect / s["energy_unit"],
+            "bias_eq5": s["mean_E_eq5"] / e_true - 1.0 if e_true > 0 else np.nan,
+            "bias_eq5_true_times": e_perfect / e_true - 1.0 if e_true > 0 else np.nan,
+            "bias_plate": s["mean_E_plate"] / e_true - 1.0 if e_true > 0 else np.nan,
+            "true_attractor": tr["attractor"], "true_stuck_fraction": tr["stuck_fraction"],
+            "n_true": len(tt), "n_matched": len(i_d), "n_missed": int(missed.sum()),
+            "n_false": len(ev) - len(i_d), "missed_close": int(close.sum()),
+            "missed_weak": int(weak.sum()), "missed_other": int((missed & ~close & ~weak).sum()),
+            "timing_error_mean_s": float(err.mean()) if len(err) else np.nan,
+            "timing_error_std_s": float(err.std()) if len(err) > 1 else np.nan,
+            "timing_error_max_s": float(np.abs(err).max()) if len(err) else np.nan,
+        })
+    return pd.concat(ev_out, ignore_index=True), pd.DataFrame(rows)
+
+
+def detect_mean_energy(times, mass, g):
+    """Eq. (5) on the flights between consecutive ``times`` (see ``detect.mean_energy``)."""
+    from .detect import mean_energy
+
+    return mean_energy(np.diff(np.asarray(times, float)), mass, g)
+
+
+PAPER_THRESHOLDS = [
+    # (transition, direction, paper Gamma, what is looked for)
+    ("lock_k2", "down", 1.5, "first setting locked on k = 2 on the way down"),
+    ("lock_k1", "down", 0.7, "first setting locked on k = 1 on the way down"),
+    ("stick", "down", 0.2, "first setting at rest (fewer flights than 1 per 10 periods)"),
+    ("leave_k1", "up", 1.07, "first setting not locked on k = 1 after being locked on the way up"),
+]
+
+
+def ramp_thresholds(settings):
+    """The transitions seen in the ramp vs the paper's (Fig. 3). ``settings`` is the energy
+    table (step, direction, gamma, locked_k, n_flights, nu, duration_s), in ramp order.
+    Columns: transition, direction, paper_gamma, observed_gamma (NaN: not seen),
+    previous_gamma (the setting before, so the threshold lies between the two), description."""
+    s = settings.sort_values("step")
+    rest = s["n_flights"] < 0.1 * s["nu"] * s["duration_s"]
+    out = []
+    for name, direction, paper, desc in PAPER_THRESHOLDS:
+        d = s[s["direction"] == direction]
+        r = rest[s["direction"] == direction]
+        if name == "lock_k2":
+            hit = d["locked_k"] == 2
+        elif name == "lock_k1":
+            hit = d["locked_k"] == 1
+        elif name == "stick":
+            hit = r
+        else:
+            was = (d["locked_k"] == 1).cummax().shift(fill_value=False)
+            hit = was & (d["locked_k"] != 1)
+        idx = np.flatnonzero(hit.to_numpy())
+        obs = prev = np.nan
+        if len(idx):
+            obs = float(d["gamma"].iloc[idx[0]])
+            prev = float(d["gamma"].iloc[idx[0] - 1]) if idx[0] > 0 else np.nan
+        out.append({"transition": name, "direction": direction, "paper_gamma": paper,
+                    "observed_gamma": obs, "previous_gamma": prev, "description": desc})
+    return pd.DataFrame(out)
+
+
+def run_scoring(events_path, settings_path, truth_collisions_path, truth_settings_path, params,
+                gain, g, events_out, energy_out, thresholds_out):
+    """Write the experiment's tables: per-event, per-setting (energy, scores) and thresholds.
+
+    Without ground truth (``truth_*_path`` None: real recordings) the score and true-energy
+    columns are left out."""
+    events = pd.read_parquet(events_path)
+    settings = pd.read_parquet(settings_path)
+    if truth_collisions_path is not None:
+        events, settings = score_detection(events, settings,
+                                           pd.read_parquet(truth_collisions_path),
+                                           pd.read_parquet(truth_settings_path), params, gain, g)
+    write_table(events, events_out)
+    write_table(settings, energy_out)
+    write_table(ramp_thresholds(settings), thresholds_out)

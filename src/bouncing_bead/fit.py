@@ -37,6 +37,7 @@ class FitChoices:
     exclude_attractors: tuple = ()
     ensemble: str = "mean"
     weights: str = "relative"
+    exclude_eps: tuple = ()
 
     @classmethod
     def from_config(cls, cfg):
@@ -48,8 +49,9 @@ class FitChoices:
                 raise ValueError(f"fit.gamma_range must be [low, high] with low < high, got "
                                  f"{cfg['gamma_range']!r}")
             kw["gamma_range"] = (lo, hi)
-        if "exclude_attractors" in cfg:
-            kw["exclude_attractors"] = tuple(cfg["exclude_attractors"])
+        for key in ("exclude_attractors", "exclude_eps"):
+            if key in cfg:
+                kw[key] = tuple(cfg[key])
         for key in ("ensemble", "weights"):
             if key in cfg:
                 kw[key] = cfg[key]
@@ -74,9 +76,14 @@ class Ensemble:
     @classmethod
     def from_runs(cls, runs, exclude_attractors=()):
         """Build from a DataFrame of runs (columns eps, nu_c, gamma, replicate, mean_H,
-        attractor): one row per point, one column per replicate."""
+        attractor): one row per point, one column per replicate.
+
+        Runs whose attractor is in ``exclude_attractors`` become NaN, at nu_c = 0 only: with
+        bead-bead events a run hops between attractors and its average includes them all (its
+        label only says where it was after its last event), so no such run is excluded."""
         runs = runs.copy()
-        runs.loc[runs["attractor"].isin(list(exclude_attractors)), "mean_H"] = np.nan
+        drop = runs["attractor"].isin(list(exclude_attractors)) & (runs["nu_c"] == 0)
+        runs.loc[drop, "mean_H"] = np.nan
         wide = runs.pivot_table(index=["eps", "nu_c", "gamma"], columns="replicate",
                                 values="mean_H", aggfunc="first", dropna=False)
         idx = wide.index.to_frame(index=False)
@@ -235,18 +242,27 @@ def fit_a_star(nu_c, a, a0, nu_c_star):
 # ------------------------------------------------------------------------------------------
 # All constants from the two sweeps
 # ------------------------------------------------------------------------------------------
+FREE_CONSTANTS = ["a0", "b", "Gamma_s0"]
+
+
+def free_constants(free: Ensemble, choices: FitChoices, index=None):
+    """a0, b, Gamma_s0 of Eq. (3) from the nu_c = 0 sweep, and its per-eps lines."""
+    h_free = free.statistic(choices.ensemble, index)
+    a0, b, gs0 = fit_eq3(free.eps, free.gamma, h_free, choices.gamma_range, choices.weights)
+    lines_free = line_fits(free.eps, free.nu_c, free.gamma, h_free, choices.gamma_range)
+    return {"a0": a0, "b": b, "Gamma_s0": gs0}, lines_free
+
+
 def constants(free: Ensemble, coll: Ensemble, choices: FitChoices, index_free=None,
               index_coll=None):
     """The six constants (dict) and the intermediate tables (dict of dicts of arrays).
 
     index_free / index_coll resample the replicates (bootstrap); None uses them as they are.
     """
-    h_free = free.statistic(choices.ensemble, index_free)
-    a0, b, gs0 = fit_eq3(free.eps, free.gamma, h_free, choices.gamma_range, choices.weights)
-    lines_free = line_fits(free.eps, free.nu_c, free.gamma, h_free, choices.gamma_range)
+    values, lines_free = free_constants(free, choices, index_free)
     h_coll = coll.statistic(choices.ensemble, index_coll)
     lines = line_fits(coll.eps, coll.nu_c, coll.gamma, h_coll, choices.gamma_range)
-    lines["a"] = lines["beta"] * denominator(lines["eps"], b)
+    lines["a"] = lines["beta"] * denominator(lines["eps"], values["b"])
     per_eps = {"eps": np.unique(lines["eps"])}
     per_eps["gamma_s0"] = np.full(len(per_eps["eps"]), np.nan)
     per_eps["nu_c_star"] = np.full(len(per_eps["eps"]), np.nan)
@@ -256,26 +272,32 @@ def constants(free: Ensemble, coll: Ensemble, choices: FitChoices, index_free=No
                                                                   lines["gamma_s"][sel])
     c, p = fit_power_law(1.0 - per_eps["eps"], per_eps["nu_c_star"])
     star_of_line = np.interp(lines["eps"], per_eps["eps"], per_eps["nu_c_star"])
-    a_star = fit_a_star(lines["nu_c"], lines["a"], a0, star_of_line)
-    values = {"a0": a0, "b": b, "Gamma_s0": gs0, "nu_c_star_prefactor": c,
-              "nu_c_star_exponent": p, "a_star": a_star}
+    a_star = fit_a_star(lines["nu_c"], lines["a"], values["a0"], star_of_line)
+    values.update({"nu_c_star_prefactor": c, "nu_c_star_exponent": p, "a_star": a_star})
     return values, {"lines_free": lines_free, "lines_collisions": lines, "per_eps": per_eps}
 
 
-def bootstrap(free: Ensemble, coll: Ensemble, choices: FitChoices, n_boot, seed):
-    """Constants refitted on ``n_boot`` resamples of the replicates at every point (the same
-    draw for every point of one resample is not assumed: each point draws its own)."""
-    rng = np.random.default_rng(np.random.SeedSequence([int(seed), 3]))
-    out = {k: np.full(n_boot, np.nan) for k in CONSTANTS}
+def bootstrap(free: Ensemble, coll: Ensemble | None, choices: FitChoices, n_boot, seed):
+    """Constants refitted on ``n_boot`` resamples of the replicates, each point drawing its own.
+
+    The free sweep's draws come from their own stream, so that the free constants of a joint
+    bootstrap (coll given) are the same numbers as those of the free-only one (coll None)."""
+    rng_f = np.random.default_rng(np.random.SeedSequence([int(seed), 3]))
+    rng_c = np.random.default_rng(np.random.SeedSequence([int(seed), 4]))
+    names = FREE_CONSTANTS if coll is None else CONSTANTS
+    out = {k: np.full(n_boot, np.nan) for k in names}
     for i in range(n_boot):
-        idx_f = rng.integers(0, free.mean_H.shape[1], size=free.mean_H.shape)
-        idx_c = rng.integers(0, coll.mean_H.shape[1], size=coll.mean_H.shape)
+        idx_f = rng_f.integers(0, free.mean_H.shape[1], size=free.mean_H.shape)
         try:
-            values, _ = constants(free, coll, choices, idx_f, idx_c)
+            if coll is None:
+                values, _ = free_constants(free, choices, idx_f)
+            else:
+                idx_c = rng_c.integers(0, coll.mean_H.shape[1], size=coll.mean_H.shape)
+                values, _ = constants(free, coll, choices, idx_f, idx_c)
         except (ValueError, np.linalg.LinAlgError):
             continue
-        for k, v in values.items():
-            out[k][i] = v
+        for k in names:
+            out[k][i] = values[k]
     return out
 
 
@@ -285,7 +307,7 @@ def verdict_table(values, boot, confidence=0.95, sigmas=2.0):
     paper_error^2), else 'disagrees'; 'undetermined' without a value)."""
     rows = []
     q = (1 - confidence) / 2
-    for k in CONSTANTS:
+    for k in values:
         v = values[k]
         bk = boot[k][np.isfinite(boot[k])]
         se = float(np.std(bk, ddof=1)) if len(bk) > 1 else math.nan

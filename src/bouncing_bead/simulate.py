@@ -20,7 +20,11 @@ STATUSES = {
     model.STATUS_EVENT_BUDGET: "event_budget",
     model.STATUS_ROOT_BUDGET: "root_budget",
 }
-EVENTS = {model.KIND_COLLISION: "collision", model.KIND_STICK: "stick", model.KIND_RELEASE: "release"}
+EVENTS = {
+    model.KIND_COLLISION: "collision",
+    model.KIND_STICK: "stick",
+    model.KIND_RELEASE: "release",
+}
 DEFAULT_H0_RANGE = (1.0, 10.0)
 
 

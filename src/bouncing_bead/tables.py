@@ -8,64 +8,72 @@ import pandas as pd
 from . import fit
 
 
-def ensembles(runs, choices):
-    """(free, collisions) Ensembles of the runs table under the given choices."""
-    out = []
-    for sweep in ("free", "collisions"):
-        sel = runs[runs["sweep"] == sweep]
-        if sel.empty:
-            raise ValueError(f"the runs table has no rows of sweep {sweep!r}")
-        out.append(fit.Ensemble.from_runs(sel, choices.exclude_attractors))
-    return tuple(out)
+def ensemble_of(runs, sweep, choices):
+    """The Ensemble of one sweep of the runs table under the given choices."""
+    sel = runs[(runs["sweep"] == sweep) & ~runs["eps"].isin(list(choices.exclude_eps))]
+    if sel.empty:
+        raise ValueError(f"the runs table has no rows of sweep {sweep!r}")
+    return fit.Ensemble.from_runs(sel, choices.exclude_attractors)
 
 
-def points_table(runs, choices):
-    """One row per (sweep, eps, nu_c, gamma): ensemble statistic, its standard error over the
-    seeds, the number of seeds, and the share of each attractor among them."""
-    rows = []
-    for sweep, ens in zip(("free", "collisions"), ensembles(runs, choices), strict=True):
-        sem, n = ens.spread()
-        rows.append(pd.DataFrame({"sweep": sweep, "eps": ens.eps, "nu_c": ens.nu_c,
-                                  "gamma": ens.gamma, "H": ens.statistic(choices.ensemble),
-                                  "sem": sem, "n_seeds": n}))
-    pts = pd.concat(rows, ignore_index=True)
-    share = (runs.groupby(["sweep", "eps", "nu_c", "gamma"])["attractor"]
+def points_table(runs, sweep, choices):
+    """One row per (eps, nu_c, gamma) of one sweep: ensemble statistic, its standard error
+    over the seeds, the number of seeds, and the share of each attractor among them."""
+    ens = ensemble_of(runs, sweep, choices)
+    sem, n = ens.spread()
+    pts = pd.DataFrame({"sweep": sweep, "eps": ens.eps, "nu_c": ens.nu_c, "gamma": ens.gamma,
+                        "H": ens.statistic(choices.ensemble), "sem": sem, "n_seeds": n})
+    sel = runs[runs["sweep"] == sweep]
+    share = (sel.groupby(["eps", "nu_c", "gamma"])["attractor"]
              .value_counts(normalize=True).unstack(fill_value=0.0))
     for name in ("chaotic", "periodic", "stuck"):
         if name not in share:
             share[name] = 0.0
     share = share[["chaotic", "periodic", "stuck"]].add_prefix("share_").reset_index()
-    return pts.merge(share, on=["sweep", "eps", "nu_c", "gamma"], how="left")
+    return pts.merge(share, on=["eps", "nu_c", "gamma"], how="left")
 
 
-def lines_table(intermediate):
-    """Per-line fits of both sweeps in one table."""
-    free = pd.DataFrame(intermediate["lines_free"]).assign(sweep="free")
-    coll = pd.DataFrame(intermediate["lines_collisions"]).assign(sweep="collisions")
-    cols = ["sweep", "eps", "nu_c", "n", "alpha", "beta", "se_beta", "gamma_s", "se_gamma_s",
-            "a"]
-    return pd.concat([free, coll], ignore_index=True).reindex(columns=cols)
+LINE_COLUMNS = ["sweep", "eps", "nu_c", "n", "alpha", "beta", "se_beta", "gamma_s",
+                "se_gamma_s", "a"]
+
+
+def fit_free_all(runs, fit_cfg, seed):
+    """What the free-sweep fit rule writes: constants a0, b, Gamma_s0 with bootstrap intervals
+    and verdicts, the per-eps lines, and the points."""
+    choices = fit.FitChoices.from_config(fit_cfg)
+    free = ensemble_of(runs, "free", choices)
+    values, lines = fit.free_constants(free, choices)
+    boot = fit.bootstrap(free, None, choices, int(fit_cfg["n_bootstrap"]), seed)
+    constants = pd.DataFrame(fit.verdict_table(values, boot, fit_cfg["confidence"],
+                                               fit_cfg["agreement_sigmas"]))
+    lines = pd.DataFrame(lines).assign(sweep="free").reindex(columns=LINE_COLUMNS)
+    return {"constants": constants, "lines": lines,
+            "points": points_table(runs, "free", choices)}
 
 
 def fit_all(runs, fit_cfg, sensitivity, seed):
-    """Everything the fit rule writes, as DataFrames: constants (with bootstrap intervals and
+    """What the full fit rule writes, as DataFrames: constants (with bootstrap intervals and
     the verdict), lines, per_eps (nu_c* per eps), points, sensitivity."""
     choices = fit.FitChoices.from_config(fit_cfg)
-    free, coll = ensembles(runs, choices)
+    free, coll = ensemble_of(runs, "free", choices), ensemble_of(runs, "collisions", choices)
     values, inter = fit.constants(free, coll, choices)
     boot = fit.bootstrap(free, coll, choices, int(fit_cfg["n_bootstrap"]), seed)
     constants = pd.DataFrame(fit.verdict_table(values, boot, fit_cfg["confidence"],
                                                fit_cfg["agreement_sigmas"]))
-    lines = lines_table(inter)
+    lines = pd.concat([pd.DataFrame(inter["lines_free"]).assign(sweep="free"),
+                       pd.DataFrame(inter["lines_collisions"]).assign(sweep="collisions")],
+                      ignore_index=True).reindex(columns=LINE_COLUMNS)
     per_eps = pd.DataFrame(inter["per_eps"])
     per_eps["nu_c_star_power_law"] = (values["nu_c_star_prefactor"]
                                       * (1 - per_eps["eps"]) ** values["nu_c_star_exponent"])
     sens_rows = [dict(variant="default", **values)]
     for variant in sensitivity:
-        ch = fit.FitChoices.from_config({k: v for k, v in variant.items() if k != "name"})
+        # a variant changes only the keys it names; the rest stays as in the config's fit
+        ch = fit.FitChoices.from_config(
+            {**fit_cfg, **{k: v for k, v in variant.items() if k != "name"}})
         try:
-            f2, c2 = ensembles(runs, ch)
-            v2, _ = fit.constants(f2, c2, ch)
+            v2, _ = fit.constants(ensemble_of(runs, "free", ch),
+                                  ensemble_of(runs, "collisions", ch), ch)
         except ValueError as err:
             v2 = {k: np.nan for k in fit.CONSTANTS}
             print(f"sensitivity variant {variant['name']!r} could not be fitted: {err}")
@@ -73,8 +81,10 @@ def fit_all(runs, fit_cfg, sensitivity, seed):
     sens = pd.DataFrame(sens_rows)
     for k in fit.CONSTANTS:
         sens[f"shift_{k}"] = sens[k] - values[k]
-    return {"constants": constants, "lines": lines, "per_eps": per_eps,
-            "points": points_table(runs, choices), "sensitivity": sens}
+    points = pd.concat([points_table(runs, s, choices) for s in ("free", "collisions")],
+                       ignore_index=True)
+    return {"constants": constants, "lines": lines, "per_eps": per_eps, "points": points,
+            "sensitivity": sens}
 
 
 def comparison_html(constants_csv, sensitivity_csv, per_eps_csv, provenance):

@@ -38,6 +38,7 @@ def job_params(wildcards):
 
 TABLES = [
     "results/tables/simulations.parquet",
+    "results/tables/constants_free.csv",
     "results/tables/constants.csv",
     "results/tables/lines.csv",
     "results/tables/nu_c_star.csv",

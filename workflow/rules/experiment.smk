@@ -1,2 +1,166 @@
-# Synthetic experiment branch (placeholder until issue 4 lands).
-EXPERIMENT_OUTPUTS = []
+# The paper's experiment (Figs. 2-3) in silico, or on a user's own recordings: generate the
+# ramp's recordings and ground truth, analyse the recordings (never reading the truth), score
+# the analysis against the truth, draw the figures.
+validate(config["experiment"], "../schemas/experiment.schema.yaml")
+
+EXP = config["experiment"]
+EXP_SYNTHETIC = EXP["source"] == "synthetic"
+EXP_SOURCES = PACKAGE_SOURCES + [
+    SRC + f for f in ("orbits.py", "experiment.py", "detect.py")
+]
+EXP_MANIFEST = "results/experiment/recordings.csv"
+EXP_TRUTH = {
+    "collisions": "results/experiment/truth/collisions.parquet",
+    "settings": "results/experiment/truth/settings.parquet",
+}
+
+
+def experiment_recordings():
+    """Recording files: the synthetic ramp's, or the user's from the config."""
+    if not EXP_SYNTHETIC:
+        return [r["file"] for r in EXP["recordings"]]
+    from bouncing_bead.experiment import gamma_ramp, recording_name
+
+    r = EXP["ramp"]
+    ext = EXP["sensor"]["format"]
+    return [
+        f"results/experiment/recordings/{recording_name(s.step, s.direction, s.gamma)}.{ext}"
+        for s in gamma_ramp(
+            r["gamma_max"], r["gamma_min"], r["step"], r["gamma_floor"]
+        ).itertuples()
+    ]
+
+
+EXP_RECORDINGS = experiment_recordings()
+EXP_FIGURES = [
+    f"results/figures/{name}.{ext}"
+    for name in ("fig2", "fig3", "experiment_detection")
+    for ext in ("png", "pdf")
+]
+EXPERIMENT_OUTPUTS = [
+    "results/tables/experiment_events.parquet",
+    "results/tables/experiment_energy.parquet",
+    "results/tables/experiment_thresholds.csv",
+] + EXP_FIGURES
+
+
+rule experiment:
+    input:
+        EXPERIMENT_OUTPUTS,
+
+
+if EXP_SYNTHETIC:
+
+    rule experiment_generate:
+        input:
+            EXP_SOURCES,
+        output:
+            recordings=EXP_RECORDINGS,
+            manifest=EXP_MANIFEST,
+            collisions=EXP_TRUTH["collisions"],
+            truth=EXP_TRUTH["settings"],
+        log:
+            "results/logs/experiment/generate.log",
+        benchmark:
+            "results/benchmarks/experiment/generate.tsv"
+        threads: 1
+        params:
+            experiment=EXP,
+        script:
+            "../scripts/experiment_generate.py"
+
+else:
+
+    rule experiment_manifest:
+        input:
+            EXP_RECORDINGS,
+        output:
+            EXP_MANIFEST,
+        log:
+            "results/logs/experiment/manifest.log",
+        params:
+            recordings=EXP["recordings"],
+        script:
+            "../scripts/experiment_manifest.py"
+
+
+rule experiment_analyse:
+    input:
+        EXP_SOURCES,
+        manifest=EXP_MANIFEST,
+        recordings=EXP_RECORDINGS,
+    output:
+        events="results/experiment/analysis/events.parquet",
+        settings="results/experiment/analysis/settings.parquet",
+    log:
+        "results/logs/experiment/analyse.log",
+    benchmark:
+        "results/benchmarks/experiment/analyse.tsv"
+    threads: 1
+    params:
+        detect=EXP["detect"],
+        eps=EXP["eps"],
+        g=EXP["g"],
+    script:
+        "../scripts/experiment_analyse.py"
+
+
+rule experiment_tables:
+    input:
+        EXP_SOURCES,
+        events=rules.experiment_analyse.output.events,
+        settings=rules.experiment_analyse.output.settings,
+        truth=list(EXP_TRUTH.values()) if EXP_SYNTHETIC else [],
+    output:
+        events="results/tables/experiment_events.parquet",
+        energy="results/tables/experiment_energy.parquet",
+        thresholds=report(
+            "results/tables/experiment_thresholds.csv",
+            caption="../report/experiment_thresholds.rst",
+            category="Experiment",
+        ),
+    log:
+        "results/logs/experiment/tables.log",
+    params:
+        truth=EXP_TRUTH if EXP_SYNTHETIC else None,
+        detect=EXP["detect"],
+        gain=EXP["sensor"]["gain"],
+        g=EXP["g"],
+    script:
+        "../scripts/experiment_tables.py"
+
+
+rule experiment_figures:
+    input:
+        SRC + "figures_experiment.py",
+        events=rules.experiment_tables.output.events,
+        energy=rules.experiment_tables.output.energy,
+        constants="results/tables/constants.csv",
+        truth=EXP_TRUTH["collisions"] if EXP_SYNTHETIC else [],
+        recordings=EXP_RECORDINGS,
+    output:
+        fig2=report(
+            multiext("results/figures/fig2", ".png", ".pdf"),
+            caption="../report/experiment_fig2.rst",
+            category="Experiment",
+        ),
+        fig3=report(
+            multiext("results/figures/fig3", ".png", ".pdf"),
+            caption="../report/experiment_fig3.rst",
+            category="Experiment",
+        ),
+        detection=report(
+            multiext("results/figures/experiment_detection", ".png", ".pdf"),
+            caption="../report/experiment_detection.rst",
+            category="Experiment",
+        ),
+    log:
+        "results/logs/experiment/figures.log",
+    benchmark:
+        "results/benchmarks/experiment/figures.tsv"
+    params:
+        eps=EXP["eps"],
+        figures=EXP["figures"],
+        truth=EXP_TRUTH["collisions"] if EXP_SYNTHETIC else None,
+    script:
+        "../scripts/experiment_figures.py"

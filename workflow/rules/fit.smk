@@ -1,5 +1,25 @@
-# Fits of Eq. (3) (a, b, Gamma_s), Eq. (7) (nu_c*) and Eq. (8) (a*), with bootstrap intervals,
-# the paper-vs-reproduction verdicts and the sensitivity to the open choices.
+# Fits of Eq. (3) (a, b, Gamma_s; free sweep alone, so that Fig. 1 needs no nu_c run), then
+# of Eq. (7) (nu_c*) and Eq. (8) (a*), with bootstrap intervals, the paper-vs-reproduction
+# verdicts and the sensitivity to the open choices.
+
+
+rule fit_free:
+    input:
+        FIT_SOURCES,
+        runs="results/tables/runs_free.parquet",
+    output:
+        constants="results/tables/constants_free.csv",
+        lines="results/tables/lines_free.csv",
+        points="results/tables/points_free.csv",
+    params:
+        fit=config["fit"],
+        seed=config.get("seed", 0),
+    log:
+        "results/logs/fit_free.log",
+    benchmark:
+        "results/benchmarks/fit_free.tsv"
+    script:
+        "../scripts/fit.py"
 
 
 rule fit:

@@ -1,5 +1,5 @@
-# Simulation jobs (one per sweep, eps and nu_c: a line of points over Gamma) and the table of
-# all runs.
+# Simulation jobs (one per sweep, eps and nu_c: a line of points over Gamma), the table of each
+# sweep, and the table of all runs.
 
 
 rule simulate:
@@ -23,9 +23,20 @@ rule simulate:
         "../scripts/simulate.py"
 
 
+rule aggregate_sweep:
+    input:
+        lambda w: sim_outputs(w.sweep),
+    output:
+        "results/tables/runs_{sweep}.parquet",
+    log:
+        "results/logs/aggregate_{sweep}.log",
+    script:
+        "../scripts/aggregate.py"
+
+
 rule aggregate:
     input:
-        sim_outputs(),
+        expand("results/tables/runs_{sweep}.parquet", sweep=pipeline.SWEEPS),
     output:
         "results/tables/simulations.parquet",
     log:

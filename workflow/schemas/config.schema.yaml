@@ -52,6 +52,10 @@ definitions:
         uniqueItems: true
         items: {enum: [chaotic, periodic, stuck]}
         description: attractors whose runs are left out of the ensemble averages
+      exclude_eps:
+        type: array
+        items: {type: number}
+        description: restitution coefficients left out of the fits (default none)
       ensemble: {enum: [mean, median], description: statistic over the seeds of one point}
       weights: {enum: [relative, absolute], description: residuals of the fit of Eq. (3)}
       n_bootstrap: {type: integer, minimum: 2, description: bootstrap resamples of the seeds}

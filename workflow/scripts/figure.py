@@ -6,7 +6,8 @@ from bouncing_bead.io import log_to
 
 def main(smk):
     with log_to(smk.log[0]):
-        draw(smk.wildcards.name, dict(smk.input), smk.params.figures,
+        inputs = {k: v for k, v in dict(smk.input).items() if k != "sources"}
+        draw(smk.wildcards.name, inputs, smk.params.figures,
              [smk.output.png, smk.output.pdf])
 
 

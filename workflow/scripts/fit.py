@@ -1,17 +1,21 @@
-"""Fit the constants and write the tables of the fit rule (bouncing_bead.tables.fit_all)."""
+"""Fit the constants and write the tables of the fit rules (bouncing_bead.tables): the free
+sweep alone when the rule has no sensitivity parameter, both sweeps otherwise."""
 
 import pandas as pd
 
 from bouncing_bead.io import log_to, write_csv
-from bouncing_bead.tables import fit_all
+from bouncing_bead.tables import fit_all, fit_free_all
 
 
 def main(smk):
     with log_to(smk.log[0]):
-        out = fit_all(pd.read_parquet(smk.input.runs), smk.params.fit, smk.params.sensitivity,
-                      smk.params.seed)
-        for key in ("constants", "lines", "per_eps", "points", "sensitivity"):
-            write_csv(out[key], smk.output[key])
+        runs = pd.read_parquet(smk.input.runs)
+        if hasattr(smk.params, "sensitivity"):
+            out = fit_all(runs, smk.params.fit, smk.params.sensitivity, smk.params.seed)
+        else:
+            out = fit_free_all(runs, smk.params.fit, smk.params.seed)
+        for key, table in out.items():
+            write_csv(table, smk.output[key])
         print(out["constants"].to_string())
 
 

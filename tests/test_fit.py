@@ -1,0 +1,104 @@
+"""Fits recover known constants from synthetic data built with the paper's equations."""
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from bouncing_bead import fit
+
+TRUE = dict(a0=3.1, b=5.0, Gamma_s0=0.7, nu_c_star_prefactor=2.0, nu_c_star_exponent=1.3,
+            a_star=1.2)
+
+
+def synthetic(noise=0.0, n_rep=6, seed=0):
+    """Ensembles of both sweeps generated from Eqs. (3), (7), (8) with the TRUE constants,
+    with multiplicative noise per replicate."""
+    rng = np.random.default_rng(seed)
+    gam = np.round(np.arange(1.0, 2.51, 0.1), 6)
+
+    def ens(eps_list, nu_list):
+        e, n, g = (a.ravel() for a in np.meshgrid(eps_list, nu_list, gam, indexing="ij"))
+        star = TRUE["nu_c_star_prefactor"] * (1 - e) ** TRUE["nu_c_star_exponent"]
+        gs = fit.eq7_gamma_s(n, TRUE["Gamma_s0"], star)
+        a = fit.eq8_a(n, TRUE["a0"], TRUE["a_star"], star)
+        h = fit.eq3_height(g, e, a, TRUE["b"], gs)
+        reps = h[:, None] * (1 + noise * rng.standard_normal((len(h), n_rep)))
+        return fit.Ensemble(e, n, g, reps)
+
+    free = ens([0.7, 0.8, 0.88, 0.95], [0.0])
+    coll = ens([0.7, 0.8, 0.88, 0.95], [0.0, 0.003, 0.01, 0.03, 0.1, 0.3, 1.0, 3.0])
+    return free, coll
+
+
+def test_line_fits_match_scipy_linregress():
+    rng = np.random.default_rng(1)
+    g = np.linspace(1, 2.5, 16)
+    h = -4.0 + 6.0 * g + rng.normal(0, 0.3, g.size)
+    out = fit.line_fits(np.full(16, 0.8), np.zeros(16), g, h, (1.0, 2.5))
+    ref = stats.linregress(g, h)
+    assert out["beta"][0] == pytest.approx(ref.slope, rel=1e-12)
+    assert out["alpha"][0] == pytest.approx(-ref.intercept, rel=1e-12)
+    assert out["se_beta"][0] == pytest.approx(ref.stderr, rel=1e-9)
+    assert out["gamma_s"][0] == pytest.approx(-ref.intercept / ref.slope, rel=1e-12)
+    # the range restriction drops the points outside it
+    out = fit.line_fits(np.full(16, 0.8), np.zeros(16), g, h, (1.5, 2.0))
+    assert out["n"][0] == np.sum((g >= 1.5 - 1e-9) & (g <= 2.0 + 1e-9))
+
+
+def test_constants_recovered_exactly_without_noise():
+    free, coll = synthetic(noise=0.0)
+    values, inter = fit.constants(free, coll, fit.FitChoices())
+    for k, v in TRUE.items():
+        assert values[k] == pytest.approx(v, rel=1e-6), k
+    np.testing.assert_allclose(inter["per_eps"]["nu_c_star"],
+                               2.0 * (1 - inter["per_eps"]["eps"]) ** 1.3, rtol=1e-6)
+
+
+def test_constants_recovered_with_noise_and_bootstrap_covers_truth():
+    free, coll = synthetic(noise=0.03, n_rep=8, seed=2)
+    choices = fit.FitChoices()
+    values, _ = fit.constants(free, coll, choices)
+    boot = fit.bootstrap(free, coll, choices, n_boot=60, seed=5)
+    rows = {r["constant"]: r for r in fit.verdict_table(values, boot)}
+    for k, v in TRUE.items():
+        r = rows[k]
+        assert r["se"] > 0
+        # the truth lies within 4 bootstrap standard errors of the estimate
+        assert abs(r["value"] - v) < 4 * r["se"] + 1e-9, (k, r["value"], r["se"])
+
+
+def test_free_bootstrap_is_the_same_inside_the_joint_one():
+    free, coll = synthetic(noise=0.02, n_rep=4, seed=3)
+    ch = fit.FitChoices()
+    only = fit.bootstrap(free, None, ch, 10, seed=9)
+    joint = fit.bootstrap(free, coll, ch, 10, seed=9)
+    for k in fit.FREE_CONSTANTS:
+        np.testing.assert_array_equal(only[k], joint[k])
+
+
+def test_median_and_exclusion_choices():
+    free, coll = synthetic(noise=0.0, n_rep=5)
+    h = free.mean_H.copy()
+    h[:, 0] = 1e6  # one wild replicate everywhere: the median ignores it, the mean does not
+    wild = fit.Ensemble(free.eps, free.nu_c, free.gamma, h)
+    v_med, _ = fit.free_constants(wild, fit.FitChoices(ensemble="median"))
+    v_mean, _ = fit.free_constants(wild, fit.FitChoices(ensemble="mean"))
+    assert v_med["a0"] == pytest.approx(TRUE["a0"], rel=1e-6)
+    assert abs(v_mean["a0"] - TRUE["a0"]) > 1.0
+
+
+def test_verdict_uses_the_combined_uncertainty():
+    boot = {k: np.array([v - 0.01, v, v + 0.01]) for k, v in TRUE.items()}
+    values = dict(TRUE)
+    values["a0"] = fit.PAPER["a0"][0] + 0.05  # within 2 sigma of the paper's 3.8 +- 0.1
+    values["b"] = fit.PAPER["b"][0] + 1.0  # far off the paper's 4.45 +- 0.02
+    rows = {r["constant"]: r for r in fit.verdict_table(values, boot, sigmas=2.0)}
+    assert rows["a0"]["verdict"] == "agrees"
+    assert rows["b"]["verdict"] == "disagrees"
+
+
+def test_bad_fit_choices_name_the_key():
+    with pytest.raises(ValueError, match="gamma_range"):
+        fit.FitChoices.from_config({"gamma_range": [2.0, 1.0]})
+    with pytest.raises(ValueError, match="ensemble"):
+        fit.FitChoices.from_config({"ensemble": "mode"})

@@ -1,0 +1,182 @@
+"""The workflow end to end on the CI config, through Snakemake's real local executor, in a
+temporary copy of the project; plus dry runs of partial targets and config checks."""
+
+import shutil
+import struct
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pyarrow.parquet as pq
+import pytest
+import yaml
+
+import bouncing_bead as bb
+from bouncing_bead import fit, pipeline
+
+ROOT = Path(__file__).resolve().parents[1]
+CI_CONFIG = yaml.safe_load((ROOT / "config/ci.yaml").read_text())
+COPIED = ["Snakefile", "workflow", "config", "profiles", "src"]
+
+
+def copy_project(dest):
+    for name in COPIED:
+        src = ROOT / name
+        if src.is_dir():
+            shutil.copytree(src, dest / name, ignore=shutil.ignore_patterns("__pycache__"))
+        else:
+            shutil.copy2(src, dest / name)
+    return dest
+
+
+def snakemake(cwd, *args, check=True, timeout=600):
+    cmd = [sys.executable, "-m", "snakemake", *args]
+    res = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=timeout)
+    if check and res.returncode != 0:
+        raise AssertionError(f"{cmd} failed:\n{res.stdout[-3000:]}\n{res.stderr[-3000:]}")
+    return res
+
+
+@pytest.fixture(scope="module")
+def ci_run(tmp_path_factory):
+    work = copy_project(tmp_path_factory.mktemp("ci_run"))
+    snakemake(work, "-j2", "--configfile", "config/ci.yaml")
+    return work
+
+
+def expected_runs(config, sweep):
+    s = config["sweeps"][sweep]
+    return (len(s["eps"]) * len(s["nu_c"]) * len(pipeline.gamma_grid(s["gamma"]))
+            * s["n_seeds"])
+
+
+def test_simulations_table_has_every_run_and_its_provenance(ci_run):
+    path = ci_run / "results/tables/simulations.parquet"
+    runs = pd.read_parquet(path)
+    for sweep in ("free", "collisions"):
+        assert (runs["sweep"] == sweep).sum() == expected_runs(CI_CONFIG, sweep)
+    assert (runs["status"] == "ok").all()
+    assert set(runs["attractor"]) <= {"chaotic", "periodic", "stuck"}
+    meta = {k.decode(): v.decode() for k, v in pq.read_schema(path).metadata.items()}
+    for key in ("bouncing_bead_version", "git_commit", "config_hash", "snakemake_version"):
+        assert meta[key]
+
+
+def test_rows_are_the_simulation_of_their_own_parameter_point(ci_run):
+    """Independent recomputation: seed from the point, then bb.simulate, bit for bit."""
+    runs = pd.read_parquet(ci_run / "results/tables/simulations.parquet")
+    sim = CI_CONFIG["simulation"]
+    for _, row in runs.sample(4, random_state=0).iterrows():
+        seed = bb.point_seed(row.eps, row.gamma, row.nu_c, row.replicate, base=CI_CONFIG["seed"])
+        assert int(row.seed) == seed
+        r = bb.simulate(row.gamma, row.eps, n_periods=int(row.n_periods), nu_c=row.nu_c,
+                        seed=seed, n_transient=sim["n_transient"], cutoff=sim["cutoff"],
+                        n_batches=sim["n_batches"], h0_range=tuple(sim["h0_range"]))
+        assert (r.mean_H, r.sem_H, r.n_collisions, r.attractor) == (
+            row.mean_H, row.sem_H, row.n_collisions, row.attractor)
+
+
+def test_constants_table_compares_every_constant_with_the_paper(ci_run):
+    const = pd.read_csv(ci_run / "results/tables/constants.csv")
+    assert list(const["constant"]) == list(fit.PAPER)
+    assert set(const["verdict"]) <= {"agrees", "disagrees", "undetermined"}
+    for row in const.itertuples():
+        assert (row.paper_value, row.paper_error) == fit.PAPER[row.constant]
+        if np.isfinite(row.value):
+            assert row.ci_low <= row.ci_high
+    free = pd.read_csv(ci_run / "results/tables/constants_free.csv").set_index("constant")
+    joint = const.set_index("constant")
+    for k in ("a0", "b", "Gamma_s0"):  # the same fit and the same bootstrap draws
+        assert free.loc[k, "value"] == pytest.approx(joint.loc[k, "value"], rel=1e-12)
+        assert free.loc[k, "se"] == pytest.approx(joint.loc[k, "se"], rel=1e-12)
+    sens = pd.read_csv(ci_run / "results/tables/sensitivity.csv")
+    assert list(sens["variant"]) == ["default"] + [v["name"] for v in CI_CONFIG["sensitivity"]]
+
+
+def test_figures_and_report_page_are_written(ci_run):
+    for name in ("fig1", "fig4", "fig5", "gamma_s_nu_c", "nu_c_star", "gamma_s_eps"):
+        png = ci_run / f"results/figures/{name}.png"
+        head = png.read_bytes()[:24]
+        assert head[:8] == b"\x89PNG\r\n\x1a\n"
+        width, height = struct.unpack(">II", head[16:24])
+        assert width > 300 and height > 300
+        assert (ci_run / f"results/figures/{name}.pdf").read_bytes()[:4] == b"%PDF"
+    html = (ci_run / "results/report/comparison.html").read_text()
+    assert "Provenance" in html and "config_hash" in html
+
+
+def test_second_run_has_nothing_to_do(ci_run):
+    res = snakemake(ci_run, "-n", "--configfile", "config/ci.yaml")
+    assert "Nothing to be done" in res.stdout + res.stderr
+
+
+def test_another_directory_and_one_core_give_identical_rows(ci_run, tmp_path):
+    other = copy_project(tmp_path)
+    snakemake(other, "-j1", "results/tables/simulations.parquet", "--configfile",
+              "config/ci.yaml")
+    a = pd.read_parquet(ci_run / "results/tables/simulations.parquet")
+    b = pd.read_parquet(other / "results/tables/simulations.parquet")
+    pd.testing.assert_frame_equal(a, b, check_exact=True)
+
+
+def jobs_of_dry_run(cwd, target):
+    out = snakemake(cwd, "-n", "-F", target, "--configfile", "config/ci.yaml").stdout
+    counts = {}
+    in_stats = False
+    for line in out.splitlines():
+        if line.startswith("Job stats"):
+            in_stats = True
+            continue
+        parts = line.split()
+        if in_stats and len(parts) == 2 and parts[1].isdigit():
+            if parts[0] == "total":
+                break
+            counts[parts[0]] = int(parts[1])
+    return counts
+
+
+@pytest.fixture(scope="module")
+def project(tmp_path_factory):
+    return copy_project(tmp_path_factory.mktemp("dry"))
+
+
+def test_fig1_needs_only_the_free_sweep(project):
+    jobs = jobs_of_dry_run(project, "results/figures/fig1.png")
+    n_free = len(CI_CONFIG["sweeps"]["free"]["eps"]) * len(CI_CONFIG["sweeps"]["free"]["nu_c"])
+    assert jobs == {"simulate": n_free, "aggregate_sweep": 1, "fit_free": 1, "figure": 1}
+
+
+@pytest.mark.parametrize("target", ["fig4", "constants"])
+def test_named_targets_build_the_fits(project, target):
+    jobs = jobs_of_dry_run(project, target)
+    assert jobs["simulate"] == len(pipeline.sweep_jobs(CI_CONFIG))
+    assert jobs["fit"] == 1 and "comparison" not in jobs
+
+
+def broken_config(tmp_path, edit):
+    cfg = yaml.safe_load((ROOT / "config/ci.yaml").read_text())
+    edit(cfg)
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    return path
+
+
+@pytest.mark.parametrize(
+    "edit,key",
+    [
+        (lambda c: c["sweeps"]["free"].update(n_seed=3), "n_seed"),
+        (lambda c: c["sweeps"]["free"].update(eps=[0.8, 1.2]), "1.2"),
+        (lambda c: c["sweeps"]["collisions"].update(eps=[]), "eps"),
+        (lambda c: c["sweeps"]["free"]["gamma"].update(step="fine"), "step"),
+        (lambda c: c["fit"].update(gamma_range=[2.0, 1.0]), "fit.gamma_range"),
+        (lambda c: c["figures"].update(fig4_eps=0.33), "figures.fig4_eps"),
+    ],
+)
+def test_bad_config_stops_before_any_job_naming_the_key(project, tmp_path, edit, key):
+    bad = broken_config(tmp_path, edit)
+    res = snakemake(project, "-n", "--configfile", str(bad), check=False)
+    assert res.returncode != 0
+    assert key in res.stdout + res.stderr
+    assert not (project / "results").exists()

@@ -1,0 +1,141 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+description: >
+  The `experiment:` section of the config: the synthetic experiment of Figs. 2-3 (a Gamma ramp
+  recorded by a simulated impact sensor), or a user's own recordings, and their analysis.
+  Physical quantities in SI units. Unknown keys are errors.
+type: object
+additionalProperties: false
+properties:
+  source:
+    type: string
+    enum: [synthetic, recordings]
+    default: synthetic
+    description: >
+      synthetic: simulate the ramp and record it (results/experiment/); recordings: analyse
+      the files listed under `recordings` instead (no ground truth, no scores).
+  seed:
+    type: integer
+    minimum: 0
+    default: 2003
+    description: base seed of the sensor noise (each setting's seed derives from it, its ramp step and Gamma)
+  g:
+    type: number
+    exclusiveMinimum: 0
+    default: 9.81
+    description: acceleration of gravity (m/s^2)
+  nu:
+    type: number
+    exclusiveMinimum: 0
+    default: 60.0
+    description: drive frequency of the synthetic ramp (Hz; the paper's Figs. 2-3 use 60)
+  eps:
+    type: number
+    minimum: 0
+    exclusiveMaximum: 1
+    default: 0.88
+    description: restitution coefficient of the simulated bead, and the eps of E_k, Gamma_k (Eq. 6) and Eq. (3) in fig3
+  bead:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: the simulated bead (its mass follows from diameter and density)
+    properties:
+      diameter: {type: number, exclusiveMinimum: 0, default: 0.010, description: "bead diameter (m)"}
+      density: {type: number, exclusiveMinimum: 0, default: 7800.0, description: "bead density (kg/m^3; steel)"}
+  ramp:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: the Gamma ramp of Fig. 3, a down-sweep then an up-sweep, the state carried over
+    properties:
+      gamma_max: {type: number, exclusiveMinimum: 0, default: 3.0, description: "first (and last) Gamma of the ramp"}
+      gamma_min: {type: number, minimum: 0, default: 0.0, description: "turning point of the ramp"}
+      step: {type: number, exclusiveMinimum: 0, default: 0.1, description: "Gamma step between settings"}
+      gamma_floor: {type: number, exclusiveMinimum: 0, default: 0.05, description: "smallest Gamma simulated (the model is undefined at Gamma = 0)"}
+      duration: {type: number, exclusiveMinimum: 0, default: 8.0, description: "recording time per setting (s); duration x nu must be whole"}
+      wait: {type: number, minimum: 0, default: 0.5, description: "unrecorded time after each change of amplitude (s)"}
+      settle: {type: number, minimum: 0, default: 2.0, description: "unrecorded time at the first Gamma after the drop (s)"}
+      h0: {type: number, exclusiveMinimum: 0, default: 0.005, description: "drop height above the plate's mean position (m), from rest"}
+      kick_velocity: {type: number, minimum: 0, default: 0.1, description: "upward velocity (m/s, relative to the plate) given to a stuck bead at each new setting; 0 = the pure model"}
+  sensor:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: the simulated impact sensor and converter
+    properties:
+      sampling_rate: {type: number, exclusiveMinimum: 0, default: 60000.0, description: "samples per second (Hz)"}
+      ring_frequency: {type: number, exclusiveMinimum: 0, default: 6000.0, description: "frequency of the ringing of each pulse (Hz)"}
+      ring_decay: {type: number, exclusiveMinimum: 0, default: 1.5e-4, description: "decay time of the ringing (s)"}
+      gain: {type: number, exclusiveMinimum: 0, default: 500.0, description: "pulse amplitude per unit impulse (V per N s)"}
+      pickup_per_gamma: {type: number, minimum: 0, default: 0.3, description: "amplitude of the plate-vibration pickup per unit Gamma (V)"}
+      pickup_harmonic2: {type: number, minimum: 0, default: 0.01, description: "relative amplitude of the pickup's second harmonic"}
+      noise_rms: {type: number, minimum: 0, default: 0.002, description: "white noise (V rms)"}
+      adc_bits: {type: integer, minimum: 8, maximum: 24, default: 16, description: "converter resolution (bits)"}
+      adc_range: {type: number, exclusiveMinimum: 0, default: 10.0, description: "converter range: it spans [-range, +range) V and clips outside"}
+      format: {type: string, enum: [parquet, csv], default: parquet, description: "file format of the synthetic recordings"}
+  recordings:
+    type: array
+    default: []
+    description: with source = recordings, the user's files and their settings (one entry per file)
+    items:
+      type: object
+      additionalProperties: false
+      required: [file, nu, gamma]
+      properties:
+        file: {type: string, description: "CSV or Parquet file with columns time_s and signal, uniformly sampled"}
+        nu: {type: number, exclusiveMinimum: 0, description: "drive frequency (Hz)"}
+        gamma: {type: number, minimum: 0, description: "peak acceleration of the setting"}
+        direction: {type: string, enum: [down, up, none], description: "sweep direction (fig3 symbols; thresholds)"}
+        mass: {type: number, exclusiveMinimum: 0, description: "bead mass (kg), or give diameter and density"}
+        diameter: {type: number, exclusiveMinimum: 0, description: "bead diameter (m)"}
+        density: {type: number, exclusiveMinimum: 0, description: "bead density (kg/m^3)"}
+  detect:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: analysis of the recordings (reads no ground truth)
+    properties:
+      n_harmonics: {type: integer, minimum: 1, default: 3, description: "harmonics of nu removed as vibration pickup"}
+      threshold_sigma: {type: number, exclusiveMinimum: 0, default: 6.0, description: "detection threshold in units of the matched filter's noise rms"}
+      dead_time: {type: number, exclusiveMinimum: 0, default: 1.0e-3, description: "minimum time between two detected collisions (s)"}
+      template_frequency: {type: number, exclusiveMinimum: 0, default: 6000.0, description: "ringing frequency of the matched filter (Hz; the sensor's calibration)"}
+      template_decay: {type: number, exclusiveMinimum: 0, default: 1.5e-4, description: "ringing decay time of the matched filter (s)"}
+      template_decays: {type: number, exclusiveMinimum: 0, default: 6.0, description: "template length in decay times"}
+      pickup_polarity: {type: number, enum: [-1, 1], default: 1, description: "+1 if the signal rises with the plate's upward acceleration (sets the plate phase)"}
+      min_samples_per_period: {type: number, exclusiveMinimum: 0, default: 100, description: "reject recordings sampled at fewer samples per plate period 1/nu"}
+      lock_tolerance: {type: number, exclusiveMinimum: 0, default: 0.02, description: "a flight is locked on k if |Delta_tau nu - k| < this"}
+      lock_fraction: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.9, description: "a setting is locked on k if such flights cover this fraction of the flight time"}
+      match_tolerance: {type: number, exclusiveMinimum: 0, default: 2.0e-4, description: "scoring: a detection matches a true collision within this time (s)"}
+  figures:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: what fig2 and the detection figure show
+    properties:
+      fig2:
+        type: array
+        description: settings shown in fig2, each the one nearest to gamma in that sweep direction
+        default:
+          - {gamma: 2.5, direction: down}
+          - {gamma: 1.5, direction: down}
+          - {gamma: 0.9, direction: down}
+          - {gamma: 0.9, direction: up}
+          - {gamma: 0.5, direction: up}
+        items:
+          type: object
+          additionalProperties: false
+          required: [gamma, direction]
+          properties:
+            gamma: {type: number, description: "Gamma of the setting"}
+            direction: {type: string, enum: [down, up, none], description: "its sweep direction"}
+      detection:
+        type: object
+        additionalProperties: false
+        description: the stretch of raw signal drawn in the detection figure
+        default: {gamma: 1.5, direction: down, start: 1.0, duration: 0.1}
+        properties:
+          gamma: {type: number, description: "setting nearest to this Gamma"}
+          direction: {type: string, enum: [down, up, none], description: "in this sweep direction"}
+          start: {type: number, minimum: 0, description: "start of the stretch (s)"}
+          duration: {type: number, exclusiveMinimum: 0, description: "length of the stretch (s)"}
+        required: [gamma, direction, start, duration]

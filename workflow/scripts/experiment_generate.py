@@ -1,0 +1,14 @@
+"""Simulate the Gamma ramp and write its recordings, manifest and ground truth."""
+
+from bouncing_bead.experiment import run_ramp
+from bouncing_bead.io import log_to
+
+
+def main(smk):
+    with log_to(smk.log[0]):
+        run_ramp(smk.params.experiment, list(smk.output.recordings), smk.output.manifest,
+                 smk.output.collisions, smk.output.truth)
+
+
+if __name__ == "__main__":
+    main(snakemake)  # noqa: F821 - injected by Snakemake

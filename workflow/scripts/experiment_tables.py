@@ -1,0 +1,16 @@
+"""Score the analysis against the ground truth (synthetic only) and write the tables."""
+
+from bouncing_bead.experiment import run_scoring
+from bouncing_bead.io import log_to
+
+
+def main(smk):
+    truth = smk.params.truth or {"collisions": None, "settings": None}
+    with log_to(smk.log[0]):
+        run_scoring(smk.input.events, smk.input.settings, truth["collisions"],
+                    truth["settings"], smk.params.detect, smk.params.gain, smk.params.g,
+                    smk.output.events, smk.output.energy, smk.output.thresholds)
+
+
+if __name__ == "__main__":
+    main(snakemake)  # noqa: F821 - injected by Snakemake
