@@ -14,6 +14,14 @@ validate(config, "workflow/schemas/config.schema.yaml")
 
 
 include: "workflow/rules/common.smk"
+
+
+wildcard_constraints:
+    sweep="free|collisions",
+    eps=r"[0-9.e+-]+",
+    nu_c=r"[0-9.e+-]+",
+
+
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/fit.smk"
 include: "workflow/rules/figures.smk"
@@ -24,10 +32,24 @@ include: "workflow/rules/report.smk"
 report: "workflow/report/workflow.rst"
 
 
+# Cheap steps stay on the submitting machine when an executor such as SLURM is used.
+localrules:
+    all,
+    aggregate_sweep,
+    aggregate,
+    fit_free,
+    fit,
+    constants,
+    figure,
+    comparison,
+    experiment_tables,
+    experiment_figures,
+
+
 rule all:
+    default_target: True
     input:
         TABLES,
         FIGURES,
         EXPERIMENT_OUTPUTS,
         "results/report/comparison.html",
-    default_target: True

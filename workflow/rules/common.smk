@@ -1,4 +1,4 @@
-# Helpers shared by the rule modules: config checks, job lists, package sources, provenance.
+# Helpers shared by the other modules: config checks, job lists, package sources.
 import bouncing_bead.pipeline as pipeline
 
 try:
@@ -7,18 +7,17 @@ except ValueError as err:
     raise WorkflowError(str(err)) from None
 
 
-wildcard_constraints:
-    sweep="free|collisions",
-    eps=r"[0-9.e+-]+",
-    nu_c=r"[0-9.e+-]+",
-
-
 # Snakemake tracks scripts, not the package they import: the package files each stage runs
 # are inputs of its rules, so a changed kernel reruns the simulations.
 SRC = "src/bouncing_bead/"
-SIM_SOURCES = [SRC + f for f in ("_jit.py", "model.py", "simulate.py", "seeds.py", "pipeline.py")]
-FIT_SOURCES = [SRC + f for f in ("fit.py", "tables.py", "io.py")]
-FIGURE_SOURCES = [SRC + "figures.py"]
+# Used only with --sdm conda; the default is the uv environment (see the env file).
+CONDA_ENV = "../envs/bouncing_bead.yaml"
+SIM_SOURCES = [
+    f"{SRC}{f}"
+    for f in ("_jit.py", "model.py", "simulate.py", "seeds.py", "pipeline.py")
+]
+FIT_SOURCES = [f"{SRC}{f}" for f in ("fit.py", "tables.py", "io.py")]
+FIGURE_SOURCES = [f"{SRC}figures.py"]
 PACKAGE_SOURCES = SIM_SOURCES
 
 SIM_JOBS = pipeline.sweep_jobs(config)
@@ -50,3 +49,25 @@ FIGURES = [
     for name in ("fig1", "fig4", "fig5", "gamma_s_nu_c", "nu_c_star", "gamma_s_eps")
     for ext in ("png", "pdf")
 ]
+
+
+def figure_inputs(wildcards):
+    if wildcards.name in ("fig1", "gamma_s_eps"):
+        return FREE_FIGURE_INPUTS
+    return COLLISION_FIGURE_INPUTS
+
+
+def experiment_recordings():
+    """Recording files: the synthetic ramp's, or the user's from the config."""
+    if config["experiment"]["source"] != "synthetic":
+        return [r["file"] for r in config["experiment"]["recordings"]]
+    from bouncing_bead.experiment import gamma_ramp, recording_name
+
+    r = config["experiment"]["ramp"]
+    ext = config["experiment"]["sensor"]["format"]
+    return [
+        f"results/experiment/recordings/{recording_name(s.step, s.direction, s.gamma)}.{ext}"
+        for s in gamma_ramp(
+            r["gamma_max"], r["gamma_min"], r["step"], r["gamma_floor"]
+        ).itertuples()
+    ]

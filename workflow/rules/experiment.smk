@@ -6,29 +6,13 @@ validate(config["experiment"], "../schemas/experiment.schema.yaml")
 EXP = config["experiment"]
 EXP_SYNTHETIC = EXP["source"] == "synthetic"
 EXP_SOURCES = PACKAGE_SOURCES + [
-    SRC + f for f in ("orbits.py", "experiment.py", "detect.py")
+    f"{SRC}{f}" for f in ("orbits.py", "experiment.py", "detect.py")
 ]
 EXP_MANIFEST = "results/experiment/recordings.csv"
 EXP_TRUTH = {
     "collisions": "results/experiment/truth/collisions.parquet",
     "settings": "results/experiment/truth/settings.parquet",
 }
-
-
-def experiment_recordings():
-    """Recording files: the synthetic ramp's, or the user's from the config."""
-    if not EXP_SYNTHETIC:
-        return [r["file"] for r in EXP["recordings"]]
-    from bouncing_bead.experiment import gamma_ramp, recording_name
-
-    r = EXP["ramp"]
-    ext = EXP["sensor"]["format"]
-    return [
-        f"results/experiment/recordings/{recording_name(s.step, s.direction, s.gamma)}.{ext}"
-        for s in gamma_ramp(
-            r["gamma_max"], r["gamma_min"], r["step"], r["gamma_floor"]
-        ).itertuples()
-    ]
 
 
 EXP_RECORDINGS = experiment_recordings()
@@ -63,6 +47,8 @@ if EXP_SYNTHETIC:
             "results/logs/experiment/generate.log",
         benchmark:
             "results/benchmarks/experiment/generate.tsv"
+        conda:
+            CONDA_ENV
         threads: 1
         params:
             experiment=EXP,
@@ -78,6 +64,8 @@ else:
             EXP_MANIFEST,
         log:
             "results/logs/experiment/manifest.log",
+        conda:
+            CONDA_ENV
         params:
             recordings=EXP["recordings"],
         script:
@@ -96,6 +84,8 @@ rule experiment_analyse:
         "results/logs/experiment/analyse.log",
     benchmark:
         "results/benchmarks/experiment/analyse.tsv"
+    conda:
+        CONDA_ENV
     threads: 1
     params:
         detect=EXP["detect"],
@@ -110,7 +100,8 @@ rule experiment_tables:
         EXP_SOURCES,
         events=rules.experiment_analyse.output.events,
         settings=rules.experiment_analyse.output.settings,
-        truth=list(EXP_TRUTH.values()) if EXP_SYNTHETIC else [],
+        truth_collisions=EXP_TRUTH["collisions"] if EXP_SYNTHETIC else [],
+        truth_settings=EXP_TRUTH["settings"] if EXP_SYNTHETIC else [],
     output:
         events="results/tables/experiment_events.parquet",
         energy="results/tables/experiment_energy.parquet",
@@ -121,8 +112,9 @@ rule experiment_tables:
         ),
     log:
         "results/logs/experiment/tables.log",
+    conda:
+        CONDA_ENV
     params:
-        truth=EXP_TRUTH if EXP_SYNTHETIC else None,
         detect=EXP["detect"],
         gain=EXP["sensor"]["gain"],
         g=EXP["g"],
@@ -132,7 +124,7 @@ rule experiment_tables:
 
 rule experiment_figures:
     input:
-        SRC + "figures_experiment.py",
+        f"{SRC}figures_experiment.py",
         events=rules.experiment_tables.output.events,
         energy=rules.experiment_tables.output.energy,
         constants="results/tables/constants.csv",
@@ -158,9 +150,10 @@ rule experiment_figures:
         "results/logs/experiment/figures.log",
     benchmark:
         "results/benchmarks/experiment/figures.tsv"
+    conda:
+        CONDA_ENV
     params:
         eps=EXP["eps"],
         figures=EXP["figures"],
-        truth=EXP_TRUTH["collisions"] if EXP_SYNTHETIC else None,
     script:
         "../scripts/experiment_figures.py"

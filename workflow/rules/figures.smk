@@ -15,12 +15,6 @@ COLLISION_FIGURE_INPUTS = dict(
 )
 
 
-def figure_inputs(wildcards):
-    if wildcards.name in ("fig1", "gamma_s_eps"):
-        return FREE_FIGURE_INPUTS
-    return COLLISION_FIGURE_INPUTS
-
-
 rule figure:
     input:
         unpack(figure_inputs),
@@ -32,12 +26,14 @@ rule figure:
             category="Figures",
         ),
         pdf="results/figures/{name}.pdf",
-    params:
-        figures=config["figures"],
     log:
         "results/logs/figures/{name}.log",
     wildcard_constraints:
         name="fig1|fig4|fig5|gamma_s_nu_c|nu_c_star|gamma_s_eps",
+    conda:
+        CONDA_ENV
+    params:
+        figures=config["figures"],
     script:
         "../scripts/figure.py"
 

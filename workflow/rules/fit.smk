@@ -11,13 +11,15 @@ rule fit_free:
         constants="results/tables/constants_free.csv",
         lines="results/tables/lines_free.csv",
         points="results/tables/points_free.csv",
-    params:
-        fit=config["fit"],
-        seed=config.get("seed", 0),
     log:
         "results/logs/fit_free.log",
     benchmark:
         "results/benchmarks/fit_free.tsv"
+    conda:
+        CONDA_ENV
+    params:
+        fit=config["fit"],
+        seed=config.get("seed", 0),
     script:
         "../scripts/fit.py"
 
@@ -40,14 +42,16 @@ rule fit:
             caption="../report/sensitivity.rst",
             category="Constants",
         ),
-    params:
-        fit=config["fit"],
-        sensitivity=config.get("sensitivity", []),
-        seed=config.get("seed", 0),
     log:
         "results/logs/fit.log",
     benchmark:
         "results/benchmarks/fit.tsv"
+    conda:
+        CONDA_ENV
+    params:
+        fit=config["fit"],
+        sensitivity=config.get("sensitivity", []),
+        seed=config.get("seed", 0),
     script:
         "../scripts/fit.py"
 

@@ -17,5 +17,7 @@ rule comparison:
         ),
     log:
         "results/logs/comparison.log",
+    conda:
+        CONDA_ENV
     script:
         "../scripts/comparison.py"

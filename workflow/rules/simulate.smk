@@ -7,18 +7,20 @@ rule simulate:
         SIM_SOURCES,
     output:
         "results/sims/{sweep}/eps{eps}_nuc{nu_c}.parquet",
-    params:
-        job=job_params,
     log:
         "results/logs/simulate/{sweep}/eps{eps}_nuc{nu_c}.log",
     benchmark:
         "results/benchmarks/simulate/{sweep}/eps{eps}_nuc{nu_c}.tsv"
+    group:
+        "simulate"
+    conda:
+        CONDA_ENV
     threads: 1
     resources:
         mem_mb=1000,
         runtime=30,
-    group:
-        "simulate"
+    params:
+        job=job_params,
     script:
         "../scripts/simulate.py"
 
@@ -30,6 +32,8 @@ rule aggregate_sweep:
         "results/tables/runs_{sweep}.parquet",
     log:
         "results/logs/aggregate_{sweep}.log",
+    conda:
+        CONDA_ENV
     script:
         "../scripts/aggregate.py"
 
@@ -41,5 +45,7 @@ rule aggregate:
         "results/tables/simulations.parquet",
     log:
         "results/logs/aggregate.log",
+    conda:
+        CONDA_ENV
     script:
         "../scripts/aggregate.py"

@@ -5,7 +5,8 @@ from bouncing_bead.io import log_to
 
 
 def main(smk):
-    truth = smk.params.truth or {"collisions": None, "settings": None}
+    truth = {"collisions": smk.input.truth_collisions or None,
+             "settings": smk.input.truth_settings or None}
     with log_to(smk.log[0]):
         run_scoring(smk.input.events, smk.input.settings, truth["collisions"],
                     truth["settings"], smk.params.detect, smk.params.gain, smk.params.g,
