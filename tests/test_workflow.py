@@ -1,6 +1,7 @@
 """The workflow end to end on the CI config, through Snakemake's real local executor, in a
 temporary copy of the project; plus dry runs of partial targets and config checks."""
 
+import os
 import shutil
 import struct
 import subprocess
@@ -31,9 +32,16 @@ def copy_project(dest):
     return dest
 
 
-def snakemake(cwd, *args, check=True, timeout=600):
+# The SLURM executor plugin probes `scontrol show config` when Snakemake starts; where the SLURM
+# client is installed but no controller answers, that costs ~9 s per call. Local runs do not use
+# SLURM, so they point it at an empty config, which makes scontrol fail at once.
+LOCAL_ENV = {**os.environ, "SLURM_CONF": "/dev/null"}
+
+
+def snakemake(cwd, *args, check=True, timeout=600, env=None):
     cmd = [sys.executable, "-m", "snakemake", *args]
-    res = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=timeout)
+    res = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=timeout,
+                         env=LOCAL_ENV if env is None else env)
     if check and res.returncode != 0:
         raise AssertionError(f"{cmd} failed:\n{res.stdout[-3000:]}\n{res.stderr[-3000:]}")
     return res

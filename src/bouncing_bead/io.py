@@ -12,6 +12,7 @@ import os
 import subprocess
 import tempfile
 from contextlib import contextmanager
+from glob import escape as glob_escape
 from pathlib import Path
 
 import pyarrow as pa
@@ -25,6 +26,10 @@ def atomic_path(path):
     path = Path(path)
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
+        # A writer of this same output that was killed (SIGKILL cannot be caught) left its
+        # temporary file behind: remove it, Snakemake runs one job per output at a time.
+        for stale in path.parent.glob(f".{glob_escape(path.name)}.*.tmp"):
+            stale.unlink(missing_ok=True)
         fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
         os.close(fd)
     except OSError as err:
@@ -128,3 +133,36 @@ def provenance(config, directory="."):
         "config_hash": config_hash(config),
         "snakemake_version": smk,
     }
+
+
+PROVENANCE_FIELDS = ("bouncing_bead_version", "git_commit", "config_hash", "snakemake_version")
+
+
+def file_sha256(path):
+    """SHA-256 of a file's bytes (hex)."""
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def write_provenance(tables, config, path, directory="."):
+    """Write the provenance of a set of tables to ``path`` (JSON, atomically): the four
+    fields of ``provenance``, the config itself, and per table its SHA-256 (so that anyone can
+    check that a file is the one described) and, for parquet, the provenance embedded in it.
+
+    CSV tables cannot carry metadata without breaking ``pd.read_csv(path)``; this file is
+    theirs. Returns the document written."""
+    doc = dict(provenance(config, directory))
+    entries = {}
+    for table in tables:
+        entry = {"sha256": file_sha256(table)}
+        if str(table).endswith(".parquet"):
+            meta = read_metadata(table)
+            entry["embedded"] = {k: meta[k] for k in PROVENANCE_FIELDS if k in meta}
+        entries[Path(table).name] = entry
+    doc["tables"] = entries
+    doc["config"] = config
+    write_text(json.dumps(doc, indent=2, sort_keys=True, default=str) + "\n", path)
+    return doc

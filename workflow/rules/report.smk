@@ -1,6 +1,35 @@
 # The comparison page of the HTML report: our constants beside the paper's, the sensitivity
 # table and the provenance of the run.
 
+# Every table under results/tables: the parquet ones carry their provenance in their metadata,
+# provenance.json records it for all of them (with their SHA-256), the CSV ones included.
+ALL_TABLES = list(
+    dict.fromkeys(
+        TABLES
+        + list(FREE_FIGURE_INPUTS.values())
+        + expand("results/tables/runs_{sweep}.parquet", sweep=pipeline.SWEEPS)
+        + [p for p in EXPERIMENT_OUTPUTS if p.startswith("results/tables/")]
+    )
+)
+
+
+rule provenance:
+    input:
+        FIT_SOURCES,
+        tables=ALL_TABLES,
+    output:
+        report(
+            "results/tables/provenance.json",
+            caption="../report/provenance.rst",
+            category="Constants",
+        ),
+    log:
+        "results/logs/provenance.log",
+    conda:
+        CONDA_ENV
+    script:
+        "../scripts/provenance.py"
+
 
 rule comparison:
     input:
@@ -8,7 +37,7 @@ rule comparison:
         constants="results/tables/constants.csv",
         sensitivity="results/tables/sensitivity.csv",
         per_eps="results/tables/nu_c_star.csv",
-        runs="results/tables/simulations.parquet",
+        provenance=rules.provenance.output[0],
     output:
         report(
             "results/report/comparison.html",

@@ -1,13 +1,17 @@
 """Write the paper-vs-reproduction page of the report (bouncing_bead.tables.comparison_html)."""
 
-from bouncing_bead.io import log_to, read_metadata, write_text
+import json
+from pathlib import Path
+
+from bouncing_bead.io import PROVENANCE_FIELDS, log_to, write_text
 from bouncing_bead.tables import comparison_html
 
 
 def main(smk):
     with log_to(smk.log[0]):
+        doc = json.loads(Path(smk.input.provenance).read_text())
         html = comparison_html(smk.input.constants, smk.input.sensitivity, smk.input.per_eps,
-                               read_metadata(smk.input.runs))
+                               {k: doc[k] for k in PROVENANCE_FIELDS})
         write_text(html, smk.output[0])
 
 
