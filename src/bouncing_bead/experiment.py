@@ -19,7 +19,6 @@ noise, quantised by the converter (and clipped at its range).
 from __future__ import annotations
 
 import math
-import os
 from pathlib import Path
 
 import numpy as np
@@ -222,17 +221,15 @@ def setting_seed(base, step, gamma):
 # Files
 # ------------------------------------------------------------------------------------------
 def write_table(df, path, **parquet_options):
-    """Write ``df`` atomically (temporary name in the same directory, then os.replace):
-    Parquet via pyarrow (``parquet_options`` go to pyarrow's write_table), or CSV when the
-    name ends in .csv."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    if path.suffix == ".csv":
-        df.to_csv(tmp, index=False, float_format="%.10g")
-    else:
-        df.to_parquet(tmp, engine="pyarrow", index=False, **parquet_options)
-    os.replace(tmp, path)
+    """Write ``df`` atomically (``io.atomic_path``): Parquet via pyarrow (``parquet_options``
+    go to pyarrow's write_table), or CSV when the name ends in .csv."""
+    from .io import atomic_path
+
+    with atomic_path(path) as tmp:
+        if Path(path).suffix == ".csv":
+            df.to_csv(tmp, index=False, float_format="%.10g")
+        else:
+            df.to_parquet(tmp, engine="pyarrow", index=False, **parquet_options)
 
 
 def recording_name(step, direction, gamma):

@@ -28,28 +28,46 @@ def _colors(n):
 
 
 def fig1(points, runs, constants, **_):
-    """<H_b> vs Gamma for each eps (nu_c = 0), every initial condition as a dot, the ensemble
-    as symbols, and Eq. (3) with the fitted a, b, Gamma_s."""
+    """<H_b> vs Gamma for each eps (nu_c = 0): every run as a dot (crosses: runs locked on a
+    periodic orbit or stuck), the fitted ensemble as symbols, Eq. (3) as lines; right, the same
+    rescaled by D(eps) = (1 - eps) + b (1 - eps)^2, on which Eq. (3) is one line a (Gamma -
+    Gamma_s) for every eps."""
     c = _constants(constants)
     pts = points[points["sweep"] == "free"]
     raw = runs[runs["sweep"] == "free"]
-    fig, ax = plt.subplots(figsize=(6.4, 4.8))
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11.0, 4.6))
     eps_values = sorted(pts["eps"].unique())
     for color, e in zip(_colors(len(eps_values)), eps_values, strict=True):
+        d = float(fit.denominator(e, c["b"]))
         r = raw[raw["eps"] == e]
-        ax.plot(r["gamma"], r["mean_H"], ".", ms=2, color=color, alpha=0.35)
+        locked = r["attractor"] != "chaotic"
+        for axis, scale in ((ax, 1.0), (bx, d)):
+            axis.plot(r.loc[~locked, "gamma"], scale * r.loc[~locked, "mean_H"], ".", ms=2,
+                      color=color, alpha=0.4)
+            axis.plot(r.loc[locked, "gamma"], scale * r.loc[locked, "mean_H"], "x", ms=2.5,
+                      color=color, alpha=0.5)
         p = pts[pts["eps"] == e]
-        ax.errorbar(p["gamma"], p["H"], yerr=p["sem"], fmt="o", ms=3.5, color=color,
+        ax.errorbar(p["gamma"], p["H"], yerr=p["sem"], fmt="o", ms=3, color=color,
                     label=f"$\\epsilon$ = {e:g}")
-        g = np.linspace(max(c["Gamma_s0"], p["gamma"].min()), p["gamma"].max(), 100)
+        bx.errorbar(p["gamma"], d * p["H"], yerr=d * p["sem"], fmt="o", ms=3, color=color)
+        g = np.linspace(c["Gamma_s0"], p["gamma"].max(), 100)
         ax.plot(g, fit.eq3_height(g, e, c["a0"], c["b"], c["Gamma_s0"]), "-", lw=1,
                 color=color)
-    ax.set_yscale("log")
+    g = np.linspace(c["Gamma_s0"], raw["gamma"].max(), 100)
+    bx.plot(g, c["a0"] * (g - c["Gamma_s0"]), "k-", lw=1.2, label="Eq. (3), fitted")
+    bx.plot(g, 3.8 * (g - 0.85), "k:", lw=1.2, label="Eq. (3), paper's a, Gamma_s")
     ax.set_xlabel(r"$\Gamma$")
     ax.set_ylabel(r"$\langle H_b \rangle$")
-    ax.set_title(f"Fig. 1: a = {c['a0']:.2f}, b = {c['b']:.2f}, "
-                 f"$\\Gamma_s$ = {c['Gamma_s0']:.3f} (lines, Eq. 3)", fontsize=9)
+    ax.set_ylim(0, None)
+    bx.set_xlabel(r"$\Gamma$")
+    bx.set_ylabel(r"$\langle H_b \rangle \, [(1-\epsilon) + b(1-\epsilon)^2]$")
+    bx.set_ylim(0, None)
     ax.legend(fontsize=7, ncol=2)
+    bx.legend(fontsize=7)
+    fig.suptitle(f"Fig. 1: a = {c['a0']:.2f}, b = {c['b']:.2f}, $\\Gamma_s$ = "
+                 f"{c['Gamma_s0']:.3f} (dots: runs, x: periodic or stuck; symbols: fitted "
+                 "ensemble)", fontsize=9)
+    fig.tight_layout()
     return fig
 
 

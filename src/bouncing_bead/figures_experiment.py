@@ -7,7 +7,6 @@ stem.pdf with matplotlib's Agg backend.
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import matplotlib
@@ -17,6 +16,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from .io import atomic_path  # noqa: E402
 from .orbits import energy_k, gamma_k  # noqa: E402
 
 PAPER_CONSTANTS = {"a0": 3.8, "b": 4.45, "Gamma_s0": 0.85}
@@ -24,13 +24,9 @@ PAPER_CONSTANTS = {"a0": 3.8, "b": 4.45, "Gamma_s0": 0.85}
 
 def _save(fig, stem):
     """Write stem.png and stem.pdf atomically."""
-    stem = Path(stem)
-    stem.parent.mkdir(parents=True, exist_ok=True)
     for ext in ("png", "pdf"):
-        final = stem.with_suffix(f".{ext}")
-        tmp = final.with_name(f".{final.stem}.tmp{os.getpid()}.{ext}")
-        fig.savefig(tmp, dpi=150, bbox_inches="tight")
-        os.replace(tmp, final)
+        with atomic_path(Path(stem).with_suffix(f".{ext}")) as tmp:
+            fig.savefig(tmp, format=ext, dpi=150, bbox_inches="tight")
     plt.close(fig)
 
 

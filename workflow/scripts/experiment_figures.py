@@ -8,8 +8,8 @@ def main(smk):
     stems = {k: smk.output[k][0].rsplit(".", 1)[0] for k in ("fig2", "fig3", "detection")}
     with log_to(smk.log[0]):
         make_figures(smk.input.events, smk.input.energy, smk.input.constants,
-                     smk.input.truth or None, smk.params.eps, smk.params.figures["fig2"], smk.params.figures["detection"],
-                     stems)
+                     smk.input.truth or None, smk.params.eps, smk.params.figures["fig2"],
+                     smk.params.figures["detection"], stems)
 
 
 if __name__ == "__main__":
