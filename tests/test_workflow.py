@@ -23,6 +23,7 @@ COPIED = ["Snakefile", "workflow", "config", "profiles", "src"]
 
 
 def copy_project(dest):
+    dest.mkdir(parents=True, exist_ok=True)
     for name in COPIED:
         src = ROOT / name
         if src.is_dir():

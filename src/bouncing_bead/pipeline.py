@@ -97,7 +97,7 @@ def job_params(config, sweep, eps, nu_c):
 def run_sweep_job(job, output, threads=1, log=print):
     """Simulate one line of points and write it to ``output`` (parquet, atomically)."""
     from .io import write_parquet
-    from .simulate import simulate_columns
+    from .simulate import SimulationBudgetError, simulate_columns
 
     n_g, n_r = len(job["gamma"]), job["n_seeds"]
     gamma = np.repeat(np.asarray(job["gamma"], dtype=float), n_r)
@@ -115,9 +115,18 @@ def run_sweep_job(job, output, threads=1, log=print):
         "cutoff": np.full(len(gamma), job["cutoff"]),
     }
     t0 = time.perf_counter()
-    res = simulate_columns(cols, threads=threads, h0_range=tuple(job["h0_range"]),
-                           n_batches=job["n_batches"],
-                           max_events_per_period=job["max_events_per_period"])
+    try:
+        res = simulate_columns(cols, threads=threads, h0_range=tuple(job["h0_range"]),
+                               n_batches=job["n_batches"],
+                               max_events_per_period=job["max_events_per_period"])
+    except SimulationBudgetError as err:
+        # The workflow's user changes the config, not the call: say which keys.
+        raise SimulationBudgetError(
+            f"sweeps.{job['sweep']} job eps={job['eps']:g}, nu_c={job['nu_c']:g} (nothing "
+            f"written to {output}): {err}. In the config, raise "
+            f"simulation.max_events_per_period (now {job['max_events_per_period']:g}) or "
+            f"simulation.cutoff (now {job['cutoff']:g}), or leave this point out of "
+            f"sweeps.{job['sweep']}") from None
     kernel = time.perf_counter() - t0
     res["sweep"] = np.full(len(gamma), job["sweep"])
     write_parquet(res, output, {"kernel_seconds": f"{kernel:.6f}"})
