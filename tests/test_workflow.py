@@ -189,3 +189,11 @@ def test_bad_config_stops_before_any_job_naming_the_key(project, tmp_path, edit,
     assert res.returncode != 0
     assert key in res.stdout + res.stderr
     assert not (project / "results").exists()
+
+
+def test_html_report_holds_every_figure_and_table(ci_run):
+    snakemake(ci_run, "--report", "results/report.html", "--configfile", "config/ci.yaml")
+    html = (ci_run / "results/report.html").read_text(errors="replace")
+    for name in ("fig1.png", "fig4.png", "fig5.png", "fig2", "fig3", "constants.csv",
+                 "sensitivity.csv", "comparison.html"):
+        assert name in html, name
