@@ -52,30 +52,13 @@ for b in munged slurmctld slurmd sinfo sbatch scontrol setpriv; do
     command -v "$b" >/dev/null || { echo "start.sh: $b missing; run .ci/slurm/install.sh" >&2; exit 1; }
 done
 
+# shellcheck source=lib.sh
+source "$HERE/lib.sh"
+
 # pid_alive NAME -> 0 if the PID recorded for NAME is running as NAME
 pid_alive() {
-    local f="$PIDS/$1.pid" pid
-    [[ -s "$f" ]] || return 1
-    pid="$(cat "$f")"
-    [[ -r "/proc/$pid/comm" ]] || return 1
-    [[ "$(cat "/proc/$pid/comm" 2>/dev/null)" == "$1"* ]] || return 1
-    # a zombie (killed, not yet reaped) is not alive
-    [[ "$(sed 's/.*) //' "/proc/$pid/stat" 2>/dev/null | cut -d' ' -f1)" != Z ]]
-}
-
-# print "pid:comm" of every live (non-zombie) munge/SLURM daemon process
-list_daemons() {
-    local c p name st
-    for c in /proc/[0-9]*/comm; do
-        name="$(cat "$c" 2>/dev/null)" || continue
-        case "$name" in
-            munged|slurmctld*|slurmscriptd|slurmd|slurmd-wlm|slurmstepd) ;;
-            *) continue;;
-        esac
-        p="${c#/proc/}"; p="${p%/comm}"
-        st="$(sed 's/.*) //' "/proc/$p/stat" 2>/dev/null | cut -d' ' -f1)"
-        [[ -n "$st" && "$st" != Z ]] && echo "$p:$name"
-    done
+    local f="$PIDS/$1.pid"
+    [[ -s "$f" ]] && alive "$1" "$(cat "$f")"
 }
 
 # launch NAME PIDFILE OUT CMD... : start CMD detached (own session), then

@@ -556,16 +556,19 @@ def run_one(params, seed, out_f, out_i, rec_t, rec_theta, rec_vin, rec_vout, rec
 
 
 @jit
+def _run_row_unrecorded(params, seed, out_f, out_i):
+    """One parameter row without an event record (the batch entry points)."""
+    no_rec_f = np.empty(0, dtype=np.float64)
+    no_rec_i = np.empty(0, dtype=np.int64)
+    _run_row(params, seed, out_f, out_i, no_rec_f, no_rec_f, no_rec_f, no_rec_f, no_rec_i, 0)
+
+
+@jit
 def run_rows(params, seeds, out_f, out_i):
     """Serial loop over the rows of ``params``: the same numbers as ``run_many``, without the
     start-up cost of the parallel runtime (for one-thread jobs)."""
-    no_rec_f = np.empty(0, dtype=np.float64)
-    no_rec_i = np.empty(0, dtype=np.int64)
     for i in range(params.shape[0]):
-        _run_row(
-            params[i], seeds[i], out_f[i], out_i[i],
-            no_rec_f, no_rec_f, no_rec_f, no_rec_f, no_rec_i, 0,
-        )
+        _run_row_unrecorded(params[i], seeds[i], out_f[i], out_i[i])
 
 
 @jit_parallel
@@ -574,10 +577,5 @@ def run_many(params, seeds, out_f, out_i):
 
     Each point seeds its own generator from ``seeds[i]``, so the results do not depend on which
     thread runs which point, nor on their order."""
-    no_rec_f = np.empty(0, dtype=np.float64)
-    no_rec_i = np.empty(0, dtype=np.int64)
     for i in prange(params.shape[0]):
-        _run_row(
-            params[i], seeds[i], out_f[i], out_i[i],
-            no_rec_f, no_rec_f, no_rec_f, no_rec_f, no_rec_i, 0,
-        )
+        _run_row_unrecorded(params[i], seeds[i], out_f[i], out_i[i])
