@@ -213,7 +213,8 @@ def _result(params, seed, state, out_f, out_i):
 
 def _budget_message(status, gamma, eps, nu_c, budget_note):
     return (
-        f"simulation at gamma={gamma!r}, eps={eps!r}, nu_c={nu_c!r} stopped early: {status} "
+        f"simulation at gamma={float(gamma):g}, eps={float(eps):g}, nu_c={float(nu_c):g} "
+        f"stopped early: {status} "
         f"({budget_note}). Chattering at eps close to 1 needs ~log(cutoff)/log(eps) collisions "
         "per cycle: raise max_events_per_period or the cutoff, or pass allow_incomplete=True"
     )
