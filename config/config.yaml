@@ -28,7 +28,7 @@ sweeps:
     eps: [0.70, 0.80, 0.88, 0.90, 0.95]
     nu_c: [0.0, 0.003, 0.01, 0.03, 0.1, 0.3, 1.0, 3.0, 10.0]
     gamma: {start: 1.0, stop: 2.5, step: 0.1}
-    n_periods: 50000        # the paper does not say; half of Fig. 1's keeps the run short
+    n_periods: 100000       # the paper does not say; as for Fig. 1
     n_seeds: 8
 
 # Fits. The paper does not state its fit ranges, its initial conditions or how coexisting

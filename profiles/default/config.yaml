@@ -5,3 +5,5 @@ rerun-incomplete: true     # after a crash, redo jobs whose outputs were left in
 keep-going: false
 latency-wait: 5
 show-failed-logs: true
+force-use-threads: true     # run: jobs (the simulations) in threads of this process, not in new
+                           # interpreters: the package is imported once (see rule simulate)

@@ -136,6 +136,25 @@ def run_sweep_job(job, output, threads=1, log=print):
     return res
 
 
+def run_sweep_job_logged(job, output, log_path, threads=1):
+    """``run_sweep_job`` writing its report, or the traceback of its failure, to ``log_path``.
+
+    The workflow calls this from a ``run:`` block, in a thread of the Snakemake process (the
+    default profile sets force-use-threads): the package is imported once per workflow instead
+    of once per job, and the kernels release the GIL. So it never touches sys.stdout, which
+    the other thread shares."""
+    import traceback
+    from pathlib import Path
+
+    Path(log_path).parent.mkdir(parents=True, exist_ok=True)
+    with open(log_path, "w") as fh:
+        try:
+            run_sweep_job(job, output, threads=threads, log=lambda msg: print(msg, file=fh))
+        except BaseException:
+            traceback.print_exc(file=fh)
+            raise
+
+
 RUN_COLUMNS = [
     "sweep", "eps", "nu_c", "gamma", "replicate", "seed", "n_periods", "n_transient", "cutoff",
     "mean_H", "sem_H", "n_collisions", "n_bead_events", "n_rejected_renewals", "stuck_fraction",

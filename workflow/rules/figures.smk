@@ -22,7 +22,7 @@ rule figure:
     output:
         png=report(
             "results/figures/{name}.png",
-            caption="../report/{name}.rst",
+            caption="../report/figure.rst",
             category="Figures",
         ),
         pdf="results/figures/{name}.pdf",

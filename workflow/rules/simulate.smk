@@ -3,6 +3,9 @@
 
 
 rule simulate:
+    # A one-call run: block, not a script: with force-use-threads (profiles/default) it runs in
+    # a thread of Snakemake itself, which saves the ~2 s of interpreter start and imports that a
+    # script job pays, 52 times in the full config (see README, Speed).
     input:
         SIM_SOURCES,
     output:
@@ -13,16 +16,14 @@ rule simulate:
         "results/benchmarks/simulate/{sweep}/eps{eps}_nuc{nu_c}.tsv"
     group:
         "simulate"
-    conda:
-        CONDA_ENV
     threads: 1
     resources:
         mem_mb=1000,
         runtime=30,
     params:
         job=job_params,
-    script:
-        "../scripts/simulate.py"
+    run:
+        pipeline.run_sweep_job_logged(params.job, output[0], log[0], threads=threads)
 
 
 rule aggregate_sweep:
