@@ -42,6 +42,7 @@ localrules:
     constants,
     figure,
     comparison,
+    provenance,
     experiment_tables,
     experiment_figures,
 
