@@ -197,3 +197,30 @@ def test_html_report_holds_every_figure_and_table(ci_run):
     for name in ("fig1.png", "fig4.png", "fig5.png", "fig2", "fig3", "constants.csv",
                  "sensitivity.csv", "comparison.html"):
         assert name in html, name
+
+
+def test_recordings_given_as_user_files_give_the_synthetic_runs_energies(ci_run, tmp_path):
+    """The real-recordings path: the CI run's synthetic recordings, copied to a user's data
+    directory and listed in the config with their settings, are analysed like the synthetic
+    ones (same detection, same Eq. (5) energies), without any ground truth."""
+    user = copy_project(tmp_path / "user")
+    manifest = pd.read_csv(ci_run / "results/experiment/recordings.csv")
+    entries = []
+    for row in manifest.itertuples():
+        dest = user / "data" / Path(row.file).name
+        dest.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(ci_run / row.file, dest)
+        entries.append({"file": f"data/{dest.name}", "nu": float(row.nu),
+                        "gamma": float(row.gamma), "direction": row.direction,
+                        "diameter": float(row.diameter), "density": float(row.density)})
+    cfg = yaml.safe_load((ROOT / "config/ci.yaml").read_text())
+    cfg["experiment"].update(source="recordings", recordings=entries)
+    (user / "config/user.yaml").write_text(yaml.safe_dump(cfg))
+    snakemake(user, "-j2", "results/tables/experiment_energy.parquet", "--configfile",
+              "config/user.yaml")
+    assert not (user / "results/experiment/truth").exists()
+    ours = pd.read_parquet(user / "results/tables/experiment_energy.parquet")
+    synth = pd.read_parquet(ci_run / "results/tables/experiment_energy.parquet")
+    assert len(ours) == len(synth) == len(entries)
+    for col in ("gamma", "n_detected", "mean_E_eq5", "mean_E_plate", "locked_k"):
+        np.testing.assert_array_equal(ours[col].to_numpy(), synth[col].to_numpy(), err_msg=col)
