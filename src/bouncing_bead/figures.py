@@ -71,7 +71,7 @@ def fig1(points, runs, constants, **_):
     return fig
 
 
-def _collision_axes(ax, pts, eps, nu_values, c, per_eps, dashed):
+def _collision_axes(ax, pts, eps, nu_values, c, dashed):
     for color, nu in zip(_colors(len(nu_values)), nu_values, strict=True):
         p = pts[(pts["eps"] == eps) & (pts["nu_c"] == nu)]
         ax.errorbar(p["gamma"], p["H"], yerr=p["sem"], fmt="o", ms=3.5, color=color,
@@ -86,19 +86,19 @@ def _collision_axes(ax, pts, eps, nu_values, c, per_eps, dashed):
     ax.set_ylabel(r"$\langle H_b \rangle$")
 
 
-def fig4(points, constants, per_eps, params, **_):
+def fig4(points, constants, params, **_):
     """<H_b> vs Gamma at one eps for every nu_c of the sweep."""
     pts = points[points["sweep"] == "collisions"]
     eps = params["fig4_eps"]
     nus = sorted(pts.loc[np.isclose(pts["eps"], eps), "nu_c"].unique())
     fig, ax = plt.subplots(figsize=(6.4, 4.8))
-    _collision_axes(ax, pts, eps, nus, _constants(constants), per_eps, dashed=False)
+    _collision_axes(ax, pts, eps, nus, _constants(constants), dashed=False)
     ax.set_title(f"Fig. 4: $\\epsilon$ = {eps:g}")
     ax.legend(fontsize=7)
     return fig
 
 
-def fig5(points, constants, per_eps, params, **_):
+def fig5(points, constants, params, **_):
     """Simulations (symbols) and Eq. (3) with Gamma_s from Eq. (7) and a from Eq. (8), with the
     fitted nu_c* power law (dashed), one panel per eps."""
     pts = points[points["sweep"] == "collisions"]
@@ -107,7 +107,7 @@ def fig5(points, constants, per_eps, params, **_):
     fig, axes = plt.subplots(1, len(eps_values), figsize=(4.0 * len(eps_values), 4.0),
                              squeeze=False)
     for ax, e in zip(axes[0], eps_values, strict=True):
-        _collision_axes(ax, pts, e, params["fig5_nu_c"], c, per_eps, dashed=True)
+        _collision_axes(ax, pts, e, params["fig5_nu_c"], c, dashed=True)
         ax.set_title(f"$\\epsilon$ = {e:g}")
     axes[0][0].legend(fontsize=7)
     fig.suptitle("Fig. 5: simulations and Eqs. (3), (7), (8)")

@@ -314,7 +314,7 @@ TABLE_DEFAULTS = {
 def simulate_columns(columns, *, threads=None, h0_range=DEFAULT_H0_RANGE, n_batches=20,
                      max_events_per_period=2000, allow_incomplete=False):
     """Like ``simulate_many``, on a mapping of equal-length columns, returning a dict of numpy
-    arrays (no pandas: the workflow's simulation jobs import only numpy, numba and pyarrow).
+    arrays (no pandas: the workflow's simulation jobs need only numpy, numba and pyarrow).
 
     ``threads``: None uses numba's default thread count; 1 runs the serial kernel.
     """

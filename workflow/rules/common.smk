@@ -18,7 +18,6 @@ SIM_SOURCES = [
 ]
 FIT_SOURCES = [f"{SRC}{f}" for f in ("fit.py", "tables.py", "io.py")]
 FIGURE_SOURCES = [f"{SRC}figures.py"]
-PACKAGE_SOURCES = SIM_SOURCES
 
 SIM_JOBS = pipeline.sweep_jobs(config)
 
@@ -49,6 +48,20 @@ FIGURES = [
     for name in ("fig1", "fig4", "fig5", "gamma_s_nu_c", "nu_c_star", "gamma_s_eps")
     for ext in ("png", "pdf")
 ]
+
+
+FREE_FIGURE_INPUTS = dict(
+    points="results/tables/points_free.csv",
+    constants="results/tables/constants_free.csv",
+    lines="results/tables/lines_free.csv",
+    runs="results/tables/runs_free.parquet",
+)
+COLLISION_FIGURE_INPUTS = dict(
+    points="results/tables/points.csv",
+    constants="results/tables/constants.csv",
+    lines="results/tables/lines.csv",
+    per_eps="results/tables/nu_c_star.csv",
+)
 
 
 def figure_inputs(wildcards):

@@ -5,7 +5,7 @@ validate(config["experiment"], "../schemas/experiment.schema.yaml")
 
 EXP = config["experiment"]
 EXP_SYNTHETIC = EXP["source"] == "synthetic"
-EXP_SOURCES = PACKAGE_SOURCES + [
+EXP_SOURCES = SIM_SOURCES + [
     f"{SRC}{f}" for f in ("orbits.py", "experiment.py", "detect.py")
 ]
 EXP_MANIFEST = "results/experiment/recordings.csv"

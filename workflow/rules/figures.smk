@@ -1,19 +1,6 @@
 # Figures: they read only the tables, so restyling one reruns no simulation. Fig. 1 and the
 # per-eps Gamma_s need only the free sweep.
 
-FREE_FIGURE_INPUTS = dict(
-    points="results/tables/points_free.csv",
-    constants="results/tables/constants_free.csv",
-    lines="results/tables/lines_free.csv",
-    runs="results/tables/runs_free.parquet",
-)
-COLLISION_FIGURE_INPUTS = dict(
-    points="results/tables/points.csv",
-    constants="results/tables/constants.csv",
-    lines="results/tables/lines.csv",
-    per_eps="results/tables/nu_c_star.csv",
-)
-
 
 rule figure:
     input:
