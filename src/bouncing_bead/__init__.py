@@ -5,9 +5,9 @@ Reference reproduction of J.-C. Geminard and C. Laroche, Phys. Rev. E 68, 031305
 
 from importlib.metadata import PackageNotFoundError, version
 
-from .orbits import energy_k, gamma_k, mean_height_k, orbit_state, stability_bound
 from .seeds import point_seed
-from .simulate import (
+from .sim.orbits import energy_k, gamma_k, mean_height_k, orbit_state, stability_bound
+from .sim.simulate import (
     SimulationBudgetError,
     SimulationResult,
     State,

@@ -358,7 +358,7 @@ def analyse_recordings(manifest, params, eps, g=9.81):
     position (mean_E_plate), both also in units of m g^2 / omega^2 (suffix _u), the locked
     mode and E_k of Eq. (6).
     """
-    from .orbits import energy_k, gamma_k
+    from .sim.orbits import energy_k, gamma_k
 
     all_events, rows = [], []
     for i, row in enumerate(manifest.to_dict("records")):

@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .simulate import State, simulate, trajectory
+from .sim.simulate import State, simulate, trajectory
 
 RECORDING_PARQUET = {"compression": "zstd", "use_dictionary": ["signal"],
                      "column_encoding": {"time_s": "BYTE_STREAM_SPLIT"}}

@@ -17,7 +17,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from .io import atomic_path  # noqa: E402
-from .orbits import energy_k, gamma_k  # noqa: E402
+from .sim.orbits import energy_k, gamma_k  # noqa: E402
 
 PAPER_CONSTANTS = {"a0": 3.8, "b": 4.45, "Gamma_s0": 0.85}
 

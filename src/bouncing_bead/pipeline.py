@@ -97,7 +97,7 @@ def job_params(config, sweep, eps, nu_c):
 def run_sweep_job(job, output, threads=1, log=print):
     """Simulate one line of points and write it to ``output`` (parquet, atomically)."""
     from .io import write_parquet
-    from .simulate import SimulationBudgetError, simulate_columns
+    from .sim.simulate import SimulationBudgetError, simulate_columns
 
     n_g, n_r = len(job["gamma"]), job["n_seeds"]
     gamma = np.repeat(np.asarray(job["gamma"], dtype=float), n_r)

@@ -8,7 +8,7 @@ import subprocess
 import pandas as pd
 import pytest
 
-from tests.test_workflow import ROOT, copy_project, snakemake
+from tests.support import ROOT, copy_project, snakemake
 
 pytestmark = pytest.mark.slurm
 TARGET = "results/tables/simulations.parquet"

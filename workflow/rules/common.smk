@@ -1,4 +1,6 @@
 # Helpers shared by the other modules: config checks, job lists, package sources.
+import glob
+
 import bouncing_bead.pipeline as pipeline
 
 try:
@@ -8,16 +10,29 @@ except ValueError as err:
 
 
 # Snakemake tracks scripts, not the package they import: the package files each stage runs
-# are inputs of its rules, so a changed kernel reruns the simulations.
-SRC = "src/bouncing_bead/"
+# are inputs of its rules, so a changed kernel reruns the simulations. A stage is a subpackage
+# of src/bouncing_bead (all its modules, by glob) or one top-level module.
+SRC = "src/bouncing_bead"
 # Used only with --sdm conda; the default is the uv environment (see the env file).
 CONDA_ENV = "../envs/bouncing_bead.yaml"
-SIM_SOURCES = [
-    f"{SRC}{f}"
-    for f in ("_jit.py", "model.py", "simulate.py", "seeds.py", "pipeline.py")
-]
-FIT_SOURCES = [f"{SRC}{f}" for f in ("fit.py", "tables.py", "io.py")]
-FIGURE_SOURCES = [f"{SRC}figures.py"]
+# Top-level modules every stage imports.
+CORE_SOURCES = [f"{SRC}/{f}" for f in ("__init__.py", "_jit.py", "seeds.py", "io.py")]
+
+
+def sources(*stages):
+    """The package files of the given stages: subpackage names ('sim') or modules ('fit.py')."""
+    files = list(CORE_SOURCES)
+    for stage in stages:
+        if stage.endswith(".py"):
+            files.append(f"{SRC}/{stage}")
+        else:
+            files += sorted(glob.glob(f"{SRC}/{stage}/*.py"))
+    return list(dict.fromkeys(files))
+
+
+SIM_SOURCES = sources("sim", "pipeline.py")
+FIT_SOURCES = sources("fit.py", "tables.py")
+FIGURE_SOURCES = sources("figures.py")
 
 SIM_JOBS = pipeline.sweep_jobs(config)
 

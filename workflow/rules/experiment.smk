@@ -5,9 +5,7 @@ validate(config["experiment"], "../schemas/experiment.schema.yaml")
 
 EXP = config["experiment"]
 EXP_SYNTHETIC = EXP["source"] == "synthetic"
-EXP_SOURCES = SIM_SOURCES + [
-    f"{SRC}{f}" for f in ("orbits.py", "experiment.py", "detect.py")
-]
+EXP_SOURCES = sources("sim", "experiment.py", "detect.py")
 EXP_MANIFEST = "results/experiment/recordings.csv"
 EXP_TRUTH = {
     "collisions": "results/experiment/truth/collisions.parquet",
@@ -124,7 +122,7 @@ rule experiment_tables:
 
 rule experiment_figures:
     input:
-        f"{SRC}figures_experiment.py",
+        sources("figures_experiment.py"),
         events=rules.experiment_tables.output.events,
         energy=rules.experiment_tables.output.energy,
         constants="results/tables/constants.csv",

@@ -10,7 +10,7 @@ import pytest
 from scipy import stats
 
 import bouncing_bead as bb
-from tests.test_model import brute_first_root
+from tests.support import brute_first_root
 
 
 def test_energy_bookkeeping_per_collision():

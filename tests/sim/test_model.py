@@ -6,38 +6,8 @@ import numpy as np
 import pytest
 from scipy import integrate, stats
 
-from bouncing_bead import model
-
-
-def gap(gamma, h, v, theta, s):
-    return h + v * s - 0.5 * s * s / gamma - np.cos(theta + s)
-
-
-def brute_first_root(gamma, h, v, theta, s0, s_max, step=1e-4):
-    """First root of the gap in [s0, s_max] by a dense grid, refining every cell whose curvature
-    bound |f''| <= 1 + 1/gamma allows a dip below zero between two positive samples."""
-    m = 1.0 + 1.0 / gamma
-    s = np.arange(s0, s_max + step, step)
-    f = gap(gamma, h, v, theta, s)
-    suspicious = (f[1:] <= 0) | (np.minimum(f[:-1], f[1:]) - m * step**2 / 8 <= 0)
-    for i in np.flatnonzero(suspicious):
-        a, b = s[i], s[i + 1]
-        if f[i] <= 0:
-            return a
-        fine = np.linspace(a, b, 2001)
-        ff = gap(gamma, h, v, theta, fine)
-        neg = np.flatnonzero(ff <= 0)
-        if len(neg):
-            j = neg[0]
-            lo, hi = fine[j - 1], fine[j]
-            for _ in range(60):  # bisection to machine precision
-                mid = 0.5 * (lo + hi)
-                if gap(gamma, h, v, theta, mid) > 0:
-                    lo = mid
-                else:
-                    hi = mid
-            return hi
-    return -1.0
+from bouncing_bead.sim import model
+from tests.support import brute_first_root, gap
 
 
 def random_flights(n, seed):

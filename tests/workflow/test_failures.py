@@ -23,7 +23,7 @@ import yaml
 
 import bouncing_bead as bb
 from bouncing_bead import io, pipeline
-from tests.test_workflow import CI_CONFIG, LOCAL_ENV, ROOT, copy_project
+from tests.support import CI_CONFIG, LOCAL_ENV, ROOT, copy_project
 
 SMALL = "config/small.yaml"
 PROVENANCE_FIELDS = ("bouncing_bead_version", "git_commit", "config_hash", "snakemake_version")

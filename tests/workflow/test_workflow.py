@@ -1,11 +1,8 @@
 """The workflow end to end on the CI config, through Snakemake's real local executor, in a
 temporary copy of the project; plus dry runs of partial targets and config checks."""
 
-import os
 import shutil
 import struct
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -16,36 +13,7 @@ import yaml
 
 import bouncing_bead as bb
 from bouncing_bead import fit, pipeline
-
-ROOT = Path(__file__).resolve().parents[1]
-CI_CONFIG = yaml.safe_load((ROOT / "config/ci.yaml").read_text())
-COPIED = ["Snakefile", "workflow", "config", "profiles", "src"]
-
-
-def copy_project(dest):
-    dest.mkdir(parents=True, exist_ok=True)
-    for name in COPIED:
-        src = ROOT / name
-        if src.is_dir():
-            shutil.copytree(src, dest / name, ignore=shutil.ignore_patterns("__pycache__"))
-        else:
-            shutil.copy2(src, dest / name)
-    return dest
-
-
-# The SLURM executor plugin probes `scontrol show config` when Snakemake starts; where the SLURM
-# client is installed but no controller answers, that costs ~9 s per call. Local runs do not use
-# SLURM, so they point it at an empty config, which makes scontrol fail at once.
-LOCAL_ENV = {**os.environ, "SLURM_CONF": "/dev/null"}
-
-
-def snakemake(cwd, *args, check=True, timeout=600, env=None):
-    cmd = [sys.executable, "-m", "snakemake", *args]
-    res = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=timeout,
-                         env=LOCAL_ENV if env is None else env)
-    if check and res.returncode != 0:
-        raise AssertionError(f"{cmd} failed:\n{res.stdout[-3000:]}\n{res.stderr[-3000:]}")
-    return res
+from tests.support import CI_CONFIG, ROOT, copy_project, snakemake
 
 
 @pytest.fixture(scope="module")

@@ -19,7 +19,7 @@ import math
 import numpy as np
 from numba import prange
 
-from ._jit import jit, jit_parallel
+from .._jit import jit, jit_parallel
 
 TWO_PI = 2.0 * math.pi
 
