@@ -105,9 +105,10 @@ def run_sweep_job(job, output, threads=1, log=print):
     seeds = np.array([point_seed(job["eps"], g, job["nu_c"], r, base=job["base_seed"])
                       for g, r in zip(gamma, replicate, strict=True)], dtype=np.uint64)
     cols = {
+        "sweep": np.full(len(gamma), job["sweep"]),
         "eps": np.full(len(gamma), job["eps"]),
-        "gamma": gamma,
         "nu_c": np.full(len(gamma), job["nu_c"]),
+        "gamma": gamma,
         "replicate": replicate,
         "seed": seeds,
         "n_periods": np.full(len(gamma), job["n_periods"]),
@@ -128,7 +129,6 @@ def run_sweep_job(job, output, threads=1, log=print):
             f"simulation.cutoff (now {job['cutoff']:g}), or leave this point out of "
             f"sweeps.{job['sweep']}") from None
     kernel = time.perf_counter() - t0
-    res["sweep"] = np.full(len(gamma), job["sweep"])
     write_parquet(res, output, {"kernel_seconds": f"{kernel:.6f}"})
     log(f"{job['sweep']} eps={job['eps']} nu_c={job['nu_c']}: {len(gamma)} runs, "
         f"{int(res['n_collisions'].sum())} collisions, kernel {kernel:.3f} s "
@@ -155,26 +155,23 @@ def run_sweep_job_logged(job, output, log_path, threads=1):
             raise
 
 
-RUN_COLUMNS = [
-    "sweep", "eps", "nu_c", "gamma", "replicate", "seed", "n_periods", "n_transient", "cutoff",
-    "mean_H", "sem_H", "n_collisions", "n_bead_events", "n_rejected_renewals", "stuck_fraction",
-    "attractor", "period", "n_bounces", "status", "initial_phase", "initial_h", "initial_v",
-    "final_phase", "final_h", "final_v", "final_stuck",
-]
-
-
 def aggregate(inputs, output, provenance):
     """Concatenate the job tables into one (rows sorted by sweep, eps, nu_c, gamma, replicate)
-    and write it with the provenance in the file's metadata."""
+    and write it with the provenance in the file's metadata. Every column of the job tables is
+    kept; tables whose columns differ (written by another version of the code) are refused."""
     import pyarrow as pa
     import pyarrow.compute as pc
     import pyarrow.parquet as pq
 
     from .io import write_parquet
 
-    tables = [pq.read_table(p).select(RUN_COLUMNS) for p in inputs]
+    tables = [pq.read_table(p).replace_schema_metadata(None) for p in inputs]
     if not tables:
         raise ValueError("aggregate: no simulation tables given")
+    for path, t in zip(inputs, tables, strict=True):
+        if t.schema != tables[0].schema:
+            raise ValueError(f"aggregate: {path} has columns {t.schema.names}, but {inputs[0]} "
+                             f"has {tables[0].schema.names}; rerun its simulation job")
     table = pa.concat_tables(tables)
     order = pc.sort_indices(table, sort_keys=[(k, "ascending") for k in
                                               ("sweep", "eps", "nu_c", "gamma", "replicate")])

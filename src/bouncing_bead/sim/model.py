@@ -47,38 +47,65 @@ HIST_LEN = 1024
 PERIOD_TOL = 1e-6
 """Phase and time tolerance (radians) for two events to count as the same point of an orbit."""
 
-# Layout of the per-point output arrays.
-F_MEAN_H, F_SEM_H, F_STUCK_FRACTION, F_THETA, F_H, F_V, F_ELAPSED = range(7)
-N_F = 7
-(
-    I_COLLISIONS,
-    I_BEAD_EVENTS,
-    I_REJECTED,
-    I_ATTRACTOR,
-    I_PERIOD,
-    I_BOUNCES,
-    I_STUCK,
-    I_STATUS,
-    I_EVENTS,
-) = range(9)
-N_I = 9
+# --------------------------------------------------------------------------------------------
+# What crosses the kernel boundary: named records. A new observable is one field of
+# OBSERVABLES, written once in ``run_point``; the wrappers and the tables take it by name.
+# --------------------------------------------------------------------------------------------
+PARAMS = np.dtype(
+    [
+        ("gamma", np.float64),  # Gamma = A omega^2 / g
+        ("eps", np.float64),  # restitution coefficient (Eq. 2)
+        ("nu_c", np.float64),  # bead-bead events per plate period
+        ("cutoff", np.float64),  # sticking cutoff on the time between two bounces (1/omega)
+        ("t_window", np.float64),  # start of the averaging window (elapsed time, 1/omega)
+        ("t_end", np.float64),  # end of the run
+        ("phase0", np.float64),  # initial plate phase t + phi
+        ("h0", np.float64),  # initial height (A)
+        ("v0", np.float64),  # initial velocity (A omega)
+        ("stuck0", np.bool_),  # the bead starts resting on the plate
+        ("seed", np.uint64),  # seed of the run's random stream (bead-bead events)
+        ("max_events", np.int64),  # bound on the events of the run
+        ("n_batches", np.int64),  # batches of the window for the batch-means error
+        ("record_stop", np.int64),  # > 0: stop after that many recorded collisions
+    ]
+)
+"""One run's parameters (a row of the parameter table)."""
 
-# Columns of the parameter table of ``run_many``.
-(
-    P_GAMMA,
-    P_EPS,
-    P_NU_C,
-    P_CUTOFF,
-    P_T_WINDOW,
-    P_T_END,
-    P_THETA0,
-    P_H0,
-    P_V0,
-    P_STUCK0,
-    P_MAX_EVENTS,
-    P_N_BATCHES,
-) = range(12)
-N_P = 12
+OBSERVABLES = np.dtype(
+    [
+        ("mean_H", np.float64),  # time average of H_b over the window
+        ("sem_H", np.float64),  # its batch-means standard error
+        ("n_collisions", np.int64),  # bead-plate collisions in the window
+        ("n_bead_events", np.int64),  # bead-bead events in the window
+        ("n_rejected_renewals", np.int64),  # of those, renewals that found no state above the plate
+        ("stuck_fraction", np.float64),  # share of the window spent stuck on the plate
+        ("attractor", np.int64),  # ATTRACTOR_* code
+        ("period", np.int64),  # plate periods of the orbit (periodic runs), else 0
+        ("n_bounces", np.int64),  # collisions per orbit period (periodic runs), else 0
+        ("status", np.int64),  # STATUS_* code
+        ("final_phase", np.float64),  # final state: plate phase, height, velocity, stuck
+        ("final_h", np.float64),
+        ("final_v", np.float64),
+        ("final_stuck", np.bool_),
+        ("final_time", np.float64),  # elapsed time at the end of the run (1/omega)
+        ("n_recorded", np.int64),  # events written into the event record
+    ]
+)
+"""One run's results (a row of the output table)."""
+
+INTERNAL_FIELDS = ("final_time", "n_recorded")
+"""Fields of OBSERVABLES that the wrappers use but do not put in the tables of runs."""
+
+EVENT = np.dtype(
+    [
+        ("time", np.float64),  # elapsed time of the event (1/omega)
+        ("phase", np.float64),  # plate phase, reduced to [0, 2 pi)
+        ("v_before", np.float64),  # bead velocity just before ...
+        ("v_after", np.float64),  # ... and just after the event
+        ("kind", np.int64),  # KIND_* code
+    ]
+)
+"""One event of a recorded trajectory."""
 
 
 # --------------------------------------------------------------------------------------------
@@ -325,53 +352,80 @@ def _detect_period(hist_theta, hist_t, hist_kind, count):
 
 
 # --------------------------------------------------------------------------------------------
+# The steps of one run
+# --------------------------------------------------------------------------------------------
+@jit
+def _record_event(rec, n_rec, t, theta, v_in, v_out, kind):
+    """Write one event into the record if it has room; return the new count."""
+    if n_rec < rec.shape[0]:
+        rec[n_rec].time = t
+        rec[n_rec].phase = theta
+        rec[n_rec].v_before = v_in
+        rec[n_rec].v_after = v_out
+        rec[n_rec].kind = kind
+        return n_rec + 1
+    return n_rec
+
+
+@jit
+def _batch_statistics(batch, window, batch_len):
+    """Mean of H_b over the window and its batch-means standard error (NaN for one batch)."""
+    n_batches = batch.shape[0]
+    total = 0.0
+    for k in range(n_batches):
+        total += batch[k]
+    mean = total / window
+    var = 0.0
+    for k in range(n_batches):
+        d = batch[k] / batch_len - mean
+        var += d * d
+    sem = math.sqrt(var / (n_batches - 1) / n_batches) if n_batches > 1 else math.nan
+    return mean, sem
+
+
+@jit
+def _classify(stuck, gamma, hist_theta, hist_t, hist_kind, n_hist):
+    """(attractor, period, bounces) of the end of a run: stuck for good (Gamma <= 1), periodic
+    (the recorded events repeat, see ``_detect_period``), or chaotic."""
+    if stuck and gamma <= 1.0:
+        return ATTRACTOR_STUCK, 0, 0
+    p, q, bounces = _detect_period(hist_theta, hist_t, hist_kind, n_hist)
+    if p > 0:
+        return ATTRACTOR_PERIODIC, q, bounces
+    return ATTRACTOR_CHAOTIC, 0, 0
+
+
+# --------------------------------------------------------------------------------------------
 # One run
 # --------------------------------------------------------------------------------------------
 @jit
-def run_point(
-    gamma,
-    eps,
-    nu_c,
-    cutoff,
-    t_w,
-    t_end,
-    seed,
-    theta0,
-    h0,
-    v0,
-    stuck0,
-    max_events,
-    batch,
-    out_f,
-    out_i,
-    hist_theta,
-    hist_t,
-    hist_kind,
-    rec_t,
-    rec_theta,
-    rec_vin,
-    rec_vout,
-    rec_kind,
-    rec_stop,
-):
-    """Simulate one bead from elapsed time 0 to t_end and write its observables.
+def run_point(p, out, rec):
+    """Simulate one bead (parameters ``p``, a PARAMS record) from elapsed time 0 to p.t_end
+    and write its observables into ``out`` (an OBSERVABLES record).
 
-    Averages are taken over the window [t_w, t_end] split into len(batch) batches. Bead-bead
-    events (rate nu_c per plate period, i.e. nu_c / 2 pi per unit time) are a Poisson process
-    drawn from ``seed``. Events (collisions, releases) are written into the rec_* arrays while
-    they have room; with rec_stop > 0 the run stops after that many recorded collisions.
-    The loop ends after at most ``max_events`` events (status STATUS_EVENT_BUDGET if hit).
+    Averages are taken over the window [p.t_window, p.t_end] split into p.n_batches batches.
+    Bead-bead events (rate nu_c per plate period, i.e. nu_c / 2 pi per unit time) are a Poisson
+    process drawn from p.seed. Events (collisions, releases) are written into ``rec`` (EVENT
+    records) while it has room; with p.record_stop > 0 the run stops after that many recorded
+    collisions. The loop ends after at most p.max_events events (status STATUS_EVENT_BUDGET).
     """
+    gamma = p.gamma
+    eps = p.eps
+    cutoff = p.cutoff
+    t_w = p.t_window
+    t_end = p.t_end
     rng = np.empty(4, dtype=np.uint64)
-    rng_init(seed, rng)
-    batch[:] = 0.0
-    n_batches = batch.shape[0]
-    batch_len = (t_end - t_w) / n_batches
-    rate = nu_c / TWO_PI
-    theta = wrap_phase(theta0)
-    h = h0
-    v = v0
-    stuck = stuck0
+    rng_init(p.seed, rng)
+    batch = np.zeros(p.n_batches, dtype=np.float64)
+    hist_theta = np.empty(HIST_LEN, dtype=np.float64)
+    hist_t = np.empty(HIST_LEN, dtype=np.float64)
+    hist_kind = np.empty(HIST_LEN, dtype=np.int64)
+    batch_len = (t_end - t_w) / p.n_batches
+    rate = p.nu_c / TWO_PI
+    theta = wrap_phase(p.phase0)
+    h = p.h0
+    v = p.v0
+    stuck = p.stuck0
     n_per = 0  # elapsed time = TWO_PI * n_per + frac
     frac = 0.0
     t_event = math.inf if rate <= 0.0 else -math.log(1.0 - rng_uniform(rng)) / rate
@@ -385,7 +439,7 @@ def run_point(
     status = STATUS_EVENT_BUDGET
     n_events = 0
     start = 0.0 if stuck else flight_start(gamma, h, v, theta)
-    while n_events < max_events:
+    while n_events < p.max_events:
         n_events += 1
         t = TWO_PI * n_per + frac
         by_event = t_event < t_end
@@ -447,16 +501,10 @@ def run_point(
                 hist_t[i] = t
                 hist_kind[i] = kind
                 n_hist += 1
-            if n_rec < rec_t.shape[0]:
-                rec_t[n_rec] = t
-                rec_theta[n_rec] = theta
-                rec_vin[n_rec] = v_in
-                rec_vout[n_rec] = v
-                rec_kind[n_rec] = kind
-                n_rec += 1
+            n_rec = _record_event(rec, n_rec, t, theta, v_in, v, kind)
             if kind != KIND_RELEASE:
                 n_rec_coll += 1
-                if rec_stop > 0 and n_rec_coll >= rec_stop:
+                if p.record_stop > 0 and n_rec_coll >= p.record_stop:
                     status = STATUS_OK
                     break
         elif not by_event:
@@ -479,103 +527,49 @@ def run_point(
                 start = flight_start(gamma, h, v, theta)
             t_event -= math.log(1.0 - rng_uniform(rng)) / rate
     window = t_end - t_w
-    total = 0.0
-    for k in range(n_batches):
-        total += batch[k]
-    mean = total / window
-    var = 0.0
-    for k in range(n_batches):
-        d = batch[k] / batch_len - mean
-        var += d * d
-    sem = math.sqrt(var / (n_batches - 1) / n_batches) if n_batches > 1 else math.nan
-    attractor = ATTRACTOR_CHAOTIC
-    p, q, bounces = 0, 0, 0
-    if stuck and gamma <= 1.0:
-        attractor = ATTRACTOR_STUCK
-    else:
-        p, q, bounces = _detect_period(hist_theta, hist_t, hist_kind, n_hist)
-        if p > 0:
-            attractor = ATTRACTOR_PERIODIC
-    out_f[F_MEAN_H] = mean
-    out_f[F_SEM_H] = sem
-    out_f[F_STUCK_FRACTION] = stuck_time / window
-    out_f[F_THETA] = theta
-    out_f[F_H] = h
-    out_f[F_V] = v
-    out_f[F_ELAPSED] = TWO_PI * n_per + frac
-    out_i[I_COLLISIONS] = n_coll
-    out_i[I_BEAD_EVENTS] = n_bead
-    out_i[I_REJECTED] = n_rej
-    out_i[I_ATTRACTOR] = attractor
-    out_i[I_PERIOD] = q
-    out_i[I_BOUNCES] = bounces
-    out_i[I_STUCK] = 1 if stuck else 0
-    out_i[I_STATUS] = status
-    out_i[I_EVENTS] = n_rec
+    mean, sem = _batch_statistics(batch, window, batch_len)
+    attractor, period, bounces = _classify(stuck, gamma, hist_theta, hist_t, hist_kind, n_hist)
+    out.mean_H = mean
+    out.sem_H = sem
+    out.n_collisions = n_coll
+    out.n_bead_events = n_bead
+    out.n_rejected_renewals = n_rej
+    out.stuck_fraction = stuck_time / window
+    out.attractor = attractor
+    out.period = period
+    out.n_bounces = bounces
+    out.status = status
+    out.final_phase = theta
+    out.final_h = h
+    out.final_v = v
+    out.final_stuck = stuck
+    out.final_time = TWO_PI * n_per + frac
+    out.n_recorded = n_rec
 
 
 @jit
-def _run_row(params, seed, out_f, out_i, rec_t, rec_theta, rec_vin, rec_vout, rec_kind, rec_stop):
-    """Run the point described by one row of the parameter table (layout P_*)."""
-    batch = np.empty(int(params[P_N_BATCHES]), dtype=np.float64)
-    hist_theta = np.empty(HIST_LEN, dtype=np.float64)
-    hist_t = np.empty(HIST_LEN, dtype=np.float64)
-    hist_kind = np.empty(HIST_LEN, dtype=np.int64)
-    run_point(
-        params[P_GAMMA],
-        params[P_EPS],
-        params[P_NU_C],
-        params[P_CUTOFF],
-        params[P_T_WINDOW],
-        params[P_T_END],
-        seed,
-        params[P_THETA0],
-        params[P_H0],
-        params[P_V0],
-        params[P_STUCK0] != 0.0,
-        int(params[P_MAX_EVENTS]),
-        batch,
-        out_f,
-        out_i,
-        hist_theta,
-        hist_t,
-        hist_kind,
-        rec_t,
-        rec_theta,
-        rec_vin,
-        rec_vout,
-        rec_kind,
-        rec_stop,
-    )
+def run_recorded(params, out, rec):
+    """Serial entry point: one run (``params``, ``out``: arrays of one record) with an event
+    record ``rec`` (EVENT records; empty for none)."""
+    run_point(params[0], out[0], rec)
 
 
 @jit
-def run_one(params, seed, out_f, out_i, rec_t, rec_theta, rec_vin, rec_vout, rec_kind, rec_stop):
-    """Serial entry point: one parameter row, optional event record."""
-    _run_row(params, seed, out_f, out_i, rec_t, rec_theta, rec_vin, rec_vout, rec_kind, rec_stop)
-
-
-@jit
-def _run_row_unrecorded(params, seed, out_f, out_i):
-    """One parameter row without an event record (the batch entry points)."""
-    no_rec_f = np.empty(0, dtype=np.float64)
-    no_rec_i = np.empty(0, dtype=np.int64)
-    _run_row(params, seed, out_f, out_i, no_rec_f, no_rec_f, no_rec_f, no_rec_f, no_rec_i, 0)
-
-
-@jit
-def run_rows(params, seeds, out_f, out_i):
-    """Serial loop over the rows of ``params``: the same numbers as ``run_many``, without the
+def run_rows(params, out):
+    """Serial loop over the runs of ``params``: the same numbers as ``run_many``, without the
     start-up cost of the parallel runtime (for one-thread jobs)."""
+    no_rec = np.empty(0, dtype=EVENT)
     for i in range(params.shape[0]):
-        _run_row_unrecorded(params[i], seeds[i], out_f[i], out_i[i])
+        run_point(params[i], out[i], no_rec)
 
 
 @jit_parallel
-def run_many(params, seeds, out_f, out_i):
-    """Parallel entry point: every row of ``params`` (n, N_P), one thread per point at a time.
+def run_many(params, out):
+    """Parallel entry point: every run of ``params`` (PARAMS records), one thread per run at a
+    time, into ``out`` (OBSERVABLES records).
 
-    Each point seeds its own generator from ``seeds[i]``, so the results do not depend on which
+    Each run seeds its own generator from its seed, so the results do not depend on which
     thread runs which point, nor on their order."""
     for i in prange(params.shape[0]):
-        _run_row_unrecorded(params[i], seeds[i], out_f[i], out_i[i])
+        no_rec = np.empty(0, dtype=EVENT)
+        run_point(params[i], out[i], no_rec)

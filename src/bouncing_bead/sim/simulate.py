@@ -51,7 +51,11 @@ class State:
 
 @dataclass(frozen=True)
 class SimulationResult:
-    """Observables of one run (see ``simulate``)."""
+    """Observables of one run (see ``simulate``).
+
+    The inputs are fields; the observables are the fields of ``model.OBSERVABLES`` (codes
+    decoded to labels), read as attributes (``r.mean_H``) or all at once from ``observables``.
+    """
 
     gamma: float
     eps: float
@@ -60,18 +64,38 @@ class SimulationResult:
     n_periods: int
     n_transient: int
     cutoff: float
-    mean_H: float
-    sem_H: float
-    n_collisions: int
-    n_bead_events: int
-    n_rejected_renewals: int
-    stuck_fraction: float
-    attractor: str
-    period: int
-    n_bounces: int
-    status: str
+    observables: dict
     initial_state: State
     final_state: State
+
+    def __getattr__(self, name):
+        # only called for names that are not fields: the observables
+        try:
+            return self.__dict__["observables"][name]
+        except KeyError:
+            raise AttributeError(f"SimulationResult has no attribute {name!r}") from None
+
+    def __dir__(self):
+        return sorted(set(super().__dir__()) | set(self.observables))
+
+
+LABELS = {"attractor": ATTRACTORS, "status": STATUSES}
+"""Observables stored as codes in the kernels, and their labels."""
+
+TABLE_FIELDS = [f for f in model.OBSERVABLES.names if f not in model.INTERNAL_FIELDS]
+"""The observables that become columns of the tables of runs, in order."""
+
+
+def decode(out):
+    """The observables of an array of OBSERVABLES records as a dict of numpy columns (codes
+    turned into labels, internal fields left out)."""
+    cols = {}
+    for name in TABLE_FIELDS:
+        col = out[name]
+        if name in LABELS:
+            col = np.array([LABELS[name][int(k)] for k in col], dtype=object).astype(str)
+        cols[name] = col.copy()
+    return cols
 
 
 # ------------------------------------------------------------------------------------------
@@ -145,21 +169,19 @@ def _seed64(seed):
     return seed
 
 
-def _param_row(gamma, eps, nu_c, cutoff, n_transient, n_periods, state, max_events, n_batches):
-    row = np.empty(model.N_P)
-    row[model.P_GAMMA] = gamma
-    row[model.P_EPS] = eps
-    row[model.P_NU_C] = nu_c
-    row[model.P_CUTOFF] = cutoff
-    row[model.P_T_WINDOW] = TWO_PI * n_transient
-    row[model.P_T_END] = TWO_PI * (n_transient + n_periods)
-    row[model.P_THETA0] = state.phase
-    row[model.P_H0] = state.h
-    row[model.P_V0] = state.v
-    row[model.P_STUCK0] = 1.0 if state.stuck else 0.0
-    row[model.P_MAX_EVENTS] = max_events
-    row[model.P_N_BATCHES] = n_batches
-    return row
+def _params_record(gamma, eps, nu_c, cutoff, n_transient, n_periods, state, max_events,
+                   n_batches, seed):
+    """One PARAMS record (an array of length 1) of a run."""
+    p = np.zeros(1, dtype=model.PARAMS)
+    r = p[0]
+    r["gamma"], r["eps"], r["nu_c"], r["cutoff"] = gamma, eps, nu_c, cutoff
+    r["t_window"] = TWO_PI * n_transient
+    r["t_end"] = TWO_PI * (n_transient + n_periods)
+    r["phase0"], r["h0"], r["v0"], r["stuck0"] = state.phase, state.h, state.v, state.stuck
+    r["seed"] = np.uint64(seed)
+    r["max_events"] = max_events
+    r["n_batches"] = n_batches
+    return p
 
 
 def _event_budget(n_transient, n_periods, max_events_per_period):
@@ -184,31 +206,21 @@ def _prepare(gamma, eps, nu_c, cutoff, n_periods, n_transient, seed, h0, v0, pha
         raise ValueError(f"state.h = {state.h!r} is below the plate (cos(phase) = "
                          f"{math.cos(state.phase):.6g})")
     budget = _event_budget(n_transient, n_periods, per)
-    row = _param_row(gamma, eps, nu_c, cutoff, n_transient, n_periods, state, budget, n_batches)
-    return row, seed, state, (gamma, eps, nu_c, cutoff, n_periods, n_transient)
+    rec = _params_record(gamma, eps, nu_c, cutoff, n_transient, n_periods, state, budget,
+                         n_batches, seed)
+    return rec, seed, state, (gamma, eps, nu_c, cutoff, n_periods, n_transient)
 
 
-def _result(params, seed, state, out_f, out_i):
+def _result(params, seed, state, out):
+    """SimulationResult of one run from its OBSERVABLES record array ``out`` (length 1)."""
     gamma, eps, nu_c, cutoff, n_periods, n_transient = params
-    final = State(
-        phase=float(out_f[model.F_THETA]),
-        h=float(out_f[model.F_H]),
-        v=float(out_f[model.F_V]),
-        stuck=bool(out_i[model.I_STUCK]),
-        time=float(out_f[model.F_ELAPSED]),
-    )
-    return SimulationResult(
-        gamma=gamma, eps=eps, nu_c=nu_c, seed=seed, n_periods=n_periods,
-        n_transient=n_transient, cutoff=cutoff,
-        mean_H=float(out_f[model.F_MEAN_H]), sem_H=float(out_f[model.F_SEM_H]),
-        n_collisions=int(out_i[model.I_COLLISIONS]),
-        n_bead_events=int(out_i[model.I_BEAD_EVENTS]),
-        n_rejected_renewals=int(out_i[model.I_REJECTED]),
-        stuck_fraction=float(out_f[model.F_STUCK_FRACTION]),
-        attractor=ATTRACTORS[int(out_i[model.I_ATTRACTOR])],
-        period=int(out_i[model.I_PERIOD]), n_bounces=int(out_i[model.I_BOUNCES]),
-        status=STATUSES[int(out_i[model.I_STATUS])], initial_state=state, final_state=final,
-    )
+    o = out[0]
+    final = State(phase=float(o["final_phase"]), h=float(o["final_h"]), v=float(o["final_v"]),
+                  stuck=bool(o["final_stuck"]), time=float(o["final_time"]))
+    observables = {k: v[0].item() for k, v in decode(out).items()}
+    return SimulationResult(gamma=gamma, eps=eps, nu_c=nu_c, seed=seed, n_periods=n_periods,
+                            n_transient=n_transient, cutoff=cutoff, observables=observables,
+                            initial_state=state, final_state=final)
 
 
 def _budget_message(status, gamma, eps, nu_c, budget_note):
@@ -284,17 +296,13 @@ def simulate(
         ``period`` plate periods and ``n_bounces`` bounces per period, or 'chaotic' when no
         period of up to 512 events repeats), ``status`` and the ``final_state``.
     """
-    row, seed, state, params = _prepare(
+    rec, seed, state, params = _prepare(
         gamma, eps, nu_c, cutoff, n_periods, n_transient, seed, h0, v0, phase0, state,
         n_batches, max_events_per_period, h0_range,
     )
-    out_f = np.empty(model.N_F)
-    out_i = np.empty(model.N_I, dtype=np.int64)
-    empty_f = np.empty(0)
-    empty_i = np.empty(0, dtype=np.int64)
-    model.run_one(row, np.uint64(seed), out_f, out_i, empty_f, empty_f, empty_f, empty_f,
-                  empty_i, 0)
-    result = _result(params, seed, state, out_f, out_i)
+    out = np.zeros(1, dtype=model.OBSERVABLES)
+    model.run_recorded(rec, out, np.empty(0, dtype=model.EVENT))
+    result = _result(params, seed, state, out)
     if result.status != "ok" and not allow_incomplete:
         raise SimulationBudgetError(
             _budget_message(result.status, params[0], params[1], params[2],
@@ -331,8 +339,7 @@ def simulate_columns(columns, *, threads=None, h0_range=DEFAULT_H0_RANGE, n_batc
     for key, value in TABLE_DEFAULTS.items():
         if key not in cols:
             cols[key] = np.full(n, value)
-    params = np.empty((n, model.N_P))
-    seeds = np.empty(n, dtype=np.uint64)
+    params = np.zeros(n, dtype=model.PARAMS)
     states = []
 
     def opt(key, i):
@@ -343,7 +350,7 @@ def simulate_columns(columns, *, threads=None, h0_range=DEFAULT_H0_RANGE, n_batc
 
     for i in range(n):
         try:
-            row, seed, state, _ = _prepare(
+            rec, _, state, _ = _prepare(
                 cols["gamma"][i], cols["eps"][i], cols["nu_c"][i], cols["cutoff"][i],
                 cols["n_periods"][i], cols["n_transient"][i], int(cols["seed"][i]),
                 opt("h0", i), opt("v0", i), opt("phase0", i), None,
@@ -351,15 +358,13 @@ def simulate_columns(columns, *, threads=None, h0_range=DEFAULT_H0_RANGE, n_batc
             )
         except ValueError as err:
             raise ValueError(f"simulate_many: row {i}: {err}") from None
-        params[i] = row
-        seeds[i] = seed
+        params[i] = rec[0]
         states.append(state)
-    out_f = np.empty((n, model.N_F))
-    out_i = np.empty((n, model.N_I), dtype=np.int64)
+    out = np.zeros(n, dtype=model.OBSERVABLES)
     if threads is not None:
         threads = _count("threads", threads, 1)
     if n and (threads == 1 or n == 1):
-        model.run_rows(params, seeds, out_f, out_i)
+        model.run_rows(params, out)
     elif n:
         import numba
 
@@ -367,28 +372,15 @@ def simulate_columns(columns, *, threads=None, h0_range=DEFAULT_H0_RANGE, n_batc
         numba.set_num_threads(min(threads or old, numba.config.NUMBA_NUM_THREADS))
         chunk = numba.set_parallel_chunksize(1)  # points differ in cost: hand them out one by one
         try:
-            model.run_many(params, seeds, out_f, out_i)
+            model.run_many(params, out)
         finally:
             numba.set_parallel_chunksize(chunk)
             numba.set_num_threads(old)
     res = dict(cols)
-    res["mean_H"] = out_f[:, model.F_MEAN_H]
-    res["sem_H"] = out_f[:, model.F_SEM_H]
-    res["n_collisions"] = out_i[:, model.I_COLLISIONS]
-    res["n_bead_events"] = out_i[:, model.I_BEAD_EVENTS]
-    res["n_rejected_renewals"] = out_i[:, model.I_REJECTED]
-    res["stuck_fraction"] = out_f[:, model.F_STUCK_FRACTION]
-    res["attractor"] = np.array([ATTRACTORS[int(k)] for k in out_i[:, model.I_ATTRACTOR]])
-    res["period"] = out_i[:, model.I_PERIOD]
-    res["n_bounces"] = out_i[:, model.I_BOUNCES]
-    res["status"] = np.array([STATUSES[int(k)] for k in out_i[:, model.I_STATUS]])
     res["initial_phase"] = np.array([s.phase for s in states])
     res["initial_h"] = np.array([s.h for s in states])
     res["initial_v"] = np.array([s.v for s in states])
-    res["final_phase"] = out_f[:, model.F_THETA]
-    res["final_h"] = out_f[:, model.F_H]
-    res["final_v"] = out_f[:, model.F_V]
-    res["final_stuck"] = out_i[:, model.I_STUCK].astype(bool)
+    res.update(decode(out))
     bad = np.flatnonzero(res["status"] != "ok")
     if len(bad) and not allow_incomplete:
         i = bad[0]
@@ -449,30 +441,27 @@ def trajectory(gamma, eps, *, h0, v0, phase0, n_collisions, cutoff=1e-4, t_max=N
                       v=-math.sin(phase0), stuck=True)
     else:
         state = initial_state(0, h0=h0, v0=v0, phase0=phase0)
-    row = _param_row(gamma, eps, 0.0, cutoff, 0, 1, state, 4 * n_collisions + 16, 2)
-    row[model.P_T_END] = t_max
-    n_rec = 2 * n_collisions + 2
-    rec_t, rec_th, rec_vi, rec_vo = (np.empty(n_rec) for _ in range(4))
-    rec_k = np.empty(n_rec, dtype=np.int64)
-    out_f = np.empty(model.N_F)
-    out_i = np.empty(model.N_I, dtype=np.int64)
-    model.run_one(row, np.uint64(0), out_f, out_i, rec_t, rec_th, rec_vi, rec_vo, rec_k,
-                  n_collisions)
-    if out_i[model.I_STATUS] != model.STATUS_OK:
+    rec = _params_record(gamma, eps, 0.0, cutoff, 0, 1, state, 4 * n_collisions + 16, 2, 0)
+    rec[0]["t_end"] = t_max
+    rec[0]["record_stop"] = n_collisions
+    events = np.zeros(2 * n_collisions + 2, dtype=model.EVENT)
+    out = np.zeros(1, dtype=model.OBSERVABLES)
+    model.run_recorded(rec, out, events)
+    if out[0]["status"] != model.STATUS_OK:
         raise SimulationBudgetError(
             f"trajectory at gamma={gamma!r}, eps={eps!r} stopped early: "
-            f"{STATUSES[int(out_i[model.I_STATUS])]}"
+            f"{STATUSES[int(out[0]['status'])]}"
         )
     import pandas as pd
 
-    m = int(out_i[model.I_EVENTS])
-    kinds = rec_k[:m]
+    ev = events[: int(out[0]["n_recorded"])]
+    kinds = ev["kind"]
     return pd.DataFrame(
         {
-            "time": rec_t[:m],
-            "phase": rec_th[:m],
-            "v_before": rec_vi[:m],
-            "v_after": rec_vo[:m],
+            "time": ev["time"],
+            "phase": ev["phase"],
+            "v_before": ev["v_before"],
+            "v_after": ev["v_after"],
             "event": pd.Categorical([EVENTS[int(k)] for k in kinds],
                                     categories=list(EVENTS.values())),
             "stuck": kinds == model.KIND_STICK,
