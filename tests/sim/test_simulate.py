@@ -161,7 +161,9 @@ def test_budget_is_reported_not_hung():
         bb.simulate(**kw)
     assert bb.simulate(**kw, allow_incomplete=True).status == "event_budget"
     r = bb.simulate(**(kw | dict(max_events_per_period=2000)))
-    assert r.status == "ok" and r.attractor == "periodic" and r.period == 1
+    # the bead sticks and is released once a period: a sticking cycle of one period
+    assert r.status == "ok" and r.attractor == "sticking_cycle" and r.period == 1
+    assert r.cycle_periods == 1 and r.n_sticks == 200
     assert r.n_bounces > 30  # the chattering cycle: many bounces, one release, per period
 
 

@@ -31,7 +31,8 @@ KIND_RELEASE = 2  # a stuck bead leaves the plate
 # Attractor codes of the observables.
 ATTRACTOR_CHAOTIC = 0  # no period found among the recorded events (chaotic, or longer period)
 ATTRACTOR_PERIODIC = 1
-ATTRACTOR_STUCK = 2
+ATTRACTOR_STUCK = 2  # stuck on the plate for good (Gamma <= 1)
+ATTRACTOR_STICKING_CYCLE = 3  # an orbit that repeats through a stick and a release
 
 # Status codes.
 STATUS_OK = 0
@@ -46,6 +47,11 @@ HIST_LEN = 1024
 """Events kept to classify the attractor (periods of up to HIST_LEN // 2 events are found)."""
 PERIOD_TOL = 1e-6
 """Phase and time tolerance (radians) for two events to count as the same point of an orbit."""
+EXACT_TOL = 1e-12
+"""Phase tolerance (radians) for an orbit to count as converged onto an exact cycle, whose
+average may then be extrapolated (see ``run_point``)."""
+N_RELEASES = 64
+"""Release states kept to recognise a sticking cycle (a release state seen before)."""
 
 # --------------------------------------------------------------------------------------------
 # What crosses the kernel boundary: named records. A new observable is one field of
@@ -65,7 +71,13 @@ PARAMS = np.dtype(
         ("stuck0", np.bool_),  # the bead starts resting on the plate
         ("seed", np.uint64),  # seed of the run's random stream (bead-bead events)
         ("max_events", np.int64),  # bound on the events of the run
-        ("n_batches", np.int64),  # batches of the window for the batch-means error
+        ("n_batches", np.int64),  # batches of the window before the run may stop
+        ("n_batches_max", np.int64),  # batches of the longest window (= n_batches: fixed length)
+        ("batch_len", np.float64),  # length of one batch (1/omega)
+        ("target_rel_se", np.float64),  # > 0: stop once sem_H / mean_H is below it
+        ("release_noise", np.float64),  # each release delayed by U[0, release_noise] (radians)
+        ("eps_noise", np.float64),  # each impact uses eps + U[-eps_noise, eps_noise]
+        ("extrapolate_cycles", np.bool_),  # an exact cycle may end the run early (see run_point)
         ("record_stop", np.int64),  # > 0: stop after that many recorded collisions
     ]
 )
@@ -83,6 +95,11 @@ OBSERVABLES = np.dtype(
         ("period", np.int64),  # plate periods of the orbit (periodic runs), else 0
         ("n_bounces", np.int64),  # collisions per orbit period (periodic runs), else 0
         ("status", np.int64),  # STATUS_* code
+        ("n_sticks", np.int64),  # times the bead stuck on the plate in the window
+        ("cycle_events", np.float64),  # events of one sticking cycle, NaN without one
+        ("cycle_periods", np.float64),  # plate periods of one sticking cycle, NaN without one
+        ("periods_averaged", np.float64),  # length of the window (plate periods)
+        ("periods_extrapolated", np.float64),  # of those, covered by an exact cycle's average
         ("final_phase", np.float64),  # final state: plate phase, height, velocity, stuck
         ("final_h", np.float64),
         ("final_v", np.float64),
@@ -289,35 +306,41 @@ def accumulate(batch, t_a, s, big_h, stuck, theta_a, gamma, t_w, batch_len):
     averaging window [t_w, t_w + len(batch) * batch_len], into the batches it overlaps.
 
     In flight H_b is the constant ``big_h``; a stuck bead's H_b follows the plate phase, which
-    is ``theta_a`` at t_a, and is integrated exactly. Returns the stuck time inside the window.
+    is ``theta_a`` at t_a, and is integrated exactly. Returns (stuck time inside the window,
+    integral added).
     """
     nb = batch.shape[0]
     t_end = t_w + nb * batch_len
     lo = max(t_a, t_w)
     hi = min(t_a + s, t_end)
     if hi <= lo:
-        return 0.0
+        return 0.0, 0.0
     k = min(int((lo - t_w) / batch_len), nb - 1)
     x = lo
+    added = 0.0
     for _ in range(nb + 1):
         y = min(hi, t_w + (k + 1) * batch_len) if k < nb - 1 else hi
         if y > x:
             if stuck:
-                batch[k] += stuck_integral(gamma, theta_a + (x - t_a), y - x)
+                d = stuck_integral(gamma, theta_a + (x - t_a), y - x)
             else:
-                batch[k] += big_h * (y - x)
+                d = big_h * (y - x)
+            batch[k] += d
+            added += d
         x = y
         if x >= hi or k >= nb - 1:
             break
         k += 1
-    return (hi - lo) if stuck else 0.0
+    return ((hi - lo) if stuck else 0.0), added
 
 
 @jit
-def _detect_period(hist_theta, hist_t, hist_kind, count):
+def _detect_period(hist_theta, hist_t, hist_kind, count, tol=PERIOD_TOL):
     """Smallest lag p (in events) over which the recorded events repeat: same plate phase, same
     kind, and a whole number q of plate periods apart, for every pair in the record.
 
+    ``tol`` bounds the phase difference (radians); the times need only be within PERIOD_TOL of
+    a whole number of periods (their absolute rounding grows with the elapsed time).
     Returns (p, q, bounces) with bounces the collisions among p events, or (0, 0, 0)."""
     n_hist = hist_theta.shape[0]
     n = min(count, n_hist)
@@ -333,7 +356,7 @@ def _detect_period(hist_theta, hist_t, hist_kind, count):
                 break
             d = hist_theta[a] - hist_theta[b]
             d -= TWO_PI * round(d / TWO_PI)
-            if abs(d) > PERIOD_TOL:
+            if abs(d) > tol:
                 ok = False
                 break
             dt = hist_t[a] - hist_t[b]
@@ -385,14 +408,29 @@ def _batch_statistics(batch, window, batch_len):
 
 @jit
 def _classify(stuck, gamma, hist_theta, hist_t, hist_kind, n_hist):
-    """(attractor, period, bounces) of the end of a run: stuck for good (Gamma <= 1), periodic
-    (the recorded events repeat, see ``_detect_period``), or chaotic."""
+    """(attractor, period, bounces, events) of the end of a run from its recorded events: stuck
+    for good (Gamma <= 1), a sticking cycle or a periodic orbit (the events repeat, see
+    ``_detect_period``; a cycle that holds a stick is a sticking cycle), or chaotic."""
     if stuck and gamma <= 1.0:
-        return ATTRACTOR_STUCK, 0, 0
+        return ATTRACTOR_STUCK, 0, 0, 0
     p, q, bounces = _detect_period(hist_theta, hist_t, hist_kind, n_hist)
-    if p > 0:
-        return ATTRACTOR_PERIODIC, q, bounces
-    return ATTRACTOR_CHAOTIC, 0, 0
+    if p == 0:
+        return ATTRACTOR_CHAOTIC, 0, 0, 0
+    n = min(n_hist, hist_theta.shape[0])
+    for j in range(n - p, n):
+        if hist_kind[(n_hist - n + j) % hist_theta.shape[0]] == KIND_STICK:
+            return ATTRACTOR_STICKING_CYCLE, q, bounces, p
+    return ATTRACTOR_PERIODIC, q, bounces, p
+
+
+@jit
+def _seen_release(rel_theta, n_rel, theta):
+    """Index of a recorded release at exactly the phase theta (the state of a released bead is
+    a function of its phase: h = cos, v = -sin), or -1."""
+    for j in range(min(n_rel, rel_theta.shape[0])):
+        if rel_theta[j] == theta:
+            return j
+    return -1
 
 
 # --------------------------------------------------------------------------------------------
@@ -400,27 +438,69 @@ def _classify(stuck, gamma, hist_theta, hist_t, hist_kind, n_hist):
 # --------------------------------------------------------------------------------------------
 @jit
 def run_point(p, out, rec):
-    """Simulate one bead (parameters ``p``, a PARAMS record) from elapsed time 0 to p.t_end
-    and write its observables into ``out`` (an OBSERVABLES record).
+    """Simulate one bead (parameters ``p``, a PARAMS record) from elapsed time 0 and write its
+    observables into ``out`` (an OBSERVABLES record).
 
-    Averages are taken over the window [p.t_window, p.t_end] split into p.n_batches batches.
-    Bead-bead events (rate nu_c per plate period, i.e. nu_c / 2 pi per unit time) are a Poisson
-    process drawn from p.seed. Events (collisions, releases) are written into ``rec`` (EVENT
-    records) while it has room; with p.record_stop > 0 the run stops after that many recorded
-    collisions. The loop ends after at most p.max_events events (status STATUS_EVENT_BUDGET).
+    * Averages are taken over a window that starts at p.t_window and is split into batches of
+      p.batch_len. With p.n_batches_max = p.n_batches the window ends at p.t_end. Otherwise
+      (adaptive length) the run ends at the first batch boundary past p.n_batches batches where
+      the batch-means sem_H / mean_H is at most p.target_rel_se, or at p.n_batches_max batches.
+      The rule depends on the run's own numbers only, never on the order of runs.
+    * Bead-bead events (rate nu_c per plate period, i.e. nu_c / 2 pi per unit time) are a
+      Poisson process drawn from p.seed's stream. So are the regularisations: each release is
+      delayed by a phase uniform in [0, p.release_noise] and each impact uses a restitution
+      coefficient uniform in eps +- p.eps_noise. A zero consumes no draw.
+    * Sticking cycles: with a deterministic release every stick leads to the same release
+      state, so a run that sticks repeats itself. A release at a phase seen before, bit for
+      bit, is such a cycle (of any length); so is a repeat of the recorded events (see
+      ``_classify``).
+    * Early stop: with p.extrapolate_cycles, once the events repeat to EXACT_TOL (or a release
+      repeats bit for bit), one more cycle is simulated to measure its integral of H_b, stuck
+      time and collisions, and the whole cycles that fit before the end (or the next bead-bead
+      event) are added from it; the last ones are simulated. mean_H agrees with running to the
+      end to ~1e-13 relative.
+    * Events (collisions, releases) are written into ``rec`` (EVENT records) while it has
+      room; with p.record_stop > 0 the run stops after that many recorded collisions. The loop
+      ends after at most p.max_events events (status STATUS_EVENT_BUDGET).
     """
     gamma = p.gamma
     eps = p.eps
     cutoff = p.cutoff
     t_w = p.t_window
     t_end = p.t_end
+    release_noise = p.release_noise
+    eps_noise = p.eps_noise
     rng = np.empty(4, dtype=np.uint64)
     rng_init(p.seed, rng)
-    batch = np.zeros(p.n_batches, dtype=np.float64)
+    batch = np.zeros(p.n_batches_max, dtype=np.float64)
+    batch_len = p.batch_len
+    adaptive = p.n_batches_max > p.n_batches
+    t_stop = t_w + p.n_batches * batch_len if adaptive else t_end
     hist_theta = np.empty(HIST_LEN, dtype=np.float64)
     hist_t = np.empty(HIST_LEN, dtype=np.float64)
     hist_kind = np.empty(HIST_LEN, dtype=np.int64)
-    batch_len = (t_end - t_w) / p.n_batches
+    rel_theta = np.empty(N_RELEASES, dtype=np.float64)
+    rel_t = np.empty(N_RELEASES, dtype=np.float64)
+    rel_ev = np.empty(N_RELEASES, dtype=np.int64)
+    rel_coll = np.empty(N_RELEASES, dtype=np.int64)
+    n_rel = 0
+    # without draws between two bead-bead events a repeated state means a repeated future
+    deterministic = release_noise == 0.0 and eps_noise == 0.0
+    can_jump = p.extrapolate_cycles and rec.shape[0] == 0 and eps_noise == 0.0
+    # cycle measurement: 0 idle, 1 measuring one cycle, 2 done
+    cyc_mode = 0
+    cyc_p = 0
+    cyc_q = 0
+    cyc_left = 0
+    cyc_int = 0.0
+    cyc_stuck = 0.0
+    cyc_coll = 0
+    cyc_sticks = 0
+    cyc_theta = 0.0
+    release_cycle_events = 0
+    release_cycle_periods = 0
+    release_cycle_bounces = 0
+    extrapolated = 0.0
     rate = p.nu_c / TWO_PI
     theta = wrap_phase(p.phase0)
     h = p.h0
@@ -429,10 +509,15 @@ def run_point(p, out, rec):
     n_per = 0  # elapsed time = TWO_PI * n_per + frac
     frac = 0.0
     t_event = math.inf if rate <= 0.0 else -math.log(1.0 - rng_uniform(rng)) / rate
+    stuck_left = math.inf
+    if stuck and release_noise > 0.0:
+        stuck_left = release_delay(gamma, theta) + release_noise * rng_uniform(rng)
     n_coll = 0
     n_bead = 0
     n_rej = 0
+    n_sticks = 0
     n_hist = 0
+    n_kind = 0  # events (collisions, sticks, releases) so far
     n_rec = 0
     n_rec_coll = 0
     stuck_time = 0.0
@@ -442,17 +527,20 @@ def run_point(p, out, rec):
     while n_events < p.max_events:
         n_events += 1
         t = TWO_PI * n_per + frac
-        by_event = t_event < t_end
-        horizon = max((t_event if by_event else t_end) - t, 0.0)
+        by_event = t_event < t_stop
+        horizon = max((t_event if by_event else t_stop) - t, 0.0)
         kind = -1
         if stuck:
             big_h = 0.0
-            s = release_delay(gamma, theta)
+            s = release_delay(gamma, theta) if release_noise == 0.0 else stuck_left
             if s <= horizon:
                 kind = KIND_RELEASE
             else:
                 s = horizon
-            stuck_time += accumulate(batch, t, s, 0.0, True, theta, gamma, t_w, batch_len)
+            stuck_left -= s
+            st, added = accumulate(batch, t, s, 0.0, True, theta, gamma, t_w, batch_len)
+            stuck_time += st
+            cyc_stuck += st
         else:
             big_h = 0.5 * gamma * v * v + h
             s, _ = first_contact(gamma, h, v, theta, start, horizon)
@@ -463,7 +551,8 @@ def run_point(p, out, rec):
                 kind = KIND_COLLISION
             else:
                 s = horizon
-            accumulate(batch, t, s, big_h, False, theta, gamma, t_w, batch_len)
+            _, added = accumulate(batch, t, s, big_h, False, theta, gamma, t_w, batch_len)
+        cyc_int += added
         # advance the clock and the plate by s
         frac += s
         w = math.floor(frac / TWO_PI)
@@ -482,25 +571,86 @@ def run_point(p, out, rec):
                 start = flight_start(gamma, h, v, theta)
         elif kind == KIND_COLLISION:
             h = math.cos(theta)
-            v = (1.0 + eps) * vp - eps * v_in
+            e = eps
+            if eps_noise > 0.0:
+                e = min(max(eps + eps_noise * (2.0 * rng_uniform(rng) - 1.0), 0.0), 1.0)
+            v = (1.0 + e) * vp - e * v_in
             if s < cutoff:
                 kind = KIND_STICK
                 stuck = True
                 v = vp
+                if release_noise > 0.0:
+                    stuck_left = release_delay(gamma, theta) + release_noise * rng_uniform(rng)
             else:
                 start = flight_start(gamma, h, v, theta)
         else:
             h = h + (v - 0.5 * s / gamma) * s
             v = v_in
         if kind >= 0:
+            n_kind += 1
             if t >= t_w:
                 if kind != KIND_RELEASE:
                     n_coll += 1
+                    cyc_coll += 1
+                if kind == KIND_STICK:
+                    n_sticks += 1
+                    cyc_sticks += 1
                 i = n_hist % HIST_LEN
                 hist_theta[i] = theta
                 hist_t[i] = t
                 hist_kind[i] = kind
                 n_hist += 1
+                if kind == KIND_RELEASE and deterministic:
+                    j = _seen_release(rel_theta, n_rel, theta)
+                    if j >= 0:
+                        release_cycle_events = n_kind - rel_ev[j]
+                        release_cycle_periods = int(round((t - rel_t[j]) / TWO_PI))
+                        release_cycle_bounces = n_coll - rel_coll[j]
+                        rel_t[j] = t  # the next repeat then measures one cycle, not several
+                        rel_ev[j] = n_kind
+                        rel_coll[j] = n_coll
+                        if cyc_mode == 0 and can_jump and release_cycle_periods > 0:
+                            cyc_mode, cyc_p, cyc_q = 1, release_cycle_events, release_cycle_periods
+                            cyc_left = cyc_p
+                            cyc_int, cyc_stuck, cyc_coll, cyc_sticks = 0.0, 0.0, 0, 0
+                            cyc_theta = theta
+                            continue
+                    else:
+                        j = n_rel % N_RELEASES
+                        rel_theta[j] = theta
+                        rel_t[j] = t
+                        rel_ev[j] = n_kind
+                        rel_coll[j] = n_coll
+                        n_rel += 1
+                if cyc_mode == 0 and can_jump and n_hist % HIST_LEN == 0:
+                    pp, qq, _ = _detect_period(hist_theta, hist_t, hist_kind, n_hist, EXACT_TOL)
+                    if pp > 0:
+                        cyc_mode, cyc_p, cyc_q, cyc_left = 1, pp, qq, pp
+                        cyc_int, cyc_stuck, cyc_coll, cyc_sticks = 0.0, 0.0, 0, 0
+                        cyc_theta = theta
+                        continue
+                if cyc_mode == 1:
+                    cyc_left -= 1
+                    if cyc_left == 0:
+                        cyc_mode = 2
+                        d = theta - cyc_theta
+                        d -= TWO_PI * round(d / TWO_PI)
+                        cyc_len = TWO_PI * cyc_q
+                        n_jump = int(math.floor((min(t_stop, t_event) - t) / cyc_len)) - 1
+                        if abs(d) <= EXACT_TOL and n_jump >= 1:
+                            span = n_jump * cyc_len
+                            accumulate(batch, t, span, cyc_int / cyc_len, False, theta, gamma,
+                                       t_w, batch_len)
+                            stuck_time += n_jump * cyc_stuck
+                            n_coll += n_jump * cyc_coll
+                            n_sticks += n_jump * cyc_sticks
+                            n_per += n_jump * cyc_q
+                            extrapolated += n_jump * cyc_q
+                            for k in range(HIST_LEN):
+                                hist_t[k] += span
+                            for k in range(N_RELEASES):
+                                rel_t[k] += span
+                                rel_coll[k] += n_jump * cyc_coll
             n_rec = _record_event(rec, n_rec, t, theta, v_in, v, kind)
             if kind != KIND_RELEASE:
                 n_rec_coll += 1
@@ -508,6 +658,12 @@ def run_point(p, out, rec):
                     status = STATUS_OK
                     break
         elif not by_event:
+            if adaptive and t_stop < t_end:
+                k = int(round((t_stop - t_w) / batch_len))
+                mean, sem = _batch_statistics(batch[:k], t_stop - t_w, batch_len)
+                if not (abs(sem) <= p.target_rel_se * abs(mean)):
+                    t_stop = t_w + (k + 1) * batch_len
+                    continue
             status = STATUS_OK
             break
         else:
@@ -522,13 +678,25 @@ def run_point(p, out, rec):
             if ok:
                 theta, h, v = th, hh, vv
                 stuck = False
-                n_hist = 0  # the orbit so far says nothing about the one after a renewal
+                # the orbit so far says nothing about the one after a renewal
+                n_hist = 0
+                n_rel = 0
+                release_cycle_events = 0
+                if cyc_mode == 1:
+                    cyc_mode = 0
             if not stuck:
                 start = flight_start(gamma, h, v, theta)
             t_event -= math.log(1.0 - rng_uniform(rng)) / rate
-    window = t_end - t_w
-    mean, sem = _batch_statistics(batch, window, batch_len)
-    attractor, period, bounces = _classify(stuck, gamma, hist_theta, hist_t, hist_kind, n_hist)
+    window = t_stop - t_w
+    k = int(round(window / batch_len)) if adaptive else batch.shape[0]
+    mean, sem = _batch_statistics(batch[:k], window, batch_len)
+    attractor, period, bounces, events = _classify(stuck, gamma, hist_theta, hist_t, hist_kind,
+                                                   n_hist)
+    if release_cycle_events > 0 and attractor not in (ATTRACTOR_STUCK, ATTRACTOR_STICKING_CYCLE):
+        attractor = ATTRACTOR_STICKING_CYCLE
+        period = release_cycle_periods
+        events = release_cycle_events
+        bounces = release_cycle_bounces
     out.mean_H = mean
     out.sem_H = sem
     out.n_collisions = n_coll
@@ -539,6 +707,12 @@ def run_point(p, out, rec):
     out.period = period
     out.n_bounces = bounces
     out.status = status
+    out.n_sticks = n_sticks
+    sticking = attractor == ATTRACTOR_STICKING_CYCLE
+    out.cycle_events = events if sticking else math.nan
+    out.cycle_periods = period if sticking else math.nan
+    out.periods_averaged = window / TWO_PI
+    out.periods_extrapolated = extrapolated
     out.final_phase = theta
     out.final_h = h
     out.final_v = v

@@ -14,6 +14,7 @@ ATTRACTORS = {
     model.ATTRACTOR_CHAOTIC: "chaotic",
     model.ATTRACTOR_PERIODIC: "periodic",
     model.ATTRACTOR_STUCK: "stuck",
+    model.ATTRACTOR_STICKING_CYCLE: "sticking_cycle",
 }
 STATUSES = {
     model.STATUS_OK: "ok",
@@ -170,17 +171,31 @@ def _seed64(seed):
 
 
 def _params_record(gamma, eps, nu_c, cutoff, n_transient, n_periods, state, max_events,
-                   n_batches, seed):
-    """One PARAMS record (an array of length 1) of a run."""
+                   n_batches, seed, regularisation=None, adaptive=None):
+    """One PARAMS record (an array of length 1) of a run.
+
+    ``regularisation``: (release_noise, eps_noise, extrapolate_cycles), default none.
+    ``adaptive``: (target_rel_se, max_periods) for an adaptive length, default fixed."""
     p = np.zeros(1, dtype=model.PARAMS)
     r = p[0]
     r["gamma"], r["eps"], r["nu_c"], r["cutoff"] = gamma, eps, nu_c, cutoff
-    r["t_window"] = TWO_PI * n_transient
+    t_w = TWO_PI * n_transient
+    r["t_window"] = t_w
     r["t_end"] = TWO_PI * (n_transient + n_periods)
     r["phase0"], r["h0"], r["v0"], r["stuck0"] = state.phase, state.h, state.v, state.stuck
     r["seed"] = np.uint64(seed)
     r["max_events"] = max_events
     r["n_batches"] = n_batches
+    r["n_batches_max"] = n_batches
+    r["batch_len"] = (r["t_end"] - t_w) / n_batches
+    if regularisation is not None:
+        r["release_noise"], r["eps_noise"], r["extrapolate_cycles"] = regularisation
+    if adaptive is not None:
+        target, max_periods = adaptive
+        r["target_rel_se"] = target
+        r["batch_len"] = TWO_PI * n_periods / n_batches
+        r["n_batches_max"] = max(n_batches, math.ceil(max_periods * n_batches / n_periods - 1e-9))
+        r["t_end"] = t_w + r["n_batches_max"] * r["batch_len"]
     return p
 
 
@@ -188,8 +203,33 @@ def _event_budget(n_transient, n_periods, max_events_per_period):
     return int(max_events_per_period * (n_transient + n_periods)) + 1000
 
 
+def check_options(release_noise=0.0, eps_noise=0.0, extrapolate_cycles=False,
+                  target_rel_se=None, max_periods=None, n_periods=None):
+    """Validate the regularisation and run-length options; return (regularisation, adaptive)
+    as ``_params_record`` takes them. Raises ValueError naming the option."""
+    release_noise = _finite("release_noise", release_noise)
+    if not 0.0 <= release_noise <= 1.0:
+        raise ValueError(f"release_noise must be in [0, 1] (radians of plate phase), got "
+                         f"{release_noise:g}")
+    eps_noise = _finite("eps_noise", eps_noise)
+    if not 0.0 <= eps_noise <= 0.1:
+        raise ValueError(f"eps_noise must be in [0, 0.1], got {eps_noise:g}")
+    regularisation = (release_noise, eps_noise, bool(extrapolate_cycles))
+    if target_rel_se is None:
+        return regularisation, None
+    target = _finite("target_rel_se", target_rel_se)
+    if not 0.0 < target < 1.0:
+        raise ValueError(f"target_rel_se must be in (0, 1), got {target:g}")
+    if max_periods is None:
+        raise ValueError("max_periods is required with target_rel_se (the cap of the run length)")
+    max_periods = _count("max_periods", max_periods, 1)
+    if n_periods is not None and max_periods < n_periods:
+        raise ValueError(f"max_periods must be >= n_periods = {n_periods}, got {max_periods}")
+    return regularisation, (target, max_periods)
+
+
 def _prepare(gamma, eps, nu_c, cutoff, n_periods, n_transient, seed, h0, v0, phase0, state,
-             n_batches, max_events_per_period, h0_range):
+             n_batches, max_events_per_period, h0_range, options=None):
     gamma, eps, nu_c, cutoff = check_parameters(gamma, eps, nu_c, cutoff)
     n_periods = _count("n_periods", n_periods, 1)
     n_transient = _count("n_transient", n_transient, 0)
@@ -205,9 +245,11 @@ def _prepare(gamma, eps, nu_c, cutoff, n_periods, n_transient, seed, h0, v0, pha
     elif not state.stuck and state.h < math.cos(state.phase) - 1e-12:
         raise ValueError(f"state.h = {state.h!r} is below the plate (cos(phase) = "
                          f"{math.cos(state.phase):.6g})")
-    budget = _event_budget(n_transient, n_periods, per)
+    regularisation, adaptive = check_options(**(options or {}), n_periods=n_periods)
+    longest = n_periods if adaptive is None else adaptive[1]
+    budget = _event_budget(n_transient, longest, per)
     rec = _params_record(gamma, eps, nu_c, cutoff, n_transient, n_periods, state, budget,
-                         n_batches, seed)
+                         n_batches, seed, regularisation, adaptive)
     return rec, seed, state, (gamma, eps, nu_c, cutoff, n_periods, n_transient)
 
 
@@ -252,6 +294,11 @@ def simulate(
     n_batches=20,
     max_events_per_period=2000,
     allow_incomplete=False,
+    release_noise=0.0,
+    eps_noise=0.0,
+    extrapolate_cycles=False,
+    target_rel_se=None,
+    max_periods=None,
 ) -> SimulationResult:
     """Simulate one bead on the plate and return its time-averaged observables.
 
@@ -286,6 +333,21 @@ def simulate(
     max_events_per_period : float
         Bound on events (collisions, releases, bead-bead events) per simulated period; a run
         that hits it raises SimulationBudgetError unless allow_incomplete=True.
+    release_noise : float
+        Regularised release: each release of a stuck bead is delayed by a plate phase uniform
+        in [0, release_noise] (radians, in [0, 1]), drawn from the run's stream. 0 (default)
+        is the paper's deterministic release, after which every stick leads to the same
+        state, so that a run that sticks ends on one sticking cycle.
+    eps_noise : float
+        Another regularisation: each impact uses a restitution coefficient uniform in
+        [eps - eps_noise, eps + eps_noise] (clipped to [0, 1]); 0 (default) for none.
+    extrapolate_cycles : bool
+        Once the run is on an exact cycle (its events repeat to 1e-12 rad, or a release repeats
+        bit for bit), measure one cycle and add its average for the whole cycles left, instead
+        of simulating them; mean_H agrees with running to the end to ~1e-13.
+    target_rel_se, max_periods : float, int, optional
+        Adaptive length: after n_periods, the run goes on one batch (n_periods / n_batches
+        periods) at a time until sem_H / mean_H <= target_rel_se, or max_periods.
 
     Returns
     -------
@@ -293,12 +355,17 @@ def simulate(
         ``mean_H`` (time average of H_b = Gamma v^2/2 + h over the window, stuck intervals
         integrated exactly), ``sem_H`` (batch means), ``n_collisions`` and ``n_bead_events`` in
         the window, ``stuck_fraction`` of the window, ``attractor`` ('stuck', 'periodic' with
-        ``period`` plate periods and ``n_bounces`` bounces per period, or 'chaotic' when no
-        period of up to 512 events repeats), ``status`` and the ``final_state``.
+        ``period`` plate periods and ``n_bounces`` bounces per period, 'sticking_cycle' with
+        ``cycle_events`` and ``cycle_periods``, or 'chaotic' when no period of up to 512 events
+        repeats), ``n_sticks``, ``periods_averaged`` and ``periods_extrapolated``, ``status``
+        and the ``final_state``. Every field of ``model.OBSERVABLES`` is an attribute.
     """
+    options = dict(release_noise=release_noise, eps_noise=eps_noise,
+                   extrapolate_cycles=extrapolate_cycles, target_rel_se=target_rel_se,
+                   max_periods=max_periods)
     rec, seed, state, params = _prepare(
         gamma, eps, nu_c, cutoff, n_periods, n_transient, seed, h0, v0, phase0, state,
-        n_batches, max_events_per_period, h0_range,
+        n_batches, max_events_per_period, h0_range, options,
     )
     out = np.zeros(1, dtype=model.OBSERVABLES)
     model.run_recorded(rec, out, np.empty(0, dtype=model.EVENT))
@@ -320,12 +387,18 @@ TABLE_DEFAULTS = {
 
 
 def simulate_columns(columns, *, threads=None, h0_range=DEFAULT_H0_RANGE, n_batches=20,
-                     max_events_per_period=2000, allow_incomplete=False):
+                     max_events_per_period=2000, allow_incomplete=False, release_noise=0.0,
+                     eps_noise=0.0, extrapolate_cycles=False, target_rel_se=None,
+                     max_periods=None):
     """Like ``simulate_many``, on a mapping of equal-length columns, returning a dict of numpy
     arrays (no pandas: the workflow's simulation jobs need only numpy, numba and pyarrow).
 
-    ``threads``: None uses numba's default thread count; 1 runs the serial kernel.
+    ``threads``: None uses numba's default thread count; 1 runs the serial kernel. The other
+    keywords are as in ``simulate``.
     """
+    options = dict(release_noise=release_noise, eps_noise=eps_noise,
+                   extrapolate_cycles=extrapolate_cycles, target_rel_se=target_rel_se,
+                   max_periods=max_periods)
     cols = {k: np.asarray(v) for k, v in dict(columns).items()}
     for key in ("gamma", "eps", "n_periods"):
         if key not in cols:
@@ -354,7 +427,7 @@ def simulate_columns(columns, *, threads=None, h0_range=DEFAULT_H0_RANGE, n_batc
                 cols["gamma"][i], cols["eps"][i], cols["nu_c"][i], cols["cutoff"][i],
                 cols["n_periods"][i], cols["n_transient"][i], int(cols["seed"][i]),
                 opt("h0", i), opt("v0", i), opt("phase0", i), None,
-                n_batches, max_events_per_period, h0_range,
+                n_batches, max_events_per_period, h0_range, options,
             )
         except ValueError as err:
             raise ValueError(f"simulate_many: row {i}: {err}") from None
@@ -400,7 +473,8 @@ def simulate_many(table, *, threads=None, **kwargs):
     h0, v0, phase0 (NaN or missing: drawn from the seed as in ``simulate``). Every row gives the
     same numbers as ``simulate`` called with the same values, whatever the number of threads
     (``threads``: None for numba's default, 1 for the serial kernel). Keyword arguments
-    h0_range, n_batches, max_events_per_period and allow_incomplete are as in ``simulate``.
+    h0_range, n_batches, max_events_per_period, allow_incomplete, release_noise, eps_noise,
+    extrapolate_cycles, target_rel_se and max_periods are as in ``simulate``.
 
     Returns a DataFrame: the input columns followed by mean_H, sem_H, n_collisions,
     n_bead_events, n_rejected_renewals, stuck_fraction, attractor, period, n_bounces, status,
@@ -415,7 +489,7 @@ def simulate_many(table, *, threads=None, **kwargs):
 
 
 def trajectory(gamma, eps, *, h0, v0, phase0, n_collisions, cutoff=1e-4, t_max=None,
-               stuck=False):
+               stuck=False, release_noise=0.0, eps_noise=0.0, seed=0):
     """The first collisions of a bead that starts at t = 0 at height h0 with velocity v0, the
     plate at phase phase0 (nu_c = 0, dimensionless units).
 
@@ -426,8 +500,11 @@ def trajectory(gamma, eps, *, h0, v0, phase0, n_collisions, cutoff=1e-4, t_max=N
     [0, 2 pi)), ``v_before`` and ``v_after`` (bead velocity just before and after), ``event``
     ('collision'; 'stick' for a collision after which the bead sticks, the flight having been
     shorter than the cutoff; 'release' when a stuck bead leaves the plate) and ``stuck`` (the
-    bead is on the plate after the event).
+    bead is on the plate after the event). ``release_noise`` and ``eps_noise`` are as in
+    ``simulate``, drawn from ``seed``'s stream.
     """
+    regularisation, _ = check_options(release_noise, eps_noise)
+    seed = _seed64(seed)
     gamma, eps, _, cutoff = check_parameters(gamma, eps, 0.0, cutoff)
     n_collisions = _count("n_collisions", n_collisions, 1)
     if t_max is None:
@@ -441,7 +518,8 @@ def trajectory(gamma, eps, *, h0, v0, phase0, n_collisions, cutoff=1e-4, t_max=N
                       v=-math.sin(phase0), stuck=True)
     else:
         state = initial_state(0, h0=h0, v0=v0, phase0=phase0)
-    rec = _params_record(gamma, eps, 0.0, cutoff, 0, 1, state, 4 * n_collisions + 16, 2, 0)
+    rec = _params_record(gamma, eps, 0.0, cutoff, 0, 1, state, 4 * n_collisions + 16, 2, seed,
+                         regularisation)
     rec[0]["t_end"] = t_max
     rec[0]["record_stop"] = n_collisions
     events = np.zeros(2 * n_collisions + 2, dtype=model.EVENT)
