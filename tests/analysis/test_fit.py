@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from bouncing_bead import fit
+from bouncing_bead.analysis import fit
 
 TRUE = dict(a0=3.1, b=5.0, Gamma_s0=0.7, nu_c_star_prefactor=2.0, nu_c_star_exponent=1.3,
             a_star=1.2)
@@ -102,3 +102,21 @@ def test_bad_fit_choices_name_the_key():
         fit.FitChoices.from_config({"gamma_range": [2.0, 1.0]})
     with pytest.raises(ValueError, match="ensemble"):
         fit.FitChoices.from_config({"ensemble": "mode"})
+
+
+def test_eq3_energy_is_the_papers_form():
+    # Eq. (3): <E> = a (m g^2/omega^2) (Gamma - Gamma_s) Gamma / ((1-eps) + b (1-eps)^2)
+    d = (1 - 0.88) + 4.45 * (1 - 0.88) ** 2
+    assert fit.eq3_energy(2.0, 0.88, 3.8, 4.45, 0.85) == pytest.approx(3.8 * 1.15 * 2.0 / d)
+    g = np.array([1.0, 1.5, 2.5])
+    np.testing.assert_allclose(fit.eq3_energy(g, 0.7, 3.1, 5.0, 0.7),
+                               g * fit.eq3_height(g, 0.7, 3.1, 5.0, 0.7), rtol=1e-15)
+
+
+def test_the_verdict_compares_with_the_printed_values():
+    # below Eqs. (3), (7), (8) of the paper, in the order of the constants table
+    assert fit.PAPER == {"a0": (3.8, 0.1), "b": (4.45, 0.02), "Gamma_s0": (0.85, 0.01),
+                         "nu_c_star_prefactor": (1.4, 0.3), "nu_c_star_exponent": (1.5, 0.1),
+                         "a_star": (1.7, 0.1)}
+    assert fit.CONSTANTS == list(fit.PAPER)
+    assert fit.FitChoices().gamma_range == (1.0, 2.5)  # the paper's range of Eq. (3)

@@ -12,7 +12,8 @@ import pytest
 import yaml
 
 import bouncing_bead as bb
-from bouncing_bead import fit, pipeline
+from bouncing_bead import pipeline
+from bouncing_bead.analysis import fit
 from tests.support import CI_CONFIG, ROOT, copy_project, snakemake
 
 

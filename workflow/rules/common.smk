@@ -31,8 +31,8 @@ def sources(*stages):
 
 
 SIM_SOURCES = sources("sim", "pipeline.py")
-FIT_SOURCES = sources("fit.py", "tables.py")
-FIGURE_SOURCES = sources("figures.py")
+FIT_SOURCES = sources("analysis", "paper.py")
+FIGURE_SOURCES = sources("analysis", "plots", "paper.py")
 
 SIM_JOBS = pipeline.sweep_jobs(config)
 
@@ -58,9 +58,13 @@ TABLES = [
     "results/tables/points.csv",
     "results/tables/sensitivity.csv",
 ]
+
+from bouncing_bead import plots
+
+# The simulation figures of the registry (bouncing_bead.plots.FIGURES), drawn by rule figure.
 FIGURES = [
     f"results/figures/{name}.{ext}"
-    for name in ("fig1", "fig4", "fig5", "gamma_s_nu_c", "nu_c_star", "gamma_s_eps")
+    for name in plots.names(plots.SIMULATION_INPUTS)
     for ext in ("png", "pdf")
 ]
 
@@ -79,10 +83,12 @@ COLLISION_FIGURE_INPUTS = dict(
 )
 
 
+FIGURE_INPUTS = {"free": FREE_FIGURE_INPUTS, "collisions": COLLISION_FIGURE_INPUTS}
+
+
 def figure_inputs(wildcards):
-    if wildcards.name in ("fig1", "gamma_s_eps"):
-        return FREE_FIGURE_INPUTS
-    return COLLISION_FIGURE_INPUTS
+    """The tables of the figure's input set in the registry."""
+    return FIGURE_INPUTS[plots.FIGURES[wildcards.name].inputs]
 
 
 def experiment_recordings():

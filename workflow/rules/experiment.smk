@@ -5,7 +5,7 @@ validate(config["experiment"], "../schemas/experiment.schema.yaml")
 
 EXP = config["experiment"]
 EXP_SYNTHETIC = EXP["source"] == "synthetic"
-EXP_SOURCES = sources("sim", "experiment.py", "detect.py")
+EXP_SOURCES = sources("sim", "experiment", "units.py")
 EXP_MANIFEST = "results/experiment/recordings.csv"
 EXP_TRUTH = {
     "collisions": "results/experiment/truth/collisions.parquet",
@@ -122,7 +122,7 @@ rule experiment_tables:
 
 rule experiment_figures:
     input:
-        sources("figures_experiment.py"),
+        sources("analysis", "plots", "paper.py", "experiment", "sim"),
         events=rules.experiment_tables.output.events,
         energy=rules.experiment_tables.output.energy,
         constants="results/tables/constants.csv",

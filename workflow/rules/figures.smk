@@ -16,7 +16,7 @@ rule figure:
     log:
         "results/logs/figures/{name}.log",
     wildcard_constraints:
-        name="fig1|fig4|fig5|gamma_s_nu_c|nu_c_star|gamma_s_eps",
+        name="|".join(plots.names(plots.SIMULATION_INPUTS)),
     conda:
         CONDA_ENV
     params:
@@ -25,7 +25,8 @@ rule figure:
         "../scripts/figure.py"
 
 
-for _name in ("fig1", "fig4", "fig5"):
+# A named rule per simulation figure that reproduces one of the paper's.
+for _name in plots.names(plots.SIMULATION_INPUTS, paper_only=True):
 
     rule:
         name:

@@ -21,7 +21,7 @@ rule fit_free:
         fit=config["fit"],
         seed=config.get("seed", 0),
     script:
-        "../scripts/fit.py"
+        "../scripts/fit_free.py"
 
 
 rule fit:

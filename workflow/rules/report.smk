@@ -33,7 +33,7 @@ rule provenance:
 
 rule comparison:
     input:
-        FIT_SOURCES,
+        sources("report.py"),
         constants="results/tables/constants.csv",
         sensitivity="results/tables/sensitivity.csv",
         per_eps="results/tables/nu_c_star.csv",

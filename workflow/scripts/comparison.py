@@ -1,18 +1,14 @@
-"""Write the paper-vs-reproduction page of the report (bouncing_bead.tables.comparison_html)."""
+"""Write the paper-vs-reproduction page of the report (bouncing_bead.report)."""
 
-import json
-from pathlib import Path
-
-from bouncing_bead.io import PROVENANCE_FIELDS, log_to, write_text
-from bouncing_bead.tables import comparison_html
+from bouncing_bead.io import log_to
+from bouncing_bead.report import write_comparison
 
 
 def main(smk):
     with log_to(smk.log[0]):
-        doc = json.loads(Path(smk.input.provenance).read_text())
-        html = comparison_html(smk.input.constants, smk.input.sensitivity, smk.input.per_eps,
-                               {k: doc[k] for k in PROVENANCE_FIELDS})
-        write_text(html, smk.output[0])
+        write_comparison(constants=smk.input.constants, sensitivity=smk.input.sensitivity,
+                         per_eps=smk.input.per_eps, provenance=smk.input.provenance,
+                         output=smk.output[0])
 
 
 if __name__ == "__main__":

@@ -1,13 +1,13 @@
 """Detect the collisions of every recording and compute the energies (Eqs. 4-5)."""
 
-from bouncing_bead.detect import run_analysis
+from bouncing_bead.experiment import run_analysis
 from bouncing_bead.io import log_to
 
 
 def main(smk):
     with log_to(smk.log[0]):
-        run_analysis(smk.input.manifest, smk.params.detect, smk.params.eps, smk.params.g,
-                     smk.output.events, smk.output.settings)
+        run_analysis(manifest=smk.input.manifest, params=smk.params.detect, eps=smk.params.eps,
+                     g=smk.params.g, events=smk.output.events, settings=smk.output.settings)
 
 
 if __name__ == "__main__":

@@ -1,15 +1,16 @@
-"""Draw fig2, fig3 and the detection figure of the experiment."""
+"""Draw Fig. 2, Fig. 3 and the detection figure of the experiment
+(bouncing_bead.plots.experiment.make_figures)."""
 
-from bouncing_bead.figures_experiment import make_figures
 from bouncing_bead.io import log_to
+from bouncing_bead.plots.experiment import make_figures
 
 
 def main(smk):
-    stems = {k: smk.output[k][0].rsplit(".", 1)[0] for k in ("fig2", "fig3", "detection")}
     with log_to(smk.log[0]):
-        make_figures(smk.input.events, smk.input.energy, smk.input.constants,
-                     smk.input.truth or None, smk.params.eps, smk.params.figures["fig2"],
-                     smk.params.figures["detection"], stems)
+        make_figures(events=smk.input.events, energy=smk.input.energy,
+                     constants=smk.input.constants, truth=smk.input.truth, eps=smk.params.eps,
+                     figures=smk.params.figures, fig2_out=smk.output.fig2,
+                     fig3_out=smk.output.fig3, detection_out=smk.output.detection)
 
 
 if __name__ == "__main__":

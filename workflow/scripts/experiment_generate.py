@@ -6,8 +6,9 @@ from bouncing_bead.io import log_to
 
 def main(smk):
     with log_to(smk.log[0]):
-        run_ramp(smk.params.experiment, list(smk.output.recordings), smk.output.manifest,
-                 smk.output.collisions, smk.output.truth)
+        run_ramp(config=smk.params.experiment, recordings=list(smk.output.recordings),
+                 manifest=smk.output.manifest, truth_collisions=smk.output.collisions,
+                 truth_settings=smk.output.truth)
 
 
 if __name__ == "__main__":

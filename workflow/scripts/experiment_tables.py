@@ -1,24 +1,21 @@
-"""Score the analysis against the ground truth (synthetic only) and write the tables."""
+"""Score the analysis against the ground truth (synthetic only) and write the tables, the
+Parquet ones with the run's provenance in their metadata."""
 
 from pathlib import Path
 
-import pyarrow.parquet as pq
-
 from bouncing_bead.experiment import run_scoring
-from bouncing_bead.io import log_to, provenance, write_parquet
+from bouncing_bead.io import log_to, provenance
 
 
 def main(smk):
-    truth = {"collisions": smk.input.truth_collisions or None,
-             "settings": smk.input.truth_settings or None}
     with log_to(smk.log[0]):
-        run_scoring(smk.input.events, smk.input.settings, truth["collisions"],
-                    truth["settings"], smk.params.detect, smk.params.gain, smk.params.g,
-                    smk.output.events, smk.output.energy, smk.output.thresholds)
-        # The parquet tables carry their provenance in their metadata (rewritten atomically).
-        prov = provenance(smk.config, Path(smk.scriptdir).parents[1])
-        for path in (smk.output.events, smk.output.energy):
-            write_parquet(pq.read_table(path), path, prov)
+        run_scoring(events=smk.input.events, settings=smk.input.settings,
+                    truth_collisions=smk.input.truth_collisions or None,
+                    truth_settings=smk.input.truth_settings or None,
+                    params=smk.params.detect, gain=smk.params.gain, g=smk.params.g,
+                    events_out=smk.output.events, energy_out=smk.output.energy,
+                    thresholds_out=smk.output.thresholds,
+                    provenance=provenance(smk.config, Path(smk.scriptdir).parents[1]))
 
 
 if __name__ == "__main__":

@@ -1,14 +1,14 @@
-"""Draw one figure of the reproduction (bouncing_bead.figures.FIGURES[name])."""
+"""Draw one simulation figure of the registry (bouncing_bead.plots.FIGURES[name]) with
+bouncing_bead.plots.paper.draw."""
 
-from bouncing_bead.figures import draw
 from bouncing_bead.io import log_to
+from bouncing_bead.plots.paper import draw
 
 
 def main(smk):
     with log_to(smk.log[0]):
-        inputs = {k: v for k, v in dict(smk.input).items() if k != "sources"}
-        draw(smk.wildcards.name, inputs, smk.params.figures,
-             [smk.output.png, smk.output.pdf])
+        draw(name=smk.wildcards.name, inputs=dict(smk.input), params=smk.params.figures,
+             outputs=[smk.output.png, smk.output.pdf])
 
 
 if __name__ == "__main__":

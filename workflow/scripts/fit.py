@@ -1,22 +1,17 @@
-"""Fit the constants and write the tables of the fit rules (bouncing_bead.tables): the free
-sweep alone when the rule has no sensitivity parameter, both sweeps otherwise."""
+"""Fit Eqs. (3), (7), (8) to both sweeps and write the fit rule's tables, the sensitivity
+included (bouncing_bead.analysis.constants.write_tables)."""
 
-import pandas as pd
-
-from bouncing_bead.io import log_to, write_csv
-from bouncing_bead.tables import fit_all, fit_free_all
+from bouncing_bead.analysis.constants import write_tables
+from bouncing_bead.io import log_to
 
 
 def main(smk):
     with log_to(smk.log[0]):
-        runs = pd.read_parquet(smk.input.runs)
-        if hasattr(smk.params, "sensitivity"):
-            out = fit_all(runs, smk.params.fit, smk.params.sensitivity, smk.params.seed)
-        else:
-            out = fit_free_all(runs, smk.params.fit, smk.params.seed)
-        for key, table in out.items():
-            write_csv(table, smk.output[key])
-        print(out["constants"].to_string())
+        write_tables(runs=smk.input.runs, fit_cfg=smk.params.fit,
+                     variants=smk.params.sensitivity, seed=smk.params.seed,
+                     constants=smk.output.constants, lines=smk.output.lines,
+                     per_eps=smk.output.per_eps, points=smk.output.points,
+                     sensitivity=smk.output.sensitivity)
 
 
 if __name__ == "__main__":

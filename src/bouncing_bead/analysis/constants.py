@@ -1,10 +1,13 @@
-"""The fit step: from the table of runs to the tables of constants, lines and sensitivity."""
+"""The fit rules: from the table of runs to the tables of the constants of Eqs. (3), (7), (8)
+(value, bootstrap interval, paper's value, verdict), the line fits of Eq. (3) per (eps, nu_c),
+nu_c* per eps (Eq. 7), the ensemble per point and the sensitivity to the open choices."""
 
 from __future__ import annotations
 
 import numpy as np
 import pandas as pd
 
+from ..io import write_csv
 from . import fit
 
 
@@ -51,9 +54,9 @@ def fit_free_all(runs, fit_cfg, seed):
             "points": points_table(runs, "free", choices)}
 
 
-def fit_all(runs, fit_cfg, sensitivity, seed):
+def fit_all(runs, fit_cfg, variants, seed):
     """What the full fit rule writes, as DataFrames: constants (with bootstrap intervals and
-    the verdict), lines, per_eps (nu_c* per eps), points, sensitivity."""
+    the verdict), lines, per_eps (nu_c* per eps), points, sensitivity (to the ``variants``)."""
     choices = fit.FitChoices.from_config(fit_cfg)
     free, coll = ensemble_of(runs, "free", choices), ensemble_of(runs, "collisions", choices)
     values, inter = fit.constants(free, coll, choices)
@@ -66,9 +69,19 @@ def fit_all(runs, fit_cfg, sensitivity, seed):
     per_eps = pd.DataFrame(inter["per_eps"])
     per_eps["nu_c_star_power_law"] = (values["nu_c_star_prefactor"]
                                       * (1 - per_eps["eps"]) ** values["nu_c_star_exponent"])
+    sens = sensitivity_table(runs, fit_cfg, variants, values)
+    points = pd.concat([points_table(runs, s, choices) for s in ("free", "collisions")],
+                       ignore_index=True)
+    return {"constants": constants, "lines": lines, "per_eps": per_eps, "points": points,
+            "sensitivity": sens}
+
+
+def sensitivity_table(runs, fit_cfg, variants, values):
+    """Every constant refitted (no bootstrap) under each variant of the choices; a variant
+    changes only the keys it names, the rest stays as in ``fit_cfg``. Row 'default' holds
+    ``values`` (the fit under ``fit_cfg``); shift_* is each row's change from it."""
     sens_rows = [dict(variant="default", **values)]
-    for variant in sensitivity:
-        # a variant changes only the keys it names; the rest stays as in the config's fit
+    for variant in variants:
         ch = fit.FitChoices.from_config(
             {**fit_cfg, **{k: v for k, v in variant.items() if k != "name"}})
         try:
@@ -81,37 +94,25 @@ def fit_all(runs, fit_cfg, sensitivity, seed):
     sens = pd.DataFrame(sens_rows)
     for k in fit.CONSTANTS:
         sens[f"shift_{k}"] = sens[k] - values[k]
-    points = pd.concat([points_table(runs, s, choices) for s in ("free", "collisions")],
-                       ignore_index=True)
-    return {"constants": constants, "lines": lines, "per_eps": per_eps, "points": points,
-            "sensitivity": sens}
+    return sens
 
 
-def comparison_html(constants_csv, sensitivity_csv, per_eps_csv, provenance):
-    """A self-contained HTML page: constants (ours, interval, paper, verdict), nu_c* per eps,
-    the sensitivity of each constant to the open choices, and the provenance of the runs."""
-    const = pd.read_csv(constants_csv)
-    sens = pd.read_csv(sensitivity_csv)
-    per_eps = pd.read_csv(per_eps_csv)
-    shown = const[["constant", "value", "se", "ci_low", "ci_high", "paper_value", "paper_error",
-                   "n_sigma", "verdict"]]
-    n_bad = int((const["verdict"] == "disagrees").sum())
-    summary = (f"{len(const) - n_bad} of {len(const)} constants agree with the paper within "
-               f"the combined uncertainty; {n_bad} disagree." if len(const) else "no constants")
-    prov = "".join(f"<li><b>{k}</b>: {v}</li>" for k, v in sorted(provenance.items()))
-    fmt = "{:.4g}".format
-    return f"""<!DOCTYPE html>
-<html><head><meta charset="utf-8"><title>Paper vs reproduction</title>
-<style>body{{font-family:sans-serif;margin:2em}} table{{border-collapse:collapse}}
-td,th{{border:1px solid #bbb;padding:3px 8px;text-align:right}}</style></head><body>
-<h1>Geminard &amp; Laroche (2003): paper vs reproduction</h1>
-<p>{summary} The verdict compares |ours - paper| with the agreement_sigmas of the config times
-sqrt(se<sup>2</sup> + paper_error<sup>2</sup>), se being the bootstrap standard deviation over
-the initial conditions.</p>
-<h2>Constants</h2>{shown.to_html(index=False, float_format=fmt)}
-<h2>nu_c* per eps (fits of Eq. 7)</h2>{per_eps.to_html(index=False, float_format=fmt)}
-<h2>Sensitivity to the open choices</h2>
-<p>Each row refits every constant under one alternative choice (no bootstrap);
-shift_* is the change from the default.</p>{sens.to_html(index=False, float_format=fmt)}
-<h2>Provenance</h2><ul>{prov}</ul></body></html>
-"""
+def _write(tables, paths):
+    for key, path in paths.items():
+        write_csv(tables[key], path)
+    print(tables["constants"].to_string())
+
+
+def write_free_tables(runs, fit_cfg, seed, constants, lines, points):
+    """The fit_free rule: read the runs parquet ``runs``, write the CSVs of ``fit_free_all`` to
+    the paths ``constants``, ``lines``, ``points``."""
+    tables = fit_free_all(pd.read_parquet(runs), fit_cfg, seed)
+    _write(tables, dict(constants=constants, lines=lines, points=points))
+
+
+def write_tables(runs, fit_cfg, variants, seed, constants, lines, per_eps, points, sensitivity):
+    """The fit rule: read the runs parquet ``runs``, write the CSVs of ``fit_all`` (with the
+    sensitivity ``variants``) to the paths named after its tables."""
+    tables = fit_all(pd.read_parquet(runs), fit_cfg, variants, seed)
+    _write(tables, dict(constants=constants, lines=lines, per_eps=per_eps, points=points,
+                        sensitivity=sensitivity))

@@ -1,26 +1,23 @@
-"""Figures 1, 4, 5 of the paper and the supporting figures of the fits (tables in, files out).
+"""Figs. 1, 4, 5 of the paper and the supporting figures of the simulations' fits: Eq. (3)
+(<H_b> vs Gamma, rescaled by D(eps)), Eqs. (7)-(8) (Gamma_s and a vs nu_c / nu_c*), the power
+law of nu_c*, Gamma_s per eps; the fitted curves beside the paper's (``bouncing_bead.paper``).
 
-Every function takes the tables written by the fit rule and returns a matplotlib Figure; ``draw``
-reads the tables and saves PNG and PDF atomically.
+Every function takes the tables written by the fit rules and returns a matplotlib Figure;
+``draw`` reads the tables of one registered figure (``bouncing_bead.plots.FIGURES``) and saves
+it atomically.
 """
 
 from __future__ import annotations
 
 import math
 
-import matplotlib
+import numpy as np
+import pandas as pd
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
-
-from . import fit  # noqa: E402
-from .io import atomic_path  # noqa: E402
-
-
-def _constants(constants):
-    return dict(zip(constants["constant"], constants["value"], strict=True))
+from .. import paper
+from ..analysis import fit
+from . import FIGURES, INPUTS, SIMULATION_INPUTS
+from ._common import constants_of, plt, save
 
 
 def _colors(n):
@@ -32,7 +29,7 @@ def fig1(points, runs, constants, **_):
     periodic orbit or stuck), the fitted ensemble as symbols, Eq. (3) as lines; right, the same
     rescaled by D(eps) = (1 - eps) + b (1 - eps)^2, on which Eq. (3) is one line a (Gamma -
     Gamma_s) for every eps."""
-    c = _constants(constants)
+    c = constants_of(constants)
     pts = points[points["sweep"] == "free"]
     raw = runs[runs["sweep"] == "free"]
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(11.0, 4.6))
@@ -55,7 +52,8 @@ def fig1(points, runs, constants, **_):
                 color=color)
     g = np.linspace(c["Gamma_s0"], raw["gamma"].max(), 100)
     bx.plot(g, c["a0"] * (g - c["Gamma_s0"]), "k-", lw=1.2, label="Eq. (3), fitted")
-    bx.plot(g, 3.8 * (g - 0.85), "k:", lw=1.2, label="Eq. (3), paper's a, Gamma_s")
+    bx.plot(g, paper.value("a0") * (g - paper.value("Gamma_s0")), "k:", lw=1.2,
+            label="Eq. (3), paper's a, Gamma_s")
     ax.set_xlabel(r"$\Gamma$")
     ax.set_ylabel(r"$\langle H_b \rangle$")
     ax.set_ylim(0, None)
@@ -92,7 +90,7 @@ def fig4(points, constants, params, **_):
     eps = params["fig4_eps"]
     nus = sorted(pts.loc[np.isclose(pts["eps"], eps), "nu_c"].unique())
     fig, ax = plt.subplots(figsize=(6.4, 4.8))
-    _collision_axes(ax, pts, eps, nus, _constants(constants), dashed=False)
+    _collision_axes(ax, pts, eps, nus, constants_of(constants), dashed=False)
     ax.set_title(f"Fig. 4: $\\epsilon$ = {eps:g}")
     ax.legend(fontsize=7)
     return fig
@@ -102,7 +100,7 @@ def fig5(points, constants, params, **_):
     """Simulations (symbols) and Eq. (3) with Gamma_s from Eq. (7) and a from Eq. (8), with the
     fitted nu_c* power law (dashed), one panel per eps."""
     pts = points[points["sweep"] == "collisions"]
-    c = _constants(constants)
+    c = constants_of(constants)
     eps_values = params["fig5_eps"]
     fig, axes = plt.subplots(1, len(eps_values), figsize=(4.0 * len(eps_values), 4.0),
                              squeeze=False)
@@ -117,7 +115,7 @@ def fig5(points, constants, params, **_):
 
 def gamma_s_nu_c(lines, constants, per_eps, **_):
     """Gamma_s / Gamma_s0 and (a - a*) / (a0 - a*) against nu_c / nu_c*, with Eqs. (7)-(8)."""
-    c = _constants(constants)
+    c = constants_of(constants)
     li = lines[lines["sweep"] == "collisions"].merge(per_eps, on="eps")
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(9.0, 4.0))
     for color, e in zip(_colors(per_eps["eps"].nunique()), sorted(per_eps["eps"]), strict=True):
@@ -139,8 +137,8 @@ def gamma_s_nu_c(lines, constants, per_eps, **_):
 
 def nu_c_star(per_eps, constants, **_):
     """nu_c* per eps (fits of Eq. 7) against 1 - eps, log axes, with the fitted power law and
-    the paper's 1.4 (1 - eps)^1.5."""
-    c = _constants(constants)
+    the paper's c (1 - eps)^p."""
+    c = constants_of(constants)
     fig, ax = plt.subplots(figsize=(5.0, 4.0))
     x = 1 - per_eps["eps"]
     ax.loglog(x, per_eps["nu_c_star"], "o", label="fit of Eq. (7) per $\\epsilon$")
@@ -148,7 +146,8 @@ def nu_c_star(per_eps, constants, **_):
     ax.loglog(xx, c["nu_c_star_prefactor"] * xx ** c["nu_c_star_exponent"], "-",
               label=f"{c['nu_c_star_prefactor']:.2f} $(1-\\epsilon)^{{"
                     f"{c['nu_c_star_exponent']:.2f}}}$ (ours)")
-    ax.loglog(xx, 1.4 * xx**1.5, "k:", label=r"1.4 $(1-\epsilon)^{1.5}$ (paper)")
+    pc, pp = paper.value("nu_c_star_prefactor"), paper.value("nu_c_star_exponent")
+    ax.loglog(xx, pc * xx**pp, "k:", label=f"{pc:g} $(1-\\epsilon)^{{{pp:g}}}$ (paper)")
     ax.set_xlabel(r"$1 - \epsilon$")
     ax.set_ylabel(r"$\nu_c^* / \nu$")
     ax.legend(fontsize=7)
@@ -158,13 +157,15 @@ def nu_c_star(per_eps, constants, **_):
 
 def gamma_s_eps(lines, constants, **_):
     """Per-eps Gamma_s of the nu_c = 0 lines, against the global fit of Eq. (3) and the paper's
-    0.85 +- 0.01: does Gamma_s depend on eps?"""
-    c = _constants(constants)
+    value and error: does Gamma_s depend on eps?"""
+    c = constants_of(constants)
     li = lines[lines["sweep"] == "free"]
     fig, ax = plt.subplots(figsize=(5.0, 4.0))
     ax.errorbar(li["eps"], li["gamma_s"], yerr=li["se_gamma_s"], fmt="o", label="line fits")
     ax.axhline(c["Gamma_s0"], color="C1", label=f"Eq. (3) fit: {c['Gamma_s0']:.3f}")
-    ax.axhspan(0.84, 0.86, color="0.8", label="paper: 0.85 $\\pm$ 0.01")
+    gs = paper.CONSTANTS["Gamma_s0"]
+    ax.axhspan(gs.value - gs.error, gs.value + gs.error, color="0.8",
+               label=f"paper: {gs.value:g} $\\pm$ {gs.error:g}")
     ax.set_xlabel(r"$\epsilon$")
     ax.set_ylabel(r"$\Gamma_s = \alpha / \beta$")
     ax.legend(fontsize=7)
@@ -172,19 +173,19 @@ def gamma_s_eps(lines, constants, **_):
     return fig
 
 
-FIGURES = {f.__name__: f for f in (fig1, fig4, fig5, gamma_s_nu_c, nu_c_star, gamma_s_eps)}
-
-
 def draw(name, inputs, params, outputs):
-    """Read the tables named in ``inputs``, draw figure ``name``, save it to every path in
-    ``outputs`` (format from the extension), atomically."""
-    if name not in FIGURES:
-        raise ValueError(f"unknown figure {name!r}; known: {sorted(FIGURES)}")
-    tables = {k: pd.read_csv(v) for k, v in inputs.items() if str(v).endswith(".csv")}
-    if "runs" in inputs:
-        tables["runs"] = pd.read_parquet(inputs["runs"])
-    fig = FIGURES[name](params=params, **tables)
-    for path in outputs:
-        with atomic_path(path) as tmp:
-            fig.savefig(tmp, format=str(path).rsplit(".", 1)[-1], dpi=150)
-    plt.close(fig)
+    """Draw the simulation figure ``name`` of the registry from the tables of its input set
+    in ``inputs`` (paths: CSV, or parquet for the runs; other keys are ignored) and save
+    it to every path in ``outputs`` (format from the extension), atomically."""
+    if name not in FIGURES or FIGURES[name].inputs not in SIMULATION_INPUTS:
+        known = [n for n, f in FIGURES.items() if f.inputs in SIMULATION_INPUTS]
+        raise ValueError(f"unknown figure {name!r}; known: {sorted(known)}")
+    figure = FIGURES[name]
+    missing = [k for k in INPUTS[figure.inputs] if k not in inputs]
+    if missing:
+        raise ValueError(f"figure {name!r} needs the tables {missing} ({figure.inputs!r} set)")
+    tables = {k: (pd.read_parquet(inputs[k]) if str(inputs[k]).endswith(".parquet")
+                  else pd.read_csv(inputs[k]))
+              for k in INPUTS[figure.inputs]}
+    fig = figure.drawing_function()(params=params, **tables)
+    save(fig, outputs, dpi=150)

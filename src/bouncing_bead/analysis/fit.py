@@ -1,11 +1,14 @@
-"""Fits of the paper's constants: Eq. (3) (a, b, Gamma_s), Eq. (7) (nu_c*), Eq. (8) (a*).
+"""The paper's equations and the fits of its constants to the simulations.
+
+- Eq. (3), nu_c = 0: <H_b> = <E>/(m g A) = a (Gamma - Gamma_s) / D(eps), with
+  D(eps) = (1 - eps) + b (1 - eps)^2: per (eps, nu_c) a straight line -alpha + beta Gamma with
+  beta = a / D(eps) and Gamma_s = alpha / beta; fitted globally for a0, b, Gamma_s0;
+- Eq. (7): Gamma_s = Gamma_s0 exp(-nu_c / nu_c*), fitted per eps, then nu_c* = c (1 - eps)^p;
+- Eq. (8): a = a* + (a0 - a*) exp(-nu_c / nu_c*), fitted for a*.
 
 Everything works on an ``Ensemble``: the per-run mean heights of one sweep arranged as a matrix
-(point x replicate), so that the bootstrap over initial conditions is an index draw.
-
-Eq. (3) in dimensionless form: <H_b> = <E>/(m g A) = a (Gamma - Gamma_s) / D(eps) with
-D(eps) = (1 - eps) + b (1 - eps)^2, i.e. a straight line -alpha + beta Gamma with
-beta = a / D(eps) and Gamma_s = alpha / beta.
+(point x replicate), so that the bootstrap over initial conditions is an index draw. The verdict
+compares each constant with the paper's (``bouncing_bead.paper``).
 """
 
 from __future__ import annotations
@@ -17,15 +20,10 @@ from dataclasses import dataclass, replace
 import numpy as np
 from scipy import optimize
 
-PAPER = {
-    # constant: (value, error) as printed in the paper
-    "a0": (3.8, 0.1),
-    "b": (4.45, 0.02),
-    "Gamma_s0": (0.85, 0.01),
-    "nu_c_star_prefactor": (1.4, 0.3),
-    "nu_c_star_exponent": (1.5, 0.1),
-    "a_star": (1.7, 0.1),
-}
+from .. import paper
+
+# (value, error) of each fitted constant as printed in the paper, in the table's order.
+PAPER = {k: (c.value, c.error) for k, c in paper.CONSTANTS.items()}
 CONSTANTS = list(PAPER)
 
 
@@ -33,7 +31,7 @@ CONSTANTS = list(PAPER)
 class FitChoices:
     """The open choices of the fits (see config ``fit``)."""
 
-    gamma_range: tuple = (1.0, 2.5)
+    gamma_range: tuple = paper.EQ3_GAMMA_RANGE
     exclude_attractors: tuple = ()
     ensemble: str = "mean"
     weights: str = "relative"
@@ -115,6 +113,11 @@ def denominator(eps, b):
 def eq3_height(gamma, eps, a, b, gamma_s):
     """<H_b> of Eq. (3) in units of A: a (Gamma - Gamma_s) / D(eps)."""
     return a * (np.asarray(gamma) - gamma_s) / denominator(eps, b)
+
+
+def eq3_energy(gamma, eps, a, b, gamma_s):
+    """<E> of Eq. (3) in units of m g^2 / omega^2: Gamma <H_b> (since A omega^2 = Gamma g)."""
+    return np.asarray(gamma, dtype=float) * eq3_height(gamma, eps, a, b, gamma_s)
 
 
 def eq7_gamma_s(nu_c, gamma_s0, nu_c_star):

@@ -1,33 +1,23 @@
-"""Figures of the (synthetic or real) experiment: Fig. 2 (P(Delta_tau)), Fig. 3 (<E> vs Gamma)
+"""Figures of the (synthetic or real) experiment: Fig. 2 (P(Delta_tau) of the flights), Fig. 3
+(<E> of Eq. (5) vs Gamma, with E_k and Gamma_k of Eq. (6) and Eq. (3), fitted and the paper's)
 and a detection figure (raw signal with detected and true collision times).
 
-Each function takes tables (pandas DataFrames) and an output stem, and writes stem.png and
-stem.pdf with matplotlib's Agg backend.
+Each drawing function takes tables (pandas DataFrames) and returns a matplotlib Figure;
+``make_figures`` reads the experiment's tables and saves the three (PNG and PDF, atomically).
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+import pandas as pd
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
-
-from .io import atomic_path  # noqa: E402
-from .sim.orbits import energy_k, gamma_k  # noqa: E402
-
-PAPER_CONSTANTS = {"a0": 3.8, "b": 4.45, "Gamma_s0": 0.85}
-
-
-def _save(fig, stem):
-    """Write stem.png and stem.pdf atomically."""
-    for ext in ("png", "pdf"):
-        with atomic_path(Path(stem).with_suffix(f".{ext}")) as tmp:
-            fig.savefig(tmp, format=ext, dpi=150, bbox_inches="tight")
-    plt.close(fig)
+from .. import paper
+from ..analysis.fit import eq3_energy
+from ..experiment import read_recording
+from ..sim.orbits import energy_k, gamma_k
+from ._common import constants_of, plt, save
 
 
 def nearest_setting(settings, gamma, direction):
@@ -39,15 +29,12 @@ def nearest_setting(settings, gamma, direction):
     return d.iloc[int(np.argmin(np.abs(d["gamma"].to_numpy() - gamma)))]
 
 
-def eq3_energy(gamma, eps, a, b, gamma_s):
-    """Eq. (3) in units of m g^2 / omega^2: a (Gamma - Gamma_s) Gamma / ((1-eps) + b (1-eps)^2),
-    NaN below Gamma_s."""
-    gamma = np.asarray(gamma, dtype=float)
-    e = a * (gamma - gamma_s) * gamma / ((1.0 - eps) + b * (1.0 - eps) ** 2)
-    return np.where(gamma >= gamma_s, e, np.nan)
+def _above_threshold(gamma, eps, a, b, gamma_s):
+    """<E> of Eq. (3) (units m g^2/omega^2), NaN below Gamma_s where it does not apply."""
+    return np.where(gamma >= gamma_s, eq3_energy(gamma, eps, a, b, gamma_s), np.nan)
 
 
-def fig2(events, settings, choices, stem, max_delta_tau=0.1, bin_width=5e-4):
+def fig2(events, settings, choices, max_delta_tau=0.1, bin_width=5e-4):
     """P(Delta_tau) vs Delta_tau at the settings nearest to ``choices`` (list of
     {gamma, direction}), each rescaled to a peak of 1 and shifted up by 1.2, as in Fig. 2.
     Dotted lines mark Delta_tau = k / nu."""
@@ -78,10 +65,10 @@ def fig2(events, settings, choices, stem, max_delta_tau=0.1, bin_width=5e-4):
     ax.set_ylabel(r"$P(\Delta\tau)$ (rescaled and shifted)")
     ax.set_xlim(0, 1e3 * max_delta_tau)
     ax.set_yticks([])
-    _save(fig, stem)
+    return fig
 
 
-def fig3(energy, constants, eps, stem, gamma_max=3.0, k_max=3):
+def fig3(energy, constants, eps, gamma_max=3.0, k_max=3):
     """<E> (units m g^2/omega^2) vs Gamma from the analysed recordings, down- and up-sweeps
     with distinct symbols; the true <E> of the simulation (small dots, when known); E_k of
     Eq. (6) dashed; Gamma_k as vertical dashes; Eq. (3) with the workflow's fitted constants
@@ -98,14 +85,13 @@ def fig3(energy, constants, eps, stem, gamma_max=3.0, k_max=3):
         ax.axvline(gk, ymax=0.04, color="k", lw=1.2)
         ax.text(gk, 0.05, f"$\\Gamma_{k}$", transform=ax.get_xaxis_transform(), fontsize=8,
                 ha="center")
-    cst = dict(zip(constants["constant"], constants["value"], strict=True))
+    cst = constants_of(constants)
     if {"a0", "b", "Gamma_s0"} <= cst.keys():
-        ax.plot(g, eq3_energy(g, eps, cst["a0"], cst["b"], cst["Gamma_s0"]), "C3-", lw=1.2,
-                label=f"Eq. (3), fitted: a={cst['a0']:.2f}, b={cst['b']:.2f}, "
-                      f"$\\Gamma_s$={cst['Gamma_s0']:.2f}")
-    p = PAPER_CONSTANTS
-    ax.plot(g, eq3_energy(g, eps, p["a0"], p["b"], p["Gamma_s0"]), "C7:", lw=1.2,
-            label="Eq. (3), paper's constants")
+        ax.plot(g, _above_threshold(g, eps, cst["a0"], cst["b"], cst["Gamma_s0"]), "C3-",
+                lw=1.2, label=f"Eq. (3), fitted: a={cst['a0']:.2f}, b={cst['b']:.2f}, "
+                              f"$\\Gamma_s$={cst['Gamma_s0']:.2f}")
+    ax.plot(g, _above_threshold(g, eps, *(paper.value(k) for k in ("a0", "b", "Gamma_s0"))),
+            "C7:", lw=1.2, label="Eq. (3), paper's constants")
     marks = {"down": ("v", "C0", "down-sweep"), "up": ("^", "C1", "up-sweep")}
     for direction, (m, c, lab) in marks.items():
         d = energy[energy["direction"] == direction]
@@ -123,10 +109,10 @@ def fig3(energy, constants, eps, stem, gamma_max=3.0, k_max=3):
     top = np.nanmax(energy["mean_E_eq5_u"].to_numpy()) if len(energy) else 1.0
     ax.set_ylim(0, 1.15 * max(top, 1.0))
     ax.legend(fontsize=7, loc="upper left")
-    _save(fig, stem)
+    return fig
 
 
-def detection_figure(recording, events, true_times, stem, start, duration, title=""):
+def detection_figure(recording, events, true_times, start, duration, title=""):
     """A stretch [start, start + duration] s of the raw signal, with the detected onsets
     (triangles) and the true collision times (vertical lines, when known); the lower panel
     zooms on the first detected pulse of the stretch."""
@@ -153,34 +139,40 @@ def detection_figure(recording, events, true_times, stem, start, duration, title
     a2.set_xlabel("time (ms)")
     a1.legend(fontsize=7, loc="upper right")
     a1.set_title(title, fontsize=9)
-    _save(fig, stem)
+    return fig
 
 
-def make_figures(events_path, energy_path, constants_path, truth_collisions_path, eps,
-                 fig2_choices, detection, stems):
-    """Read the experiment tables and write fig2, fig3 and the detection figure.
+def make_figures(events, energy, constants, truth, eps, figures, fig2_out, fig3_out,
+                 detection_out):
+    """The experiment_figures rule: read the experiment's tables (paths ``events``, ``energy``;
+    ``constants`` of the fit rule; ``truth``, the true collisions, or a false value for real
+    recordings, which have no true times to draw) and save Fig. 2, Fig. 3 and the detection
+    figure to the paths ``fig2_out``, ``fig3_out``, ``detection_out`` (each a sequence of
+    paths, format from the extension).
 
-    ``truth_collisions_path`` may be None (real recordings: no true times to draw).
-    ``detection``: {gamma, direction, start, duration} picks the setting nearest to gamma in
-    that direction and the stretch (s) shown. ``stems``: dict with keys fig2, fig3, detection.
-    """
-    events = pd.read_parquet(events_path)
-    energy = pd.read_parquet(energy_path)
-    constants = pd.read_csv(constants_path)
-    fig2(events, energy, fig2_choices, stems["fig2"])
-    fig3(energy, constants, eps, stems["fig3"])
-    row = nearest_setting(energy, detection["gamma"], detection["direction"])
+    ``figures``: the config's {fig2: list of {gamma, direction}, detection: {gamma, direction,
+    start, duration}}; the detection figure shows the recording of the setting nearest to gamma
+    in that direction, over the stretch [start, start + duration] s."""
+    events = pd.read_parquet(events)
+    energy = pd.read_parquet(energy)
+    _save(fig2(events, energy, figures["fig2"]), fig2_out)
+    _save(fig3(energy, pd.read_csv(constants), eps), fig3_out)
+    det = figures["detection"]
+    row = nearest_setting(energy, det["gamma"], det["direction"])
     if row is None:
         row = energy.iloc[0]
     true_times = []
-    if truth_collisions_path is not None:
-        truth = pd.read_parquet(truth_collisions_path)
-        true_times = truth.loc[truth["step"] == row["step"], "time_s"].to_numpy()
-    from .detect import read_recording
-
+    if truth:
+        true = pd.read_parquet(truth)
+        true_times = true.loc[true["step"] == row["step"], "time_s"].to_numpy()
     t, x, _ = read_recording(row["file"], row["nu"], min_samples_per_period=1)
-    detection_figure(pd.DataFrame({"time_s": t, "signal": x}),
-                     events[events["step"] == row["step"]], true_times, stems["detection"],
-                     detection["start"], detection["duration"],
-                     title=f"{Path(row['file']).name}: $\\Gamma$ = {row['gamma']:.2f}, "
-                           f"{row['direction']}")
+    fig = detection_figure(pd.DataFrame({"time_s": t, "signal": x}),
+                           events[events["step"] == row["step"]], true_times, det["start"],
+                           det["duration"],
+                           title=f"{Path(row['file']).name}: $\\Gamma$ = {row['gamma']:.2f}, "
+                                 f"{row['direction']}")
+    _save(fig, detection_out)
+
+
+def _save(fig, paths):
+    save(fig, paths, dpi=150, bbox_inches="tight")

@@ -1,0 +1,33 @@
+"""The paper's experiment (Figs. 2-3): a steel bead on a plate vibrated at nu, its collisions
+recorded by an impact sensor, their flight times turned into energies by Eqs. (4) and (5).
+
+Rooms, in the order of the workflow (each imports only those above it, and ``units``):
+
+* ``recordings``: the recording and manifest files, read and checked, and the table writer;
+* ``sensor``: the synthetic impact sensor's signal of a setting;
+* ``generate``: the synthetic Gamma ramp (``run_ramp``), simulated with ``bouncing_bead.sim``,
+  its recordings, manifest and ground truth;
+* ``detect``: collision times in a recording (pickup removal, matched filter, sub-sample onsets);
+* ``energy``: Eqs. (4)-(5), the plate-corrected energies (cf. Eq. 6) and the locked mode;
+* ``analyse``: a manifest's recordings through ``detect`` and ``energy`` (``run_analysis``),
+  reading no ground truth;
+* ``score``: the analysis against the ground truth, the ramp's thresholds (``run_scoring``).
+
+The physical units (bead mass, amplitude A = Gamma g / omega^2, m g^2 / omega^2) are in
+``bouncing_bead.units``.
+"""
+
+from .analyse import run_analysis
+from .generate import gamma_ramp, recording_name, run_ramp
+from .recordings import read_recording, write_manifest
+from .score import run_scoring
+
+__all__ = [
+    "gamma_ramp",
+    "read_recording",
+    "recording_name",
+    "run_analysis",
+    "run_ramp",
+    "run_scoring",
+    "write_manifest",
+]

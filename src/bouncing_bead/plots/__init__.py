@@ -1,0 +1,61 @@
+"""The figures of the workflow: one registry naming each figure, the module and function that
+draw it (a function of tables that returns a matplotlib Figure) and the set of tables it needs.
+
+The workflow reads it (workflow/rules/common.smk, figures.smk): the simulation figures
+(inputs 'free' or 'collisions') are drawn one per job by ``plots.paper.draw``; the experiment's
+(inputs 'experiment') together by ``plots.experiment.make_figures``. Importing this module
+imports no plotting library.
+"""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass
+
+# The tables of each input set: the keyword arguments the drawing functions take.
+INPUTS = {
+    # the fit of the nu_c = 0 sweep alone (fit_free rule) and its runs
+    "free": ("points", "constants", "lines", "runs"),
+    # the fit of both sweeps (fit rule), with nu_c* per eps
+    "collisions": ("points", "constants", "lines", "per_eps"),
+    # the experiment's tables, the constants of the fit rule, the ground truth (synthetic only)
+    # and the recordings the detection figure reads
+    "experiment": ("events", "energy", "constants", "truth", "recordings"),
+}
+SIMULATION_INPUTS = ("free", "collisions")
+
+
+@dataclass(frozen=True)
+class Figure:
+    """``results/figures/{name}.png|pdf``, drawn by ``bouncing_bead.plots.{module}.{function}``
+    from the tables of ``INPUTS[inputs]``; ``paper``: the paper's figure it reproduces (None:
+    a supporting figure)."""
+
+    name: str
+    module: str
+    function: str
+    inputs: str
+    paper: str | None = None
+
+    def drawing_function(self):
+        return getattr(importlib.import_module(f"{__name__}.{self.module}"), self.function)
+
+
+FIGURES = {f.name: f for f in (
+    Figure("fig1", "paper", "fig1", "free", paper="Fig. 1"),
+    Figure("fig4", "paper", "fig4", "collisions", paper="Fig. 4"),
+    Figure("fig5", "paper", "fig5", "collisions", paper="Fig. 5"),
+    Figure("gamma_s_nu_c", "paper", "gamma_s_nu_c", "collisions"),
+    Figure("nu_c_star", "paper", "nu_c_star", "collisions"),
+    Figure("gamma_s_eps", "paper", "gamma_s_eps", "free"),
+    Figure("fig2", "experiment", "fig2", "experiment", paper="Fig. 2"),
+    Figure("fig3", "experiment", "fig3", "experiment", paper="Fig. 3"),
+    Figure("experiment_detection", "experiment", "detection_figure", "experiment"),
+)}
+
+
+def names(inputs=tuple(INPUTS), paper_only=False):
+    """Names of the registered figures whose input set is in ``inputs`` (in registry order),
+    only those that reproduce a figure of the paper if ``paper_only``."""
+    return [f.name for f in FIGURES.values()
+            if f.inputs in inputs and (f.paper is not None or not paper_only)]

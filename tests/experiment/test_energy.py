@@ -1,0 +1,51 @@
+"""Energies on flight sequences whose answers are known independently: the period-k orbit
+(Eq. 6) against Eqs. (4)-(5), and the plate phase from a known pickup."""
+
+import math
+
+import numpy as np
+import pytest
+
+import bouncing_bead as bb
+from bouncing_bead.experiment import detect as dt
+from bouncing_bead.experiment import energy as en
+
+from .common import NU, pulse_train
+
+
+def test_eq4_is_the_energy_of_a_flight_from_the_plate_and_back():
+    # a flight of 10 ms rises g dtau^2 / 8 = 0.1226 mm: E = m g h
+    mass, g, dtau = 4e-3, 9.81, 0.01
+    assert en.flight_energies([dtau], mass, g)[0] == pytest.approx(mass * g * g * dtau**2 / 8)
+    # Eq. (5): the time average weighs each flight by its duration
+    assert en.mean_energy([0.01, 0.02], mass, g) == pytest.approx(
+        (0.01 * en.flight_energies([0.01], mass, g)[0]
+         + 0.02 * en.flight_energies([0.02], mass, g)[0]) / 0.03)
+
+
+def test_eq5_on_the_period_k_orbit_misses_the_plate_term_of_eq6():
+    eps, gamma, mass, g = 0.88, 0.7, 4e-3, 9.81
+    omega = 2 * math.pi * NU
+    unit = mass * g**2 / omega**2
+    amp = gamma * g / omega**2
+    for k in (1, 2):
+        theta, c, _ = bb.orbit_state(k, eps, gamma)
+        times = np.arange(50) * k / NU
+        dtau = np.diff(times)
+        # Eq. (5) on Delta_tau = k / nu gives the first term of Eq. (6) only
+        assert en.mean_energy(dtau, mass, g) / unit == pytest.approx(math.pi**2 * k**2 / 2)
+        # with the plate position z = A cos(theta*) at every bounce, the full E_k of Eq. (6)
+        z = np.full(len(times), amp * c)
+        _, e = en.plate_corrected_energies(times, z, mass, g)
+        assert en.time_average(e, dtau) / unit == pytest.approx(bb.energy_k(k, eps, gamma))
+        assert en.locked_mode(dtau, NU)[:2] == (k, 1.0)
+    assert en.mean_energy([], mass, g) == 0.0
+    assert en.locked_mode(np.array([0.0123, 0.0311]), NU)[0] == 0
+
+
+def test_plate_phase_from_the_pickup():
+    t, x = pulse_train([], [], pickup=0.0)
+    x += -0.3 * np.cos(2 * math.pi * NU * t + 1.1)  # pickup of acceleration -A w^2 cos(theta)
+    _, coef = dt.remove_pickup(x, dt.pickup_design(t, NU, 3))
+    z = en.plate_position(t[:100], NU, 1.0, coef[1], coef[2], polarity=1.0)
+    np.testing.assert_allclose(z, np.cos(2 * math.pi * NU * t[:100] + 1.1), atol=1e-3)
