@@ -2,7 +2,7 @@
 #   uv run snakemake -j2                      full reproduction (config/config.yaml)
 #   uv run snakemake -j2 fig1                 one figure and only what it needs
 #   uv run snakemake --report results/report.html
-from snakemake.utils import min_version, validate
+from snakemake.utils import min_version
 
 min_version("9.0")
 
@@ -10,20 +10,18 @@ min_version("9.0")
 configfile: "config/config.yaml"
 
 
-validate(config, "workflow/schemas/config.schema.yaml")
-
-
 include: "workflow/rules/common.smk"
 
 
 wildcard_constraints:
-    sweep="free|collisions",
+    sweep="|".join(SWEEP_NAMES),
     eps=r"[0-9.e+-]+",
     nu_c=r"[0-9.e+-]+",
 
 
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/fit.smk"
+include: "workflow/rules/cycles.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/experiment.smk"
 include: "workflow/rules/report.smk"
@@ -39,6 +37,7 @@ localrules:
     aggregate,
     fit_free,
     fit,
+    cycles,
     constants,
     figure,
     comparison,
@@ -50,7 +49,4 @@ localrules:
 rule all:
     default_target: True
     input:
-        TABLES,
-        FIGURES,
-        EXPERIMENT_OUTPUTS,
-        "results/report/comparison.html",
+        final_outputs(),

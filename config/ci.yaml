@@ -8,6 +8,11 @@ simulation:
   n_batches: 10
   h0_range: [1.0, 10.0]
   max_events_per_period: 2000
+  release_noise: 1.0e-5
+  eps_noise: 0.0
+  extrapolate_cycles: true
+  target_rel_se: 0.02
+  max_periods: 12000
 
 sweeps:
   free:
@@ -20,12 +25,28 @@ sweeps:
     eps: [0.80, 0.90]
     nu_c: [0.0, 0.1, 1.0]
     gamma: {start: 1.0, stop: 2.5, step: 0.5}
-    n_periods: 2000
+    n_periods: 3000         # as the free sweep: its nu_c = 0 runs are copied from there
     n_seeds: 3
+  deterministic:
+    eps: [0.80, 0.90]
+    nu_c: [0.0]
+    gamma: {start: 1.0, stop: 2.5, step: 0.5}
+    n_periods: 3000
+    n_seeds: 3
+    simulation: {release_noise: 0.0, target_rel_se: null}
+
+convergence:
+  points:
+    - {eps: 0.70, gamma: 2.4}
+    - {eps: 0.88, gamma: 1.6}
+  release_noise: [1.0e-7, 1.0e-3]
+  eps_noise: [1.0e-7, 1.0e-3]
+  n_seeds: 3
+  n_periods: 2000
 
 fit:
   gamma_range: [1.0, 2.5]
-  exclude_attractors: [periodic, stuck]
+  exclude_attractors: [periodic, stuck, sticking_cycle]
   ensemble: mean
   weights: relative
   n_bootstrap: 20
@@ -35,6 +56,7 @@ fit:
 sensitivity:
   - {name: "all attractors", exclude_attractors: []}
   - {name: "median over seeds", ensemble: median}
+  - {name: "deterministic release (the paper's model)", free_sweep: deterministic, exclude_attractors: [periodic, stuck]}
 
 figures:
   fig4_eps: 0.80

@@ -14,6 +14,21 @@ simulation:
   h0_range: [1.0, 10.0]     # initial height drawn uniformly here (units of A), dropped from rest,
                             # plate phase uniform: the paper does not state its initial conditions
   max_events_per_period: 2000   # bound on events per period; a run that hits it fails loudly
+  # Regularised release. With the paper's deterministic release (release_noise: 0) every stick
+  # leads to the same state, so a run that sticks ends on one cycle picked by round-off and the
+  # seeds collapse onto it. Delaying each release by a phase uniform in [0, release_noise]
+  # (radians) makes the replicates independent. The convergence study below
+  # (results/tables/convergence.csv, README "Sticking cycles") finds a plateau from 1e-5 to
+  # 1e-1 rad, where the impact-noise form agrees; 1e-9 and 1e-7 are too small to decorrelate
+  # a run within 1e5 periods. 1e-3 rad sits two decades inside the plateau on both sides, and is
+  # 2.7 microseconds at 60 Hz, far below any lab's control of the release.
+  release_noise: 1.0e-3
+  eps_noise: 0.0            # the other regularisation (impact eps +- eps_noise), off by default
+  extrapolate_cycles: true  # a run on an exact cycle adds the cycle's average for the rest
+  # Adaptive length: each point (mean of n_seeds independent runs) aims at a relative standard
+  # error of 0.5 %; a run goes on, batch by batch, from sweeps.*.n_periods up to max_periods.
+  target_rel_se: 0.005
+  max_periods: 1000000
 
 # Parameter sweeps. Each (sweep, eps, nu_c) is one Snakemake job: a line of points over gamma,
 # n_seeds initial conditions each. Adding an eps or a nu_c value adds only the new jobs.
@@ -22,7 +37,7 @@ sweeps:
     eps: [0.70, 0.75, 0.80, 0.85, 0.88, 0.90, 0.95]
     nu_c: [0.0]             # bead-bead collisions per plate period (nu_c / nu)
     gamma: {start: 0.8, stop: 3.0, step: 0.05}   # inclusive grid
-    n_periods: 100000       # periods averaged per run (paper, Fig. 1: 10^5)
+    n_periods: 100000       # shortest run (paper, Fig. 1: 10^5 periods); longer to reach target_rel_se
     n_seeds: 8              # initial conditions per point (ensemble)
   collisions:               # Figs. 4-5 and the fits of Eqs. (7)-(8)
     eps: [0.70, 0.80, 0.88, 0.90, 0.95]
@@ -30,16 +45,43 @@ sweeps:
     gamma: {start: 1.0, stop: 2.5, step: 0.1}
     n_periods: 100000       # the paper does not say; as for Fig. 1
     n_seeds: 8
+    # fixed length: Figs. 4-5 and Eqs. (7)-(8) need no 0.5 % points, and at nu_c ~ 0.003-0.01
+    # the runs hop between attractors at each rare renewal, so an adaptive length would run to
+    # its cap (see README, Speed). Its nu_c = 0 runs are then not those of the free sweep.
+    simulation: {target_rel_se: null}
+  deterministic:            # the paper's deterministic release, for comparison (sensitivity, cycles)
+    eps: [0.70, 0.75, 0.80, 0.85, 0.88, 0.90, 0.95]
+    nu_c: [0.0]
+    gamma: {start: 1.0, stop: 2.5, step: 0.1}
+    n_periods: 100000
+    n_seeds: 8
+    simulation: {release_noise: 0.0, target_rel_se: null}
+
+# Is the nu_c = 0 limit well defined? <H_b> at a few points for each level of two
+# regularisations (release delay, impact noise); the deterministic release is added.
+convergence:
+  points:
+    - {eps: 0.70, gamma: 2.4}
+    - {eps: 0.70, gamma: 1.6}
+    - {eps: 0.80, gamma: 2.0}
+    - {eps: 0.88, gamma: 2.4}
+    - {eps: 0.88, gamma: 1.6}
+    - {eps: 0.95, gamma: 2.0}
+  release_noise: [1.0e-9, 1.0e-7, 1.0e-5, 1.0e-3, 1.0e-1]
+  eps_noise: [1.0e-9, 1.0e-7, 1.0e-5, 1.0e-3]
+  n_seeds: 8
+  n_periods: 100000
 
 # Fits. The paper does not state its fit ranges, its initial conditions or how coexisting
 # attractors entered; these are our documented defaults, and `sensitivity` below measures how
 # much each choice moves the constants.
 fit:
   gamma_range: [1.0, 2.5]   # Gamma window of every line fit and of Eq. (3) (paper's Fig. 5 range)
-  exclude_attractors: [periodic, stuck]   # runs left out of the ensemble averages. Eq. (3)
-                            # describes the bead "experiencing a complicated motion" above
-                            # Gamma_s, so runs locked on a periodic orbit or stuck are left out;
-                            # the variant "all attractors" below keeps them (see README)
+  exclude_attractors: [periodic, stuck, sticking_cycle]   # runs left out of the ensemble
+                            # averages at nu_c = 0. Eq. (3) describes the bead "experiencing a
+                            # complicated motion" above Gamma_s, so runs locked on a periodic
+                            # orbit, a (stable) sticking cycle, or stuck are left out; the
+                            # variant "all attractors" below keeps them (see README)
   ensemble: mean            # statistic over the seeds at one point: mean or median
   weights: relative         # residuals of Eq. (3): relative (each point counts alike) or absolute
   n_bootstrap: 400          # bootstrap resamples of the seeds for the confidence intervals
@@ -56,6 +98,7 @@ sensitivity:
   - {name: "all attractors, Gamma in [1.2, 2.5]", exclude_attractors: [], gamma_range: [1.2, 2.5]}
   - {name: "median over seeds", ensemble: median}
   - {name: "absolute residuals", weights: absolute}
+  - {name: "deterministic release (the paper's model)", free_sweep: deterministic, exclude_attractors: [periodic, stuck]}
 
 # Figures (they read only the tables).
 figures:

@@ -14,6 +14,27 @@ import numpy as np
 from .seeds import point_seed
 
 SWEEPS = ("free", "collisions")
+"""The sweeps every config has; others (e.g. ``deterministic``) are optional."""
+
+SIM_OPTIONS = ("release_noise", "eps_noise", "extrapolate_cycles", "target_rel_se",
+               "max_periods")
+"""Keys of ``simulation`` that a sweep may override under ``sweeps.<name>.simulation``."""
+
+
+RUN_TARGET_MARGIN = 0.7
+"""A run's own error is a batch-means estimate from ~20 batches (itself uncertain by ~16 %),
+and a run that stops when it first meets its target stops on a low estimate: each run aims
+below its share of the point's target by this factor."""
+
+
+def sweep_names(config):
+    """Every sweep of the config, in config order."""
+    return list(config["sweeps"])
+
+
+def sweep_simulation(config, sweep):
+    """The simulation settings of one sweep: ``simulation`` with the sweep's overrides."""
+    return {**config["simulation"], **config["sweeps"][sweep].get("simulation", {})}
 
 
 def gamma_grid(spec):
@@ -34,8 +55,17 @@ def label(x):
 
 def check_config(config):
     """Checks that a JSON schema cannot express; raises ValueError naming the key."""
-    for name in SWEEPS:
+    for name in sweep_names(config):
         sweep = config["sweeps"][name]
+        sim = sweep_simulation(config, name)
+        where = f"sweeps.{name}.simulation" if "simulation" in sweep else "simulation"
+        if sim.get("target_rel_se") is not None:
+            if sim.get("max_periods") is None:
+                raise ValueError(f"config key {where}.max_periods: required with "
+                                 "target_rel_se (the cap of the adaptive run length)")
+            if sim["max_periods"] < sweep["n_periods"]:
+                raise ValueError(f"config key {where}.max_periods: {sim['max_periods']} is "
+                                 f"below sweeps.{name}.n_periods = {sweep['n_periods']}")
         try:
             gamma_grid(sweep["gamma"])
         except ValueError as err:
@@ -65,20 +95,51 @@ def check_config(config):
 
 def sweep_jobs(config):
     """(sweep, eps label, nu_c label) of every simulation job."""
-    return [(name, label(e), label(n)) for name in SWEEPS
+    return [(name, label(e), label(n)) for name in sweep_names(config)
             for e in config["sweeps"][name]["eps"] for n in config["sweeps"][name]["nu_c"]]
 
 
-def job_params(config, sweep, eps, nu_c):
+def _run_settings(job):
+    """What decides the numbers of a run, apart from its point and replicate."""
+    return {k: v for k, v in job.items() if k not in ("sweep", "gamma", "n_seeds", "reuse")}
+
+
+def reuse_source(config, sweep, eps, nu_c):
+    """(sweep, eps label, nu_c label) of an earlier job whose runs include this job's, or None.
+
+    Two sweeps whose settings agree (simulation options, n_periods, seeds, ...) simulate the
+    same run at a common (eps, gamma, nu_c, replicate) bit for bit: the nu_c = 0 column of
+    ``collisions`` is a subset of ``free``. Such runs are simulated once and copied, from the
+    sweep that comes first in the order free, collisions, then the others by name (a fixed
+    order, whatever the config's, so that no two jobs wait on each other)."""
+    mine = _run_settings(job_params(config, sweep, eps, nu_c, reuse=False))
+    order = [s for s in SWEEPS if s in config["sweeps"]] + sorted(
+        s for s in config["sweeps"] if s not in SWEEPS)
+    for other in order:
+        if other == sweep:
+            return None
+        labels = config["sweeps"][other]
+        if eps in {label(e) for e in labels["eps"]} and nu_c in {label(n) for n in
+                                                                    labels["nu_c"]}:
+            theirs = job_params(config, other, eps, nu_c, reuse=False)
+            if _run_settings(theirs) == mine:
+                return (other, eps, nu_c)
+    return None
+
+
+def job_params(config, sweep, eps, nu_c, reuse=True):
     """Everything one simulation job needs, and nothing else (a change elsewhere in the config
-    does not rerun it)."""
+    does not rerun it). With an adaptive length, each run of a point aims at a relative
+    standard error of RUN_TARGET_MARGIN * target_rel_se * sqrt(n_seeds), so that the mean of
+    the point's n_seeds independent runs reaches target_rel_se."""
     s = config["sweeps"][sweep]
     match_eps = [e for e in s["eps"] if label(e) == eps]
     match_nu = [n for n in s["nu_c"] if label(n) == nu_c]
     if not match_eps or not match_nu:
         raise ValueError(f"no job eps={eps}, nu_c={nu_c} in sweeps.{sweep}")
-    sim = config["simulation"]
-    return {
+    sim = sweep_simulation(config, sweep)
+    target = sim.get("target_rel_se")
+    job = {
         "sweep": sweep,
         "eps": float(match_eps[0]),
         "nu_c": float(match_nu[0]),
@@ -91,11 +152,30 @@ def job_params(config, sweep, eps, nu_c):
         "n_batches": int(sim["n_batches"]),
         "h0_range": [float(x) for x in sim["h0_range"]],
         "max_events_per_period": float(sim["max_events_per_period"]),
+        "release_noise": float(sim.get("release_noise", 0.0)),
+        "eps_noise": float(sim.get("eps_noise", 0.0)),
+        "extrapolate_cycles": bool(sim.get("extrapolate_cycles", False)),
+        "target_rel_se": None if target is None
+        else RUN_TARGET_MARGIN * float(target) * math.sqrt(s["n_seeds"]),
+        "max_periods": None if target is None else int(sim["max_periods"]),
     }
+    if reuse:
+        job["reuse"] = reuse_source(config, sweep, eps, nu_c)
+    return job
 
 
-def run_sweep_job(job, output, threads=1, log=print):
-    """Simulate one line of points and write it to ``output`` (parquet, atomically)."""
+def job_path(sweep, eps, nu_c):
+    """The table of one simulation job (labels as in ``sweep_jobs``)."""
+    return f"results/sims/{sweep}/eps{eps}_nuc{nu_c}.parquet"
+
+
+def run_sweep_job(job, output, threads=1, log=print, reuse=None):
+    """Simulate one line of points and write it to ``output`` (parquet, atomically).
+
+    ``reuse``: the table of the job ``job["reuse"]`` names (same settings): its rows at this
+    job's points are copied, not simulated again (they would be the same bits)."""
+    import pyarrow.parquet as pq
+
     from .io import write_parquet
     from .sim.simulate import SimulationBudgetError, simulate_columns
 
@@ -115,11 +195,23 @@ def run_sweep_job(job, output, threads=1, log=print):
         "n_transient": np.full(len(gamma), job["n_transient"]),
         "cutoff": np.full(len(gamma), job["cutoff"]),
     }
+    copied = {}
+    if reuse is not None:
+        other = pq.read_table(reuse).to_pydict()
+        index = {(round(g, 9), r): i for i, (g, r) in
+                 enumerate(zip(other["gamma"], other["replicate"], strict=True))}
+        copied = {i: index[(round(g, 9), r)] for i, (g, r) in
+                  enumerate(zip(gamma, replicate, strict=True)) if (round(g, 9), r) in index}
+    todo = np.array([i for i in range(len(gamma)) if i not in copied], dtype=np.int64)
     t0 = time.perf_counter()
     try:
-        res = simulate_columns(cols, threads=threads, h0_range=tuple(job["h0_range"]),
-                               n_batches=job["n_batches"],
-                               max_events_per_period=job["max_events_per_period"])
+        fresh = simulate_columns(
+            {k: v[todo] for k, v in cols.items()}, threads=threads,
+            h0_range=tuple(job["h0_range"]), n_batches=job["n_batches"],
+            max_events_per_period=job["max_events_per_period"],
+            release_noise=job["release_noise"], eps_noise=job["eps_noise"],
+            extrapolate_cycles=job["extrapolate_cycles"], target_rel_se=job["target_rel_se"],
+            max_periods=job["max_periods"])
     except SimulationBudgetError as err:
         # The workflow's user changes the config, not the call: say which keys.
         raise SimulationBudgetError(
@@ -129,27 +221,44 @@ def run_sweep_job(job, output, threads=1, log=print):
             f"simulation.cutoff (now {job['cutoff']:g}), or leave this point out of "
             f"sweeps.{job['sweep']}") from None
     kernel = time.perf_counter() - t0
+    res = {}
+    for key, col in fresh.items():
+        # strings as objects: a copied label may be longer than the fresh ones
+        full = np.empty(len(gamma), dtype=object if col.dtype.kind == "U" else col.dtype)
+        full[todo] = col
+        if copied:
+            mine, theirs = list(copied), list(copied.values())
+            full[mine] = (cols[key][mine] if key in cols
+                          else np.asarray(other[key], dtype=col.dtype)[theirs])
+        res[key] = full.astype(str) if col.dtype.kind == "U" else full
     write_parquet(res, output, {"kernel_seconds": f"{kernel:.6f}"})
-    log(f"{job['sweep']} eps={job['eps']} nu_c={job['nu_c']}: {len(gamma)} runs, "
-        f"{int(res['n_collisions'].sum())} collisions, kernel {kernel:.3f} s "
-        f"(kernel_seconds={kernel:.6f})")
+    n_coll = int(fresh["n_collisions"].sum())
+    log(f"{job['sweep']} eps={job['eps']} nu_c={job['nu_c']}: {len(todo)} runs simulated, "
+        f"{len(copied)} copied from {reuse}, {n_coll} collisions, kernel {kernel:.3f} s "
+        f"({n_coll / max(kernel, 1e-9) / 1e6:.2f} M collisions/s; kernel_seconds={kernel:.6f})")
     return res
 
 
-def run_sweep_job_logged(job, output, log_path, threads=1):
+def run_sweep_job_logged(job, output, log_path, threads=1, reuse=None):
     """``run_sweep_job`` writing its report, or the traceback of its failure, to ``log_path``.
 
     The workflow calls this from a ``run:`` block, in a thread of the Snakemake process (the
     default profile sets force-use-threads): the package is imported once per workflow instead
     of once per job, and the kernels release the GIL. So it never touches sys.stdout, which
     the other thread shares."""
+    _logged(run_sweep_job, log_path, job, output, threads=threads, reuse=reuse)
+
+
+def _logged(step, log_path, *args, **kwargs):
+    """Run ``step(*args, log=..., **kwargs)`` with its messages, or the traceback of its
+    failure, in the file ``log_path``."""
     import traceback
     from pathlib import Path
 
     Path(log_path).parent.mkdir(parents=True, exist_ok=True)
     with open(log_path, "w") as fh:
         try:
-            run_sweep_job(job, output, threads=threads, log=lambda msg: print(msg, file=fh))
+            step(*args, log=lambda msg: print(msg, file=fh), **kwargs)
         except BaseException:
             traceback.print_exc(file=fh)
             raise
@@ -176,3 +285,72 @@ def aggregate(inputs, output, provenance):
     order = pc.sort_indices(table, sort_keys=[(k, "ascending") for k in
                                               ("sweep", "eps", "nu_c", "gamma", "replicate")])
     write_parquet(table.take(order).replace_schema_metadata(None), output, provenance)
+
+
+CONVERGENCE_FORMS = ("release_noise", "eps_noise")
+"""The two regularisations of the convergence study (keys of the ``convergence`` config)."""
+
+
+def convergence_params(config, form):
+    """What one job of the convergence study needs: the points, the levels of ``form`` (with
+    level 0, the deterministic release, in the release_noise job), the replicates, and the
+    simulation settings (no adaptive length: every level runs the same periods)."""
+    if form not in CONVERGENCE_FORMS:
+        raise ValueError(f"unknown regularisation {form!r}; known: {CONVERGENCE_FORMS}")
+    conv, sim = config["convergence"], config["simulation"]
+    levels = [float(x) for x in conv[form]]
+    if form == "release_noise":
+        levels = [0.0] + levels
+    return {
+        "form": form,
+        "levels": levels,
+        "points": [(float(p["eps"]), float(p["gamma"])) for p in conv["points"]],
+        "n_seeds": int(conv["n_seeds"]),
+        "n_periods": int(conv["n_periods"]),
+        "base_seed": int(config.get("seed", 0)),
+        "n_transient": int(sim["n_transient"]),
+        "cutoff": float(sim["cutoff"]),
+        "n_batches": int(sim["n_batches"]),
+        "h0_range": [float(x) for x in sim["h0_range"]],
+        "max_events_per_period": float(sim["max_events_per_period"]),
+        "extrapolate_cycles": bool(sim.get("extrapolate_cycles", False)),
+    }
+
+
+def run_convergence_job(job, output, threads=1, log=print):
+    """Every (level, point, replicate) of one regularisation; same seeds at every level."""
+    from .io import write_parquet
+    from .sim.simulate import simulate_columns
+
+    tables = []
+    t0 = time.perf_counter()
+    for level in job["levels"]:
+        rows = [(e, g, r) for e, g in job["points"] for r in range(job["n_seeds"])]
+        eps, gamma, rep = (np.array(c) for c in zip(*rows, strict=True))
+        cols = {
+            "eps": eps, "gamma": gamma, "replicate": rep,
+            "seed": np.array([point_seed(e, g, 0.0, r, base=job["base_seed"]) for e, g, r in rows],
+                             dtype=np.uint64),
+            "n_periods": np.full(len(rows), job["n_periods"]),
+            "n_transient": np.full(len(rows), job["n_transient"]),
+            "cutoff": np.full(len(rows), job["cutoff"]),
+        }
+        noise = {"release_noise": 0.0, "eps_noise": 0.0, job["form"]: level}
+        res = simulate_columns(cols, threads=threads, h0_range=tuple(job["h0_range"]),
+                               n_batches=job["n_batches"],
+                               max_events_per_period=job["max_events_per_period"],
+                               extrapolate_cycles=job["extrapolate_cycles"], **noise)
+        form = "deterministic" if level == 0.0 else job["form"]
+        res["form"] = np.full(len(rows), form)
+        res["level"] = np.full(len(rows), level)
+        tables.append(res)
+    out = {k: np.concatenate([t[k] for t in tables]) for k in tables[0]}
+    write_parquet(out, output, {"kernel_seconds": f"{time.perf_counter() - t0:.6f}"})
+    log(f"convergence {job['form']}: {len(out['mean_H'])} runs, "
+        f"{int(out['n_collisions'].sum())} collisions, {time.perf_counter() - t0:.2f} s")
+
+
+def run_convergence_job_logged(job, output, log_path, threads=1):
+    """``run_convergence_job`` with its report or traceback in ``log_path`` (see
+    ``run_sweep_job_logged``)."""
+    _logged(run_convergence_job, log_path, job, output, threads=threads)

@@ -20,3 +20,19 @@ def point_seed(eps, gamma, nu_c, replicate, base=0):
         raise ValueError(f"eps, gamma and nu_c must be >= 0 to derive a seed, got {key[1:]}")
     ss = np.random.SeedSequence(key + [int(replicate)])
     return int(ss.generate_state(1, dtype=np.uint64)[0])
+
+
+# Random streams derived from one seed, by id: a stream is SeedSequence([seed, id]), so that two
+# uses of the same seed never share draws.
+INITIAL_STATE_STREAM = 1
+"""The initial plate phase and height of a run (``initial_state``)."""
+RAMP_WAIT_STREAM = 2
+"""The kernel's stream (regularised release) while a ramp setting runs unrecorded."""
+RAMP_RECORD_STREAM = 3
+"""The kernel's stream while a ramp setting is recorded."""
+
+
+def substream_seed(seed, stream):
+    """64-bit seed of stream ``stream`` (one of the *_STREAM ids above) of ``seed``."""
+    ss = np.random.SeedSequence([int(seed), int(stream)])
+    return int(ss.generate_state(1, dtype=np.uint64)[0])

@@ -164,3 +164,21 @@ def test_adaptive_runs_are_the_same_in_parallel_and_serially():
     pd.testing.assert_frame_equal(one, two)
     row = bb.simulate(2.5, 0.7, n_periods=1000, seed=3, **kw)
     assert one["mean_H"].iat[2] == row.mean_H
+
+
+def test_an_adaptive_run_is_the_fixed_run_of_the_same_length():
+    """Extending a run batch by batch cuts a flight at each boundary; the flight must go on
+    from there, no collision skipped. On the stable period-1 orbit (every batch boundary falls
+    inside a flight) the adaptive run and a fixed run of
+    the length it reached have the same collisions and, the orbit being stable, the same
+    average to the rounding."""
+    k, eps = 1, 0.5
+    gamma = 0.5 * (bb.gamma_k(k, eps) + bb.stability_bound(k, eps))
+    theta, h, v = bb.orbit_state(k, eps, gamma)
+    kw = dict(n_batches=10, h0=h * 1.001, v0=v, phase0=theta, seed=3)
+    a = bb.simulate(gamma, eps, n_periods=501, **kw, target_rel_se=1e-300, max_periods=5010)
+    b = bb.simulate(gamma, eps, n_periods=5010, **kw)
+    assert a.periods_averaged == pytest.approx(5010)
+    assert a.attractor == b.attractor == "periodic" and a.period == 1
+    assert a.n_collisions == b.n_collisions and abs(a.n_collisions - 5010) <= 1
+    assert a.mean_H == pytest.approx(b.mean_H, rel=1e-9)

@@ -33,27 +33,38 @@ def expected_runs(config, sweep):
 def test_simulations_table_has_every_run_and_its_provenance(ci_run):
     path = ci_run / "results/tables/simulations.parquet"
     runs = pd.read_parquet(path)
-    for sweep in ("free", "collisions"):
+    for sweep in CI_CONFIG["sweeps"]:
         assert (runs["sweep"] == sweep).sum() == expected_runs(CI_CONFIG, sweep)
     assert (runs["status"] == "ok").all()
-    assert set(runs["attractor"]) <= {"chaotic", "periodic", "stuck"}
+    assert set(runs["attractor"]) <= {"chaotic", "periodic", "stuck", "sticking_cycle"}
     meta = {k.decode(): v.decode() for k, v in pq.read_schema(path).metadata.items()}
     for key in ("bouncing_bead_version", "git_commit", "config_hash", "snakemake_version"):
         assert meta[key]
 
 
 def test_rows_are_the_simulation_of_their_own_parameter_point(ci_run):
-    """Independent recomputation: seed from the point, then bb.simulate, bit for bit."""
+    """Independent recomputation: seed from the point, the sweep's simulation settings (its
+    overrides on top of `simulation`), then bb.simulate, bit for bit; the nu_c = 0 rows that
+    the collisions sweep copied from the free sweep included."""
     runs = pd.read_parquet(ci_run / "results/tables/simulations.parquet")
-    sim = CI_CONFIG["simulation"]
-    for _, row in runs.sample(4, random_state=0).iterrows():
+    copied = runs[(runs["sweep"] == "collisions") & (runs["nu_c"] == 0)]
+    sample = pd.concat([runs.sample(6, random_state=0), copied.sample(2, random_state=1)])
+    for _, row in sample.iterrows():
+        sweep = CI_CONFIG["sweeps"][row.sweep]
+        sim = {**CI_CONFIG["simulation"], **sweep.get("simulation", {})}
         seed = bb.point_seed(row.eps, row.gamma, row.nu_c, row.replicate, base=CI_CONFIG["seed"])
         assert int(row.seed) == seed
+        target = sim["target_rel_se"]
         r = bb.simulate(row.gamma, row.eps, n_periods=int(row.n_periods), nu_c=row.nu_c,
                         seed=seed, n_transient=sim["n_transient"], cutoff=sim["cutoff"],
-                        n_batches=sim["n_batches"], h0_range=tuple(sim["h0_range"]))
-        assert (r.mean_H, r.sem_H, r.n_collisions, r.attractor) == (
-            row.mean_H, row.sem_H, row.n_collisions, row.attractor)
+                        n_batches=sim["n_batches"], h0_range=tuple(sim["h0_range"]),
+                        release_noise=sim["release_noise"], eps_noise=sim["eps_noise"],
+                        extrapolate_cycles=sim["extrapolate_cycles"],
+                        target_rel_se=None if target is None
+                        else pipeline.RUN_TARGET_MARGIN * target * sweep["n_seeds"] ** 0.5,
+                        max_periods=sim["max_periods"] if target is not None else None)
+        assert (r.mean_H, r.sem_H, r.n_collisions, r.attractor, r.periods_averaged) == (
+            row.mean_H, row.sem_H, row.n_collisions, row.attractor, row.periods_averaged)
 
 
 def test_constants_table_compares_every_constant_with_the_paper(ci_run):

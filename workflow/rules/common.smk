@@ -1,14 +1,23 @@
-# Helpers shared by the other modules: config checks, job lists, package sources.
+# What the other modules share: the config (validated here, once), the package sources of
+# each stage, the simulation jobs, every output by stage (final_outputs() is rule all's
+# input), and the input functions.
 import glob
 
-import bouncing_bead.pipeline as pipeline
+from snakemake.utils import validate
 
+import bouncing_bead.pipeline as pipeline
+from bouncing_bead import plots
+
+# --- config --------------------------------------------------------------------------------
+validate(config, "../schemas/config.schema.yaml")
+validate(config["experiment"], "../schemas/experiment.schema.yaml")
 try:
     pipeline.check_config(config)
 except ValueError as err:
     raise WorkflowError(str(err)) from None
 
 
+# --- package sources -------------------------------------------------------------------------
 # Snakemake tracks scripts, not the package they import: the package files each stage runs
 # are inputs of its rules, so a changed kernel reruns the simulations. A stage is a subpackage
 # of src/bouncing_bead (all its modules, by glob) or one top-level module.
@@ -20,7 +29,7 @@ CORE_SOURCES = [f"{SRC}/{f}" for f in ("__init__.py", "_jit.py", "seeds.py", "io
 
 
 def sources(*stages):
-    """The package files of the given stages: subpackage names ('sim') or modules ('fit.py')."""
+    """The package files of the given stages: subpackages ('sim') or modules ('paper.py')."""
     files = list(CORE_SOURCES)
     for stage in stages:
         if stage.endswith(".py"):
@@ -34,14 +43,14 @@ SIM_SOURCES = sources("sim", "pipeline.py")
 FIT_SOURCES = sources("analysis", "paper.py")
 FIGURE_SOURCES = sources("analysis", "plots", "paper.py")
 
+# --- simulation jobs ------------------------------------------------------------------------
 SIM_JOBS = pipeline.sweep_jobs(config)
+SWEEP_NAMES = pipeline.sweep_names(config)
 
 
 def sim_outputs(sweep=None):
     return [
-        f"results/sims/{s}/eps{e}_nuc{n}.parquet"
-        for s, e, n in SIM_JOBS
-        if sweep is None or s == sweep
+        pipeline.job_path(s, e, n) for s, e, n in SIM_JOBS if sweep is None or s == sweep
     ]
 
 
@@ -49,26 +58,16 @@ def job_params(wildcards):
     return pipeline.job_params(config, wildcards.sweep, wildcards.eps, wildcards.nu_c)
 
 
-TABLES = [
-    "results/tables/simulations.parquet",
-    "results/tables/constants_free.csv",
-    "results/tables/constants.csv",
-    "results/tables/lines.csv",
-    "results/tables/nu_c_star.csv",
-    "results/tables/points.csv",
-    "results/tables/sensitivity.csv",
+def reused_runs(wildcards):
+    """The table of the earlier job whose runs this job copies (see pipeline.reuse_source)."""
+    source = job_params(wildcards)["reuse"]
+    return {"reuse": pipeline.job_path(*source)} if source else {}
+
+
+# --- outputs: every file the workflow makes, by stage -----------------------------------------
+RUN_TABLES = ["results/tables/simulations.parquet"] + [
+    f"results/tables/runs_{sweep}.parquet" for sweep in SWEEP_NAMES
 ]
-
-from bouncing_bead import plots
-
-# The simulation figures of the registry (bouncing_bead.plots.FIGURES), drawn by rule figure.
-FIGURES = [
-    f"results/figures/{name}.{ext}"
-    for name in plots.names(plots.SIMULATION_INPUTS)
-    for ext in ("png", "pdf")
-]
-
-
 FREE_FIGURE_INPUTS = dict(
     points="results/tables/points_free.csv",
     constants="results/tables/constants_free.csv",
@@ -81,9 +80,51 @@ COLLISION_FIGURE_INPUTS = dict(
     lines="results/tables/lines.csv",
     per_eps="results/tables/nu_c_star.csv",
 )
+CYCLE_TABLES = dict(
+    convergence="results/tables/convergence.csv",
+    deterministic="results/tables/deterministic_cycles.csv",
+)
+FIT_TABLES = list(FREE_FIGURE_INPUTS.values())[:3] + [
+    "results/tables/constants.csv",
+    "results/tables/lines.csv",
+    "results/tables/nu_c_star.csv",
+    "results/tables/points.csv",
+    "results/tables/sensitivity.csv",
+]
+# The input set of each registered figure (bouncing_bead.plots.INPUTS) as files.
+FIGURE_INPUTS = {
+    "free": FREE_FIGURE_INPUTS,
+    "collisions": COLLISION_FIGURE_INPUTS,
+    "cycles": CYCLE_TABLES,
+}
 
 
-FIGURE_INPUTS = {"free": FREE_FIGURE_INPUTS, "collisions": COLLISION_FIGURE_INPUTS}
+def figure_files(names):
+    return [f"results/figures/{name}.{ext}" for name in names for ext in ("png", "pdf")]
+
+
+# The simulation figures of the registry, drawn one per job by rule figure.
+FIGURES = figure_files(plots.names(plots.SIMULATION_INPUTS))
+EXP_FIGURES = figure_files(plots.names(("experiment",)))
+EXPERIMENT_TABLES = [
+    "results/tables/experiment_events.parquet",
+    "results/tables/experiment_energy.parquet",
+    "results/tables/experiment_thresholds.csv",
+]
+# Every table under results/tables: the parquet ones carry their provenance in their metadata,
+# provenance.json records it for all of them (with their SHA-256), the CSV ones included.
+ALL_TABLES = RUN_TABLES + FIT_TABLES + list(CYCLE_TABLES.values()) + EXPERIMENT_TABLES
+
+
+def final_outputs():
+    """What `snakemake` (rule all) builds: every table, figure and the comparison page."""
+    return (
+        ALL_TABLES
+        + ["results/tables/provenance.json"]
+        + FIGURES
+        + EXP_FIGURES
+        + ["results/report/comparison.html"]
+    )
 
 
 def figure_inputs(wildcards):

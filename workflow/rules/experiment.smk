@@ -1,8 +1,6 @@
 # The paper's experiment (Figs. 2-3) in silico, or on a user's own recordings: generate the
 # ramp's recordings and ground truth, analyse the recordings (never reading the truth), score
 # the analysis against the truth, draw the figures.
-validate(config["experiment"], "../schemas/experiment.schema.yaml")
-
 EXP = config["experiment"]
 EXP_SYNTHETIC = EXP["source"] == "synthetic"
 EXP_SOURCES = sources("sim", "experiment", "units.py")
@@ -14,21 +12,12 @@ EXP_TRUTH = {
 
 
 EXP_RECORDINGS = experiment_recordings()
-EXP_FIGURES = [
-    f"results/figures/{name}.{ext}"
-    for name in ("fig2", "fig3", "experiment_detection")
-    for ext in ("png", "pdf")
-]
-EXPERIMENT_OUTPUTS = [
-    "results/tables/experiment_events.parquet",
-    "results/tables/experiment_energy.parquet",
-    "results/tables/experiment_thresholds.csv",
-] + EXP_FIGURES
 
 
 rule experiment:
     input:
-        EXPERIMENT_OUTPUTS,
+        EXPERIMENT_TABLES,
+        EXP_FIGURES,
 
 
 if EXP_SYNTHETIC:
@@ -50,6 +39,7 @@ if EXP_SYNTHETIC:
         threads: 1
         params:
             experiment=EXP,
+            release_noise=config["simulation"]["release_noise"],
         script:
             "../scripts/experiment_generate.py"
 

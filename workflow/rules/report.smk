@@ -1,18 +1,6 @@
 # The comparison page of the HTML report: our constants beside the paper's, the sensitivity
 # table and the provenance of the run.
 
-# Every table under results/tables: the parquet ones carry their provenance in their metadata,
-# provenance.json records it for all of them (with their SHA-256), the CSV ones included.
-ALL_TABLES = list(
-    dict.fromkeys(
-        TABLES
-        + list(FREE_FIGURE_INPUTS.values())
-        + expand("results/tables/runs_{sweep}.parquet", sweep=pipeline.SWEEPS)
-        + [p for p in EXPERIMENT_OUTPUTS if p.startswith("results/tables/")]
-    )
-)
-
-
 rule provenance:
     input:
         FIT_SOURCES,

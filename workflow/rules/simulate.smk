@@ -7,7 +7,8 @@ rule simulate:
     # a thread of Snakemake itself, which saves the ~2 s of interpreter start and imports that a
     # script job pays, 52 times in the full config (see README, Speed).
     input:
-        SIM_SOURCES,
+        unpack(reused_runs),
+        sources=SIM_SOURCES,
     output:
         "results/sims/{sweep}/eps{eps}_nuc{nu_c}.parquet",
     log:
@@ -23,7 +24,9 @@ rule simulate:
     params:
         job=job_params,
     run:
-        pipeline.run_sweep_job_logged(params.job, output[0], log[0], threads=threads)
+        pipeline.run_sweep_job_logged(
+            params.job, output[0], log[0], threads=threads, reuse=input.get("reuse")
+        )
 
 
 rule aggregate_sweep:
@@ -41,7 +44,7 @@ rule aggregate_sweep:
 
 rule aggregate:
     input:
-        expand("results/tables/runs_{sweep}.parquet", sweep=pipeline.SWEEPS),
+        expand("results/tables/runs_{sweep}.parquet", sweep=SWEEP_NAMES),
     output:
         "results/tables/simulations.parquet",
     log:

@@ -38,9 +38,43 @@ definitions:
         items: {type: number, minimum: 0}
         description: bead-bead collision rates in events per plate period (nu_c / nu), >= 0
       gamma: {$ref: "#/definitions/gamma_grid"}
-      n_periods: {type: integer, minimum: 1, description: plate periods averaged per run}
+      n_periods:
+        type: integer
+        minimum: 1
+        description: >
+          plate periods averaged per run; with simulation.target_rel_se the shortest run, which
+          then goes on batch by batch until its target or simulation.max_periods
       n_seeds: {type: integer, minimum: 1, description: initial conditions per point}
+      simulation:
+        type: object
+        additionalProperties: false
+        description: this sweep's overrides of keys of `simulation`
+        properties:
+          release_noise: {$ref: "#/definitions/release_noise"}
+          eps_noise: {$ref: "#/definitions/eps_noise"}
+          extrapolate_cycles: {type: boolean}
+          target_rel_se: {$ref: "#/definitions/target_rel_se"}
+          max_periods: {type: [integer, "null"], minimum: 1}
     required: [eps, nu_c, gamma, n_periods, n_seeds]
+  release_noise:
+    type: number
+    minimum: 0
+    maximum: 1
+    description: >
+      each release of a stuck bead is delayed by a plate phase uniform in [0, release_noise]
+      (radians); 0 is the paper's deterministic release
+  eps_noise:
+    type: number
+    minimum: 0
+    maximum: 0.1
+    description: each impact uses a restitution coefficient uniform in eps +- eps_noise
+  target_rel_se:
+    type: [number, "null"]
+    exclusiveMinimum: 0
+    exclusiveMaximum: 1
+    description: >
+      relative standard error aimed at for each point (mean of n_seeds runs); each run goes on
+      until its own batch-means error reaches target_rel_se sqrt(n_seeds); null: fixed length
   fit_choices:
     type: object
     additionalProperties: false
@@ -50,13 +84,16 @@ definitions:
       exclude_attractors:
         type: array
         uniqueItems: true
-        items: {enum: [chaotic, periodic, stuck]}
+        items: {enum: [chaotic, periodic, stuck, sticking_cycle]}
         description: attractors whose runs are left out of the ensemble averages
       exclude_eps:
         type: array
         items: {type: number}
         description: restitution coefficients left out of the fits (default none)
       ensemble: {enum: [mean, median], description: statistic over the seeds of one point}
+      free_sweep:
+        enum: [free, deterministic]
+        description: the nu_c = 0 sweep fitted for Eq. (3) (default free)
       weights: {enum: [relative, absolute], description: residuals of the fit of Eq. (3)}
       n_bootstrap: {type: integer, minimum: 2, description: bootstrap resamples of the seeds}
       confidence: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
@@ -83,13 +120,60 @@ properties:
         default: [1.0, 10.0]
         description: initial heights drawn uniformly in [low, high] (units of A)
       max_events_per_period: {type: number, minimum: 1, default: 2000}
+      release_noise: {$ref: "#/definitions/release_noise", default: 0.0}
+      eps_noise: {$ref: "#/definitions/eps_noise", default: 0.0}
+      extrapolate_cycles:
+        type: boolean
+        default: true
+        description: >
+          a run on an exact cycle measures one cycle and adds its average for the rest
+          (mean_H agrees with simulating them to ~1e-12)
+      target_rel_se: {$ref: "#/definitions/target_rel_se", default: null}
+      max_periods:
+        type: [integer, "null"]
+        minimum: 1
+        default: null
+        description: cap of the adaptive run length (plate periods), required with target_rel_se
   sweeps:
     type: object
     additionalProperties: false
     properties:
       free: {$ref: "#/definitions/sweep"}
       collisions: {$ref: "#/definitions/sweep"}
+      deterministic:
+        $ref: "#/definitions/sweep"
+        description: >
+          the nu_c = 0 sweep with the paper's deterministic release (sweeps.deterministic.
+          simulation.release_noise: 0), for the sensitivity variant and the cycle table
     required: [free, collisions]
+  convergence:
+    type: object
+    additionalProperties: false
+    description: the convergence study of the regularised release (rule cycles)
+    properties:
+      points:
+        type: array
+        minItems: 1
+        items:
+          type: object
+          additionalProperties: false
+          properties:
+            eps: {type: number, minimum: 0, exclusiveMaximum: 1}
+            gamma: {type: number, exclusiveMinimum: 0}
+          required: [eps, gamma]
+      release_noise:
+        type: array
+        minItems: 1
+        items: {type: number, exclusiveMinimum: 0, maximum: 1}
+        description: release delays studied (radians; 0, the deterministic release, is added)
+      eps_noise:
+        type: array
+        minItems: 1
+        items: {type: number, exclusiveMinimum: 0, maximum: 0.1}
+        description: impact noises studied
+      n_seeds: {type: integer, minimum: 2, description: independent replicates per point}
+      n_periods: {type: integer, minimum: 1, description: plate periods averaged per run}
+    required: [points, release_noise, eps_noise, n_seeds, n_periods]
   fit:
     allOf:
       - {$ref: "#/definitions/fit_choices"}
@@ -113,4 +197,4 @@ properties:
   experiment:
     type: object
     description: synthetic-experiment branch, validated by experiment.schema.yaml
-required: [sweeps, fit, figures]
+required: [sweeps, fit, figures, convergence]

@@ -8,7 +8,7 @@ def main(smk):
     with log_to(smk.log[0]):
         run_ramp(config=smk.params.experiment, recordings=list(smk.output.recordings),
                  manifest=smk.output.manifest, truth_collisions=smk.output.collisions,
-                 truth_settings=smk.output.truth)
+                 truth_settings=smk.output.truth, release_noise=smk.params.release_noise)
 
 
 if __name__ == "__main__":

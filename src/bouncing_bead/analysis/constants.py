@@ -8,7 +8,11 @@ import numpy as np
 import pandas as pd
 
 from ..io import write_csv
+from ..sim.simulate import ATTRACTORS as _CODES
 from . import fit
+
+ATTRACTORS = tuple(_CODES.values())
+"""The attractor labels of the runs, each with a share_* column in the points tables."""
 
 
 def ensemble_of(runs, sweep, choices):
@@ -29,10 +33,10 @@ def points_table(runs, sweep, choices):
     sel = runs[runs["sweep"] == sweep]
     share = (sel.groupby(["eps", "nu_c", "gamma"])["attractor"]
              .value_counts(normalize=True).unstack(fill_value=0.0))
-    for name in ("chaotic", "periodic", "stuck"):
+    for name in ATTRACTORS:
         if name not in share:
             share[name] = 0.0
-    share = share[["chaotic", "periodic", "stuck"]].add_prefix("share_").reset_index()
+    share = share[list(ATTRACTORS)].add_prefix("share_").reset_index()
     return pts.merge(share, on=["eps", "nu_c", "gamma"], how="left")
 
 
@@ -44,7 +48,7 @@ def fit_free_all(runs, fit_cfg, seed):
     """What the free-sweep fit rule writes: constants a0, b, Gamma_s0 with bootstrap intervals
     and verdicts, the per-eps lines, and the points."""
     choices = fit.FitChoices.from_config(fit_cfg)
-    free = ensemble_of(runs, "free", choices)
+    free = ensemble_of(runs, choices.free_sweep, choices)
     values, lines = fit.free_constants(free, choices)
     boot = fit.bootstrap(free, None, choices, int(fit_cfg["n_bootstrap"]), seed)
     constants = pd.DataFrame(fit.verdict_table(values, boot, fit_cfg["confidence"],
@@ -58,7 +62,8 @@ def fit_all(runs, fit_cfg, variants, seed):
     """What the full fit rule writes, as DataFrames: constants (with bootstrap intervals and
     the verdict), lines, per_eps (nu_c* per eps), points, sensitivity (to the ``variants``)."""
     choices = fit.FitChoices.from_config(fit_cfg)
-    free, coll = ensemble_of(runs, "free", choices), ensemble_of(runs, "collisions", choices)
+    free = ensemble_of(runs, choices.free_sweep, choices)
+    coll = ensemble_of(runs, "collisions", choices)
     values, inter = fit.constants(free, coll, choices)
     boot = fit.bootstrap(free, coll, choices, int(fit_cfg["n_bootstrap"]), seed)
     constants = pd.DataFrame(fit.verdict_table(values, boot, fit_cfg["confidence"],
@@ -85,7 +90,7 @@ def sensitivity_table(runs, fit_cfg, variants, values):
         ch = fit.FitChoices.from_config(
             {**fit_cfg, **{k: v for k, v in variant.items() if k != "name"}})
         try:
-            v2, _ = fit.constants(ensemble_of(runs, "free", ch),
+            v2, _ = fit.constants(ensemble_of(runs, ch.free_sweep, ch),
                                   ensemble_of(runs, "collisions", ch), ch)
         except ValueError as err:
             v2 = {k: np.nan for k in fit.CONSTANTS}

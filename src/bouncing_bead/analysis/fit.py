@@ -36,6 +36,7 @@ class FitChoices:
     ensemble: str = "mean"
     weights: str = "relative"
     exclude_eps: tuple = ()
+    free_sweep: str = "free"  # the nu_c = 0 sweep of Eq. (3) (e.g. 'deterministic')
 
     @classmethod
     def from_config(cls, cfg):
@@ -50,7 +51,7 @@ class FitChoices:
         for key in ("exclude_attractors", "exclude_eps"):
             if key in cfg:
                 kw[key] = tuple(cfg[key])
-        for key in ("ensemble", "weights"):
+        for key in ("ensemble", "weights", "free_sweep"):
             if key in cfg:
                 kw[key] = cfg[key]
         if kw.get("ensemble", base.ensemble) not in ("mean", "median"):

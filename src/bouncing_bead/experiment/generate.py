@@ -21,7 +21,8 @@ import math
 import numpy as np
 import pandas as pd
 
-from ..sim import State, simulate, trajectory
+from ..seeds import RAMP_RECORD_STREAM, RAMP_WAIT_STREAM, substream_seed
+from ..sim import State, simulate
 from ..units import G, amplitude, bead_mass
 from .recordings import write_recording, write_table
 from .sensor import sensor_signal
@@ -110,29 +111,27 @@ def tap(state, kick):
     return State(phase=state.phase, h=math.cos(state.phase), v=-math.sin(state.phase) + kick)
 
 
-def run_unrecorded(gamma, eps, n_periods, state):
+def run_unrecorded(gamma, eps, n_periods, state, release_noise=0.0, seed=0):
     """The state after ``n_periods`` plate periods from ``state`` (nothing recorded)."""
     return simulate(gamma, eps, n_periods=n_periods, n_transient=0, state=state,
-                    max_events_per_period=MAX_EVENTS_PER_PERIOD).final_state
+                    max_events_per_period=MAX_EVENTS_PER_PERIOD, release_noise=release_noise,
+                    seed=seed).final_state
 
 
 # ------------------------------------------------------------------------------------------
 # One recorded setting: simulation and ground truth
 # ------------------------------------------------------------------------------------------
-def simulate_setting(gamma, eps, nu, duration, state, mass, g=G, cutoff=1e-4):
+def simulate_setting(gamma, eps, nu, duration, state, mass, g=G, cutoff=1e-4, release_noise=0.0,
+                     seed=0):
     """Simulate one setting of ``duration`` s from ``state``; return (collisions, truth, final).
 
     ``collisions``: DataFrame of the true collisions (time_s from the start of the setting,
     impulse_Ns = m (v_after - v_before), v_before and v_after in m/s, event 'collision' or
     'stick'). ``truth``: dict with mean_H (exact time average of H_b, stuck intervals included),
     true_mean_E = m g A mean_H (J), stuck_fraction, attractor, period. ``final``: the State at
-    the end, for the next setting.
-
-    The simulator's public API gives the time averages and the final state (``simulate``) or
-    the event list (``trajectory``), not both: the interval is run by each, from the same
-    state, to the same end (the dynamics are deterministic at nu_c = 0, so both see the same
-    collisions). Deriving one from the other here would not give the kernel's numbers bit for
-    bit (the kernel sums H_b by batches and never reports the state at t_max with the events).
+    the end, for the next setting. One run of the simulator gives all three
+    (``simulate(..., record_events=...)``); ``release_noise`` and ``seed`` are its regularised
+    release (see ``bouncing_bead.simulate``).
     """
     omega = 2.0 * math.pi * nu
     n_periods = int(round(duration * nu))
@@ -140,11 +139,9 @@ def simulate_setting(gamma, eps, nu, duration, state, mass, g=G, cutoff=1e-4):
         raise ValueError(f"duration * nu must be a whole number of periods >= 1, got "
                          f"{duration!r} s x {nu!r} Hz")
     res = simulate(gamma, eps, n_periods=n_periods, n_transient=0, state=state, cutoff=cutoff,
-                   max_events_per_period=MAX_EVENTS_PER_PERIOD)
-    ev = trajectory(gamma, eps, h0=state.h, v0=state.v, phase0=state.phase, stuck=state.stuck,
-                    n_collisions=200 * n_periods + 1000, t_max=2.0 * math.pi * n_periods,
-                    cutoff=cutoff)
-    ev = ev[ev["event"] != "release"]
+                   max_events_per_period=MAX_EVENTS_PER_PERIOD, release_noise=release_noise,
+                   seed=seed, record_events=MAX_EVENTS_PER_PERIOD * n_periods + 1000)
+    ev = res.events[res.events["event"] != "release"]
     amp_m = amplitude(gamma, nu, g)
     a_omega = amp_m * omega
     v_b = ev["v_before"].to_numpy() * a_omega
@@ -171,7 +168,8 @@ def simulate_setting(gamma, eps, nu, duration, state, mass, g=G, cutoff=1e-4):
 # ------------------------------------------------------------------------------------------
 # The whole ramp
 # ------------------------------------------------------------------------------------------
-def run_ramp(*, config, recordings, manifest, truth_collisions, truth_settings):
+def run_ramp(*, config, recordings, manifest, truth_collisions, truth_settings,
+             release_noise=0.0):
     """Run the whole synthetic experiment of the ``experiment`` config section (``config``).
 
     The bead is dropped from rest at ``ramp.h0`` (m above the plate's mean position) and
@@ -182,7 +180,9 @@ def run_ramp(*, config, recordings, manifest, truth_collisions, truth_settings):
     Writes one recording per setting to the paths ``recordings`` (in ramp order; CSV or
     Parquet by suffix), the ``manifest`` (what a user lists in the config: file, nu, gamma,
     direction, bead diameter and density) and, apart, the ground truth: every true collision
-    (``truth_collisions``) and per-setting true <E> (``truth_settings``).
+    (``truth_collisions``) and per-setting true <E> (``truth_settings``). ``release_noise`` is
+    the simulator's regularised release (config ``simulation.release_noise``), drawn per
+    setting from the stream of its ``setting_seed``.
     """
     g, nu, eps = config["g"], config["nu"], config["eps"]
     bead, ramp, sensor = config["bead"], config["ramp"], config["sensor"]
@@ -196,7 +196,8 @@ def run_ramp(*, config, recordings, manifest, truth_collisions, truth_settings):
     state = State(phase=0.0, h=ramp["h0"] / amplitude(gamma0, nu, g), v=0.0)
     n_settle = int(round(ramp["settle"] * nu))
     if n_settle > 0:
-        state = run_unrecorded(gamma0, eps, n_settle, state)
+        seed = substream_seed(setting_seed(config["seed"], 0, gamma0), RAMP_WAIT_STREAM)
+        state = run_unrecorded(gamma0, eps, n_settle, state, release_noise, seed)
     rows, truths, all_coll = [], [], []
     gamma_prev = gamma0
     kick = float(ramp.get("kick_velocity", 0.0))
@@ -205,11 +206,14 @@ def run_ramp(*, config, recordings, manifest, truth_collisions, truth_settings):
         state = carry_state(state, gamma_prev, row.gamma, eps)
         if state.stuck and kick > 0.0:
             state = tap(state, kick / (amplitude(row.gamma, nu, g) * omega))
+        seed = setting_seed(config["seed"], row.step, row.gamma)
         if n_wait > 0:  # the lab waits after changing the amplitude, then records
-            state = run_unrecorded(row.gamma, eps, n_wait, state)
+            state = run_unrecorded(row.gamma, eps, n_wait, state, release_noise,
+                                   substream_seed(seed, RAMP_WAIT_STREAM))
         phase0 = state.phase
         coll, truth, state = simulate_setting(row.gamma, eps, nu, ramp["duration"], state,
-                                              mass, g)
+                                              mass, g, release_noise=release_noise,
+                                              seed=substream_seed(seed, RAMP_RECORD_STREAM))
         gamma_prev = row.gamma
         rng = np.random.default_rng(setting_seed(config["seed"], row.step, row.gamma))
         t, x = sensor_signal(coll["time_s"], coll["impulse_Ns"], row.gamma, nu, phase0,

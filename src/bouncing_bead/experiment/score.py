@@ -16,6 +16,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from .. import paper
 from ..units import G
 from .energy import mean_energy
 from .recordings import write_table
@@ -97,13 +98,15 @@ def score_detection(events, settings, truth_collisions, truth_settings, params, 
     return pd.concat(ev_out, ignore_index=True), pd.DataFrame(rows)
 
 
-PAPER_THRESHOLDS = [
-    # (transition, direction, paper Gamma, what is looked for)
-    ("lock_k2", "down", 1.5, "first setting locked on k = 2 on the way down"),
-    ("lock_k1", "down", 0.7, "first setting locked on k = 1 on the way down"),
-    ("stick", "down", 0.2, "first setting at rest (fewer flights than 1 per 10 periods)"),
-    ("leave_k1", "up", 1.07, "first setting not locked on k = 1 after being locked on the way up"),
-]
+# What is looked for in the ramp for each of the paper's thresholds (paper.THRESHOLDS).
+CRITERIA = {
+    "lock_k2": "first setting locked on k = 2 on the way down",
+    "lock_k1": "first setting locked on k = 1 on the way down",
+    "stick": "first setting at rest (fewer flights than 1 per 10 periods)",
+    "leave_k1": "first setting not locked on k = 1 after being locked on the way up",
+}
+PAPER_THRESHOLDS = [(name, t.direction, t.gamma, CRITERIA[name])
+                    for name, t in paper.THRESHOLDS.items()]
 
 
 def ramp_thresholds(settings):
@@ -114,7 +117,7 @@ def ramp_thresholds(settings):
     s = settings.sort_values("step")
     rest = s["n_flights"] < 0.1 * s["nu"] * s["duration_s"]
     out = []
-    for name, direction, paper, desc in PAPER_THRESHOLDS:
+    for name, direction, published, desc in PAPER_THRESHOLDS:
         d = s[s["direction"] == direction]
         r = rest[s["direction"] == direction]
         if name == "lock_k2":
@@ -131,7 +134,7 @@ def ramp_thresholds(settings):
         if len(idx):
             obs = float(d["gamma"].iloc[idx[0]])
             prev = float(d["gamma"].iloc[idx[0] - 1]) if idx[0] > 0 else np.nan
-        out.append({"transition": name, "direction": direction, "paper_gamma": paper,
+        out.append({"transition": name, "direction": direction, "paper_gamma": published,
                     "observed_gamma": obs, "previous_gamma": prev, "description": desc})
     return pd.DataFrame(out)
 

@@ -21,8 +21,10 @@ INPUTS = {
     # the experiment's tables, the constants of the fit rule, the ground truth (synthetic only)
     # and the recordings the detection figure reads
     "experiment": ("events", "energy", "constants", "truth", "recordings"),
+    # the convergence study of the regularised release and the deterministic release beside it
+    "cycles": ("convergence", "deterministic"),
 }
-SIMULATION_INPUTS = ("free", "collisions")
+SIMULATION_INPUTS = ("free", "collisions", "cycles")
 
 
 @dataclass(frozen=True)
@@ -48,6 +50,8 @@ FIGURES = {f.name: f for f in (
     Figure("gamma_s_nu_c", "paper", "gamma_s_nu_c", "collisions"),
     Figure("nu_c_star", "paper", "nu_c_star", "collisions"),
     Figure("gamma_s_eps", "paper", "gamma_s_eps", "free"),
+    Figure("convergence", "cycles", "convergence", "cycles"),
+    Figure("deterministic", "cycles", "deterministic", "cycles"),
     Figure("fig2", "experiment", "fig2", "experiment", paper="Fig. 2"),
     Figure("fig3", "experiment", "fig3", "experiment", paper="Fig. 3"),
     Figure("experiment_detection", "experiment", "detection_figure", "experiment"),

@@ -37,12 +37,16 @@ def fig1(points, runs, constants, **_):
     for color, e in zip(_colors(len(eps_values)), eps_values, strict=True):
         d = float(fit.denominator(e, c["b"]))
         r = raw[raw["eps"] == e]
-        locked = r["attractor"] != "chaotic"
+        cycle = r["attractor"] == "sticking_cycle"
+        locked = (r["attractor"] != "chaotic") & ~cycle
+        chaotic = ~locked & ~cycle
         for axis, scale in ((ax, 1.0), (bx, d)):
-            axis.plot(r.loc[~locked, "gamma"], scale * r.loc[~locked, "mean_H"], ".", ms=2,
+            axis.plot(r.loc[chaotic, "gamma"], scale * r.loc[chaotic, "mean_H"], ".", ms=2,
                       color=color, alpha=0.4)
             axis.plot(r.loc[locked, "gamma"], scale * r.loc[locked, "mean_H"], "x", ms=2.5,
                       color=color, alpha=0.5)
+            axis.plot(r.loc[cycle, "gamma"], scale * r.loc[cycle, "mean_H"], "^", ms=3,
+                      color=color, mfc="none", alpha=0.7)
         p = pts[pts["eps"] == e]
         ax.errorbar(p["gamma"], p["H"], yerr=p["sem"], fmt="o", ms=3, color=color,
                     label=f"$\\epsilon$ = {e:g}")
@@ -63,8 +67,8 @@ def fig1(points, runs, constants, **_):
     ax.legend(fontsize=7, ncol=2)
     bx.legend(fontsize=7)
     fig.suptitle(f"Fig. 1: a = {c['a0']:.2f}, b = {c['b']:.2f}, $\\Gamma_s$ = "
-                 f"{c['Gamma_s0']:.3f} (dots: runs, x: periodic or stuck; symbols: fitted "
-                 "ensemble)", fontsize=9)
+                 f"{c['Gamma_s0']:.3f} (dots: runs, x: periodic or stuck, triangles: sticking "
+                 "cycles; symbols: fitted ensemble)", fontsize=9)
     fig.tight_layout()
     return fig
 

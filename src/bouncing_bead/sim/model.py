@@ -50,6 +50,11 @@ PERIOD_TOL = 1e-6
 EXACT_TOL = 1e-12
 """Phase tolerance (radians) for an orbit to count as converged onto an exact cycle, whose
 average may then be extrapolated (see ``run_point``)."""
+NOISE_TOL_FACTOR = 10.0
+"""With a regularisation of size x, events repeat (a perturbed stable orbit) if they agree to
+NOISE_TOL_FACTOR * x (radians)."""
+N_PATTERN = 16
+"""Release intervals compared to recognise a sticking cycle under a noisy release."""
 N_RELEASES = 64
 """Release states kept to recognise a sticking cycle (a release state seen before)."""
 
@@ -339,12 +344,14 @@ def _detect_period(hist_theta, hist_t, hist_kind, count, tol=PERIOD_TOL):
     """Smallest lag p (in events) over which the recorded events repeat: same plate phase, same
     kind, and a whole number q of plate periods apart, for every pair in the record.
 
-    ``tol`` bounds the phase difference (radians); the times need only be within PERIOD_TOL of
-    a whole number of periods (their absolute rounding grows with the elapsed time).
+    ``tol`` bounds the phase difference (radians); the times need only be within
+    max(tol, PERIOD_TOL) of a whole number of periods (their absolute rounding grows with the
+    elapsed time).
     Returns (p, q, bounces) with bounces the collisions among p events, or (0, 0, 0)."""
     n_hist = hist_theta.shape[0]
     n = min(count, n_hist)
     first = count - n  # index (in event order) of the oldest recorded event
+    dt_tol = max(tol, PERIOD_TOL)
     for p in range(1, n // 2 + 1):
         q = -1
         ok = True
@@ -361,7 +368,7 @@ def _detect_period(hist_theta, hist_t, hist_kind, count, tol=PERIOD_TOL):
                 break
             dt = hist_t[a] - hist_t[b]
             qq = int(round(dt / TWO_PI))
-            if qq < 1 or abs(dt - TWO_PI * qq) > PERIOD_TOL * max(1.0, qq) or (q >= 0 and qq != q):
+            if qq < 1 or abs(dt - TWO_PI * qq) > dt_tol * max(1.0, qq) or (q >= 0 and qq != q):
                 ok = False
                 break
             q = qq
@@ -407,13 +414,26 @@ def _batch_statistics(batch, window, batch_len):
 
 
 @jit
-def _classify(stuck, gamma, hist_theta, hist_t, hist_kind, n_hist):
+def _classify(stuck, gamma, hist_theta, hist_t, hist_kind, n_hist, release_noise, eps_noise):
     """(attractor, period, bounces, events) of the end of a run from its recorded events: stuck
     for good (Gamma <= 1), a sticking cycle or a periodic orbit (the events repeat, see
-    ``_detect_period``; a cycle that holds a stick is a sticking cycle), or chaotic."""
+    ``_detect_period``; a cycle that holds a stick is a sticking cycle), or chaotic.
+
+    A regularisation that acts on the recorded events (``eps_noise`` always, ``release_noise``
+    where they hold a release) widens the tolerance of a repeat to NOISE_TOL_FACTOR times its
+    size: a stable orbit perturbed by the noise repeats to within it."""
     if stuck and gamma <= 1.0:
         return ATTRACTOR_STUCK, 0, 0, 0
-    p, q, bounces = _detect_period(hist_theta, hist_t, hist_kind, n_hist)
+    tol = PERIOD_TOL
+    noisy = eps_noise > 0.0  # impact noise acts at every event, release noise at releases
+    if release_noise > 0.0:
+        for j in range(min(n_hist, hist_theta.shape[0])):
+            if hist_kind[j] == KIND_RELEASE:
+                noisy = True
+                break
+    if noisy:
+        tol = max(PERIOD_TOL, NOISE_TOL_FACTOR * (release_noise + eps_noise))
+    p, q, bounces = _detect_period(hist_theta, hist_t, hist_kind, n_hist, tol)
     if p == 0:
         return ATTRACTOR_CHAOTIC, 0, 0, 0
     n = min(n_hist, hist_theta.shape[0])
@@ -421,6 +441,40 @@ def _classify(stuck, gamma, hist_theta, hist_t, hist_kind, n_hist):
         if hist_kind[(n_hist - n + j) % hist_theta.shape[0]] == KIND_STICK:
             return ATTRACTOR_STICKING_CYCLE, q, bounces, p
     return ATTRACTOR_PERIODIC, q, bounces, p
+
+
+@jit
+def _release_pattern(ring_ev, ring_per, n_rel):
+    """A sticking cycle that survives a noisy release: over the last N_PATTERN intervals
+    between releases, the whole plate periods of each interval repeat with a period of at most
+    N_PATTERN // 2 intervals (a noisy release moves the phases, not these integers; the
+    chattering before a stick may gain or lose a bounce, so the events are not compared; the
+    excursions of a chaotic run differ in length). Returns (events, periods) of the last
+    cycle, or (0, 0)."""
+    n_ring = ring_ev.shape[0]
+    if n_rel < N_PATTERN + 1:
+        return 0, 0
+    d_ev = np.empty(N_PATTERN, dtype=np.int64)
+    d_per = np.empty(N_PATTERN, dtype=np.int64)
+    for i in range(N_PATTERN):
+        a = (n_rel - N_PATTERN + i) % n_ring
+        b = (n_rel - N_PATTERN + i - 1) % n_ring
+        d_ev[i] = ring_ev[a] - ring_ev[b]
+        d_per[i] = ring_per[a] - ring_per[b]
+    for p in range(1, N_PATTERN // 2 + 1):
+        ok = True
+        for i in range(p, N_PATTERN):
+            if d_per[i] != d_per[i - p]:
+                ok = False
+                break
+        if ok:
+            events = 0
+            periods = 0
+            for i in range(N_PATTERN - p, N_PATTERN):
+                events += d_ev[i]
+                periods += d_per[i]
+            return events, periods
+    return 0, 0
 
 
 @jit
@@ -483,6 +537,9 @@ def run_point(p, out, rec):
     rel_t = np.empty(N_RELEASES, dtype=np.float64)
     rel_ev = np.empty(N_RELEASES, dtype=np.int64)
     rel_coll = np.empty(N_RELEASES, dtype=np.int64)
+    ring_ev = np.empty(N_PATTERN + 1, dtype=np.int64)  # events and periods at each release
+    ring_per = np.empty(N_PATTERN + 1, dtype=np.int64)
+    n_ring = 0
     n_rel = 0
     # without draws between two bead-bead events a repeated state means a repeated future
     deterministic = release_noise == 0.0 and eps_noise == 0.0
@@ -524,6 +581,7 @@ def run_point(p, out, rec):
     status = STATUS_EVENT_BUDGET
     n_events = 0
     start = 0.0 if stuck else flight_start(gamma, h, v, theta)
+    cut = 0.0
     while n_events < p.max_events:
         n_events += 1
         t = TWO_PI * n_per + frac
@@ -575,7 +633,7 @@ def run_point(p, out, rec):
             if eps_noise > 0.0:
                 e = min(max(eps + eps_noise * (2.0 * rng_uniform(rng) - 1.0), 0.0), 1.0)
             v = (1.0 + e) * vp - e * v_in
-            if s < cutoff:
+            if cut + s < cutoff:  # the whole flight, if a window boundary cut it
                 kind = KIND_STICK
                 stuck = True
                 v = vp
@@ -586,6 +644,8 @@ def run_point(p, out, rec):
         else:
             h = h + (v - 0.5 * s / gamma) * s
             v = v_in
+        # flight time before this step's cut (window boundaries only: an event starts anew)
+        cut = cut + s if (kind < 0 and not stuck and not by_event) else 0.0
         if kind >= 0:
             n_kind += 1
             if t >= t_w:
@@ -600,6 +660,11 @@ def run_point(p, out, rec):
                 hist_t[i] = t
                 hist_kind[i] = kind
                 n_hist += 1
+                if kind == KIND_RELEASE:
+                    j = n_ring % (N_PATTERN + 1)
+                    ring_ev[j] = n_kind
+                    ring_per[j] = n_per if frac < math.pi else n_per + 1
+                    n_ring += 1
                 if kind == KIND_RELEASE and deterministic:
                     j = _seen_release(rel_theta, n_rel, theta)
                     if j >= 0:
@@ -663,6 +728,9 @@ def run_point(p, out, rec):
                 mean, sem = _batch_statistics(batch[:k], t_stop - t_w, batch_len)
                 if not (abs(sem) <= p.target_rel_se * abs(mean)):
                     t_stop = t_w + (k + 1) * batch_len
+                    # the flight goes on from where the window cut it: search from there
+                    if not stuck:
+                        start = flight_start(gamma, h, v, theta)
                     continue
             status = STATUS_OK
             break
@@ -681,6 +749,7 @@ def run_point(p, out, rec):
                 # the orbit so far says nothing about the one after a renewal
                 n_hist = 0
                 n_rel = 0
+                n_ring = 0
                 release_cycle_events = 0
                 if cyc_mode == 1:
                     cyc_mode = 0
@@ -691,12 +760,18 @@ def run_point(p, out, rec):
     k = int(round(window / batch_len)) if adaptive else batch.shape[0]
     mean, sem = _batch_statistics(batch[:k], window, batch_len)
     attractor, period, bounces, events = _classify(stuck, gamma, hist_theta, hist_t, hist_kind,
-                                                   n_hist)
+                                                   n_hist, release_noise, eps_noise)
     if release_cycle_events > 0 and attractor not in (ATTRACTOR_STUCK, ATTRACTOR_STICKING_CYCLE):
         attractor = ATTRACTOR_STICKING_CYCLE
         period = release_cycle_periods
         events = release_cycle_events
         bounces = release_cycle_bounces
+    if attractor == ATTRACTOR_CHAOTIC:
+        pattern_events, pattern_periods = _release_pattern(ring_ev, ring_per, n_ring)
+        if pattern_events > 0:
+            attractor = ATTRACTOR_STICKING_CYCLE
+            period = pattern_periods
+            events = pattern_events
     out.mean_H = mean
     out.sem_H = sem
     out.n_collisions = n_coll

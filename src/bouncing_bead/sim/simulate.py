@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
+from ..seeds import INITIAL_STATE_STREAM
 from . import model
 
 TWO_PI = model.TWO_PI
@@ -68,6 +69,7 @@ class SimulationResult:
     observables: dict
     initial_state: State
     final_state: State
+    events: object = None
 
     def __getattr__(self, name):
         # only called for names that are not fields: the observables
@@ -150,7 +152,7 @@ def initial_state(seed, *, h0=None, v0=None, phase0=None, h0_range=DEFAULT_H0_RA
     lo, hi = (_finite("h0_range[0]", h0_range[0]), _finite("h0_range[1]", h0_range[1]))
     if not -1.0 <= lo <= hi:
         raise ValueError(f"h0_range must satisfy -1 <= low <= high, got {h0_range!r}")
-    rng = np.random.default_rng(np.random.SeedSequence([int(seed), 1]))
+    rng = np.random.default_rng(np.random.SeedSequence([int(seed), INITIAL_STATE_STREAM]))
     draw_phase, draw_h = rng.random(2)
     phase = TWO_PI * draw_phase if phase0 is None else _finite("phase0", phase0)
     h = lo + (hi - lo) * draw_h if h0 is None else _finite("h0", h0)
@@ -299,6 +301,7 @@ def simulate(
     extrapolate_cycles=False,
     target_rel_se=None,
     max_periods=None,
+    record_events=0,
 ) -> SimulationResult:
     """Simulate one bead on the plate and return its time-averaged observables.
 
@@ -348,6 +351,9 @@ def simulate(
     target_rel_se, max_periods : float, int, optional
         Adaptive length: after n_periods, the run goes on one batch (n_periods / n_batches
         periods) at a time until sem_H / mean_H <= target_rel_se, or max_periods.
+    record_events : int
+        > 0: also return the run's events (collisions, sticks, releases, from t = 0) as
+        ``events``, a DataFrame as ``trajectory`` gives; more than that many raise ValueError.
 
     Returns
     -------
@@ -367,9 +373,16 @@ def simulate(
         gamma, eps, nu_c, cutoff, n_periods, n_transient, seed, h0, v0, phase0, state,
         n_batches, max_events_per_period, h0_range, options,
     )
+    n_rec = _count("record_events", record_events, 0)
     out = np.zeros(1, dtype=model.OBSERVABLES)
-    model.run_recorded(rec, out, np.empty(0, dtype=model.EVENT))
+    events = np.zeros(n_rec + 1 if n_rec else 0, dtype=model.EVENT)
+    model.run_recorded(rec, out, events)
     result = _result(params, seed, state, out)
+    if n_rec:
+        if out[0]["n_recorded"] > n_rec:
+            raise ValueError(f"record_events={n_rec} is too small: the run has more events; "
+                             "raise it")
+        result = replace(result, events=_events_frame(events[: int(out[0]["n_recorded"])]))
     if result.status != "ok" and not allow_incomplete:
         raise SimulationBudgetError(
             _budget_message(result.status, params[0], params[1], params[2],
@@ -530,9 +543,14 @@ def trajectory(gamma, eps, *, h0, v0, phase0, n_collisions, cutoff=1e-4, t_max=N
             f"trajectory at gamma={gamma!r}, eps={eps!r} stopped early: "
             f"{STATUSES[int(out[0]['status'])]}"
         )
+
+    return _events_frame(events[: int(out[0]["n_recorded"])])
+
+
+def _events_frame(ev):
+    """The DataFrame of an array of EVENT records (see ``trajectory``)."""
     import pandas as pd
 
-    ev = events[: int(out[0]["n_recorded"])]
     kinds = ev["kind"]
     return pd.DataFrame(
         {

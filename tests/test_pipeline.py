@@ -1,0 +1,100 @@
+"""The workflow's steps as functions (bouncing_bead.pipeline), without Snakemake: the grid, the
+config checks, the job parameters, the copy of runs shared by two sweeps, the aggregation."""
+
+import math
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+import pytest
+
+import bouncing_bead as bb
+from bouncing_bead import pipeline
+
+
+def test_gamma_grid_is_inclusive_and_free_of_arange_drift():
+    g = pipeline.gamma_grid({"start": 0.8, "stop": 3.0, "step": 0.05})
+    assert len(g) == 45 and g[0] == 0.8 and g[-1] == 3.0
+    assert 1.15 in g  # 0.8 + 7 * 0.05 is 1.1500000000000001 without the rounding
+    with pytest.raises(ValueError, match="step > 0"):
+        pipeline.gamma_grid({"start": 1.0, "stop": 2.0, "step": 0.0})
+
+
+def test_adaptive_target_of_a_run_is_the_points_target_times_sqrt_n_seeds(ci_config):
+    job = pipeline.job_params(ci_config, "free", "0.8", "0")
+    n = ci_config["sweeps"]["free"]["n_seeds"]
+    assert job["target_rel_se"] == pytest.approx(
+        pipeline.RUN_TARGET_MARGIN * ci_config["simulation"]["target_rel_se"] * math.sqrt(n))
+    det = pipeline.job_params(ci_config, "deterministic", "0.8", "0")
+    assert det["release_noise"] == 0.0 and det["target_rel_se"] is None
+
+
+def test_the_collisions_sweep_copies_its_nu_c_0_runs_only_from_an_identical_free_job(ci_config):
+    assert pipeline.reuse_source(ci_config, "collisions", "0.8", "0") == ("free", "0.8", "0")
+    assert pipeline.reuse_source(ci_config, "collisions", "0.8", "0.1") is None
+    assert pipeline.reuse_source(ci_config, "free", "0.8", "0") is None
+    # the deterministic sweep has other simulation settings: nothing to copy from free
+    assert pipeline.reuse_source(ci_config, "deterministic", "0.8", "0") is None
+    ci_config["sweeps"]["collisions"]["n_periods"] += 1
+    assert pipeline.reuse_source(ci_config, "collisions", "0.8", "0") is None
+
+
+def test_copied_runs_are_the_runs_a_direct_simulation_gives(ci_config, tmp_path):
+    for sweep in ("free", "collisions"):
+        ci_config["sweeps"][sweep].update(n_periods=500, n_seeds=2)
+    ci_config["sweeps"]["free"]["gamma"] = {"start": 1.0, "stop": 2.0, "step": 0.5}
+    ci_config["sweeps"]["collisions"]["gamma"] = {"start": 1.5, "stop": 2.5, "step": 0.5}
+    free = pipeline.job_params(ci_config, "free", "0.8", "0")
+    pipeline.run_sweep_job(free, tmp_path / "free.parquet", log=lambda m: None)
+    coll = pipeline.job_params(ci_config, "collisions", "0.8", "0")
+    assert coll["reuse"] == ("free", "0.8", "0")
+    messages = []
+    copied = pipeline.run_sweep_job(coll, tmp_path / "coll.parquet", reuse=tmp_path /
+                                    "free.parquet", log=messages.append)
+    assert "2 runs simulated, 4 copied" in messages[0]  # gamma 1.5, 2.0 copied; 2.5 not
+    direct = pipeline.run_sweep_job({**coll, "reuse": None}, tmp_path / "direct.parquet",
+                                    log=lambda m: None)
+    for key, col in direct.items():
+        np.testing.assert_array_equal(copied[key], col, err_msg=key)
+    assert set(copied["sweep"]) == {"collisions"}
+
+
+def test_check_config_names_the_key(ci_config):
+    ci_config["simulation"]["max_periods"] = None
+    with pytest.raises(ValueError, match="simulation.max_periods"):
+        pipeline.check_config(ci_config)
+    ci_config["simulation"]["max_periods"] = 10
+    with pytest.raises(ValueError, match=r"max_periods: 10 is below sweeps\.\w+\.n_periods = 3000"):
+        pipeline.check_config(ci_config)
+
+
+def test_aggregate_keeps_every_column_sorts_and_refuses_other_schemas(tmp_path):
+    rows = dict(sweep=["free", "free"], eps=[0.9, 0.8], nu_c=[0.0, 0.0], gamma=[2.0, 1.0],
+                replicate=[0, 0], new_observable=[1.5, 2.5])
+    pq.write_table(pa.table(rows), tmp_path / "a.parquet")
+    out = tmp_path / "all.parquet"
+    pipeline.aggregate([tmp_path / "a.parquet"], out, {"git_commit": "x"})
+    table = pq.read_table(out)
+    assert table["new_observable"].to_pylist() == [2.5, 1.5]  # sorted by eps, not dropped
+    pq.write_table(pa.table({k: v for k, v in rows.items() if k != "new_observable"}),
+                   tmp_path / "b.parquet")
+    with pytest.raises(ValueError, match="b.parquet has columns"):
+        pipeline.aggregate([tmp_path / "a.parquet", tmp_path / "b.parquet"], out, {})
+
+
+def test_convergence_job_runs_every_level_with_the_deterministic_release_first(ci_config,
+                                                                               tmp_path):
+    ci_config["convergence"].update(n_seeds=2, n_periods=300)
+    job = pipeline.convergence_params(ci_config, "release_noise")
+    assert job["levels"][0] == 0.0 and job["levels"][1:] == ci_config["convergence"][
+        "release_noise"]
+    pipeline.run_convergence_job(job, tmp_path / "c.parquet", log=lambda m: None)
+    runs = pq.read_table(tmp_path / "c.parquet").to_pandas()
+    assert len(runs) == len(job["levels"]) * len(job["points"]) * 2
+    assert set(runs.loc[runs["level"] == 0, "form"]) == {"deterministic"}
+    # a row is the simulation of its point at its level
+    row = runs[runs["level"] == job["levels"][-1]].iloc[0]
+    r = bb.simulate(row.gamma, row.eps, n_periods=300, seed=int(row.seed),
+                    n_transient=job["n_transient"], n_batches=job["n_batches"],
+                    release_noise=row.level, extrapolate_cycles=job["extrapolate_cycles"])
+    assert r.mean_H == row.mean_H

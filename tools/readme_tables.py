@@ -1,0 +1,111 @@
+"""Print the README's result tables (Markdown) from the tables of a run of the workflow.
+
+    uv run python tools/readme_tables.py [results/]
+
+Every number of the README's Results and Sticking-cycles sections comes from here: the
+constants beside the paper's, the sensitivity table, the convergence study of the regularised
+release, the deterministic release beside the regularised one, and the precision reached by
+the Fig. 1 points. Reads only; writes nothing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import pandas as pd
+
+CONSTANTS = ["a0", "b", "Gamma_s0", "nu_c_star_prefactor", "nu_c_star_exponent", "a_star"]
+
+
+def constants(tables):
+    c = pd.read_csv(tables / "constants.csv")
+    lines = ["| constant | ours | bootstrap 95 % interval | paper | n_sigma | verdict |",
+             "|---|---|---|---|---|---|"]
+    for r in c.itertuples():
+        lines.append(f"| {r.constant} | {r.value:.4g} +- {r.se:.2g} | [{r.ci_low:.4g}, "
+                     f"{r.ci_high:.4g}] | {r.paper_value:g} +- {r.paper_error:g} | "
+                     f"{r.n_sigma:.1f} | {r.verdict} |")
+    return "\n".join(lines)
+
+
+def sensitivity(tables):
+    s = pd.read_csv(tables / "sensitivity.csv")
+    lines = ["| variant | " + " | ".join(CONSTANTS) + " |", "|---" * (len(CONSTANTS) + 1) + "|"]
+    for r in s.itertuples():
+        lines.append(f"| {r.variant} | " + " | ".join(f"{getattr(r, k):.3g}" for k in CONSTANTS)
+                     + " |")
+    return "\n".join(lines)
+
+
+def convergence(tables):
+    c = pd.read_csv(tables / "convergence.csv")
+    summary = c.groupby(["form", "level"]).agg(chi2=("chi2", "first"), dof=("dof", "first"),
+                                                p=("p_value", "first"),
+                                                plateau=("on_plateau", "first"),
+                                                max_shift=("rel_shift",
+                                                           lambda x: x.abs().max()))
+    lines = ["| form | level | chi2 / dof | p | on plateau | largest shift |",
+             "|---|---|---|---|---|---|"]
+    for (form, level), r in summary.iterrows():
+        lines.append(f"| {form} | {level:g} | {r.chi2:.1f} / {r.dof:.0f} | {r.p:.2g} | "
+                     f"{'yes' if r.plateau else 'no'} | {100 * r.max_shift:.2f} % |")
+    pts = c[c["form"] != "deterministic"].groupby(["eps", "gamma"])[["reference",
+                                                                      "reference_sem"]].first()
+    det = c[c["form"] == "deterministic"].set_index(["eps", "gamma"])
+    lines += ["", "| eps | Gamma | plateau | deterministic | shift |", "|---|---|---|---|---|"]
+    for (eps, gamma), r in pts.iterrows():
+        d = det.loc[(eps, gamma)]
+        lines.append(f"| {eps:g} | {gamma:g} | {r.reference:.4g} +- {r.reference_sem:.2g} | "
+                     f"{d.H:.4g} | {100 * d.rel_shift:+.1f} % |")
+    return "\n".join(lines)
+
+
+def deterministic(tables):
+    d = pd.read_csv(tables / "deterministic_cycles.csv")
+    d = d[d["share_sticking_cycle"] > 0]
+    g = d.groupby("eps").agg(points=("gamma", "count"),
+                             cycle_periods=("median_cycle_periods", "median"),
+                             max_cycle=("median_cycle_periods", "max"),
+                             median_shift=("rel_shift", lambda x: x.abs().median()),
+                             beyond_2sigma=("shift_sigmas", lambda x: int((x.abs() > 2).sum())))
+    lines = ["| eps | points with sticking cycles | median cycle (periods) | longest | "
+             "median abs shift | shifts > 2 sigma |", "|---|---|---|---|---|---|"]
+    for eps, r in g.iterrows():
+        lines.append(f"| {eps:g} | {r.points} | {r.cycle_periods:.0f} | {r.max_cycle:.0f} | "
+                     f"{100 * r.median_shift:.1f} % | {r.beyond_2sigma} |")
+    return "\n".join(lines)
+
+
+def precision(tables, config):
+    lo, hi = config["fit"]["gamma_range"]
+    p = pd.read_csv(tables / "points_free.csv")
+    p = p[(p["gamma"] >= lo - 1e-9) & (p["gamma"] <= hi + 1e-9)]
+    p = p[p["n_seeds"] > 1].assign(rel=lambda x: x["sem"] / x["H"])
+    target = config["simulation"]["target_rel_se"]
+    bad = p[p["rel"] > target]
+    out = [f"{len(p)} Fig. 1 points in [{lo}, {hi}] with >= 2 runs; median relative error "
+           f"{100 * p['rel'].median():.2f} %; {len(p) - len(bad)} at or below "
+           f"{100 * target:g} %. Above it:"]
+    out += [f"- eps {r.eps:g}, Gamma {r.gamma:g}: {100 * r.rel:.2f} % ({r.n_seeds} runs, "
+            f"chaotic share {r.share_chaotic:.2f})" for r in bad.itertuples()]
+    return "\n".join(out)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("results", nargs="?", default="results", type=Path)
+    args = ap.parse_args(argv)
+    tables = args.results / "tables"
+    prov = json.loads((tables / "provenance.json").read_text())
+    print(f"commit {prov['git_commit']}, config hash {prov['config_hash']}\n")
+    for title, text in (("Constants", constants(tables)), ("Sensitivity", sensitivity(tables)),
+                        ("Convergence", convergence(tables)),
+                        ("Deterministic release", deterministic(tables)),
+                        ("Precision", precision(tables, prov["config"]))):
+        print(f"## {title}\n\n{text}\n")
+
+
+if __name__ == "__main__":
+    main()
