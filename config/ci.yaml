@@ -56,7 +56,10 @@ fit:
 sensitivity:
   - {name: "all attractors", exclude_attractors: []}
   - {name: "median over seeds", ensemble: median}
-  - {name: "deterministic release (the paper's model)", free_sweep: deterministic, exclude_attractors: [periodic, stuck]}
+  # the paper's deterministic release, its runs counted as the first version did: short
+  # sticking cycles (<= 512 events) as periodic orbits, long ones as "complicated motion"
+  - {name: "deterministic release (the paper's model)", free_sweep: deterministic,
+     exclude_attractors: [periodic, stuck], short_cycle_events: 513}
 
 figures:
   fig4_eps: 0.80

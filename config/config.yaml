@@ -52,7 +52,7 @@ sweeps:
   deterministic:            # the paper's deterministic release, for comparison (sensitivity, cycles)
     eps: [0.70, 0.75, 0.80, 0.85, 0.88, 0.90, 0.95]
     nu_c: [0.0]
-    gamma: {start: 1.0, stop: 2.5, step: 0.1}
+    gamma: {start: 1.0, stop: 2.5, step: 0.05}   # the free sweep's points in the fit range
     n_periods: 100000
     n_seeds: 8
     simulation: {release_noise: 0.0, target_rel_se: null}
@@ -69,7 +69,7 @@ convergence:
     - {eps: 0.95, gamma: 2.0}
   release_noise: [1.0e-9, 1.0e-7, 1.0e-5, 1.0e-3, 1.0e-1]
   eps_noise: [1.0e-9, 1.0e-7, 1.0e-5, 1.0e-3]
-  n_seeds: 8
+  n_seeds: 16
   n_periods: 100000
 
 # Fits. The paper does not state its fit ranges, its initial conditions or how coexisting
@@ -98,7 +98,10 @@ sensitivity:
   - {name: "all attractors, Gamma in [1.2, 2.5]", exclude_attractors: [], gamma_range: [1.2, 2.5]}
   - {name: "median over seeds", ensemble: median}
   - {name: "absolute residuals", weights: absolute}
-  - {name: "deterministic release (the paper's model)", free_sweep: deterministic, exclude_attractors: [periodic, stuck]}
+  # the paper's deterministic release, its runs counted as the first version did: short
+  # sticking cycles (<= 512 events) as periodic orbits, long ones as "complicated motion"
+  - {name: "deterministic release (the paper's model)", free_sweep: deterministic,
+     exclude_attractors: [periodic, stuck], short_cycle_events: 513}
 
 # Figures (they read only the tables).
 figures:

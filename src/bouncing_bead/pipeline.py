@@ -21,10 +21,11 @@ SIM_OPTIONS = ("release_noise", "eps_noise", "extrapolate_cycles", "target_rel_s
 """Keys of ``simulation`` that a sweep may override under ``sweeps.<name>.simulation``."""
 
 
-RUN_TARGET_MARGIN = 0.7
-"""A run's own error is a batch-means estimate from ~20 batches (itself uncertain by ~16 %),
-and a run that stops when it first meets its target stops on a low estimate: each run aims
-below its share of the point's target by this factor."""
+RUN_TARGET_MARGIN = 0.5
+"""A run's own error is a batch-means estimate from ~20 batches (itself uncertain by ~16 %,
+and at eps = 0.95 below the scatter of independent runs by ~1.6x), and a run that stops when
+it first meets its target stops on a low estimate: each run aims below its share of the
+point's target by this factor (0.7 left 4 of 166 Fig. 1 points at 0.50-0.64 %)."""
 
 
 def sweep_names(config):

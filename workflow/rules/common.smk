@@ -50,7 +50,9 @@ SWEEP_NAMES = pipeline.sweep_names(config)
 
 def sim_outputs(sweep=None):
     return [
-        pipeline.job_path(s, e, n) for s, e, n in SIM_JOBS if sweep is None or s == sweep
+        pipeline.job_path(s, e, n)
+        for s, e, n in SIM_JOBS
+        if sweep is None or s == sweep
     ]
 
 
@@ -117,7 +119,7 @@ ALL_TABLES = RUN_TABLES + FIT_TABLES + list(CYCLE_TABLES.values()) + EXPERIMENT_
 
 
 def final_outputs():
-    """What `snakemake` (rule all) builds: every table, figure and the comparison page."""
+    """Every table, figure and the comparison page: the input of the default target."""
     return (
         ALL_TABLES
         + ["results/tables/provenance.json"]

@@ -23,7 +23,9 @@ rule convergence_runs:
     params:
         job=lambda w: pipeline.convergence_params(config, w.form),
     run:
-        pipeline.run_convergence_job_logged(params.job, output[0], log[0], threads=threads)
+        pipeline.run_convergence_job_logged(
+            params.job, output[0], log[0], threads=threads
+        )
 
 
 rule cycles:

@@ -1,6 +1,7 @@
 # The comparison page of the HTML report: our constants beside the paper's, the sensitivity
 # table and the provenance of the run.
 
+
 rule provenance:
     input:
         FIT_SOURCES,

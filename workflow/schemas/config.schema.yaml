@@ -94,6 +94,12 @@ definitions:
       free_sweep:
         enum: [free, deterministic]
         description: the nu_c = 0 sweep fitted for Eq. (3) (default free)
+      short_cycle_events:
+        type: integer
+        minimum: 0
+        description: >
+          sticking cycles of fewer events count as periodic orbits (513: the first version's
+          rule, whose period search found cycles of up to 512 events); default 0
       weights: {enum: [relative, absolute], description: residuals of the fit of Eq. (3)}
       n_bootstrap: {type: integer, minimum: 2, description: bootstrap resamples of the seeds}
       confidence: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}

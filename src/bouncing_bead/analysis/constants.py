@@ -20,7 +20,7 @@ def ensemble_of(runs, sweep, choices):
     sel = runs[(runs["sweep"] == sweep) & ~runs["eps"].isin(list(choices.exclude_eps))]
     if sel.empty:
         raise ValueError(f"the runs table has no rows of sweep {sweep!r}")
-    return fit.Ensemble.from_runs(sel, choices.exclude_attractors)
+    return fit.Ensemble.from_runs(sel, choices.exclude_attractors, choices.short_cycle_events)
 
 
 def points_table(runs, sweep, choices):

@@ -37,6 +37,8 @@ class FitChoices:
     weights: str = "relative"
     exclude_eps: tuple = ()
     free_sweep: str = "free"  # the nu_c = 0 sweep of Eq. (3) (e.g. 'deterministic')
+    # sticking cycles of fewer events count as periodic orbits (see Ensemble.from_runs)
+    short_cycle_events: int = 0
 
     @classmethod
     def from_config(cls, cfg):
@@ -54,6 +56,8 @@ class FitChoices:
         for key in ("ensemble", "weights", "free_sweep"):
             if key in cfg:
                 kw[key] = cfg[key]
+        if "short_cycle_events" in cfg:
+            kw["short_cycle_events"] = int(cfg["short_cycle_events"])
         if kw.get("ensemble", base.ensemble) not in ("mean", "median"):
             raise ValueError(f"fit.ensemble must be 'mean' or 'median', got {kw['ensemble']!r}")
         if kw.get("weights", base.weights) not in ("relative", "absolute"):
@@ -73,15 +77,22 @@ class Ensemble:
     mean_H: np.ndarray
 
     @classmethod
-    def from_runs(cls, runs, exclude_attractors=()):
+    def from_runs(cls, runs, exclude_attractors=(), short_cycle_events=0):
         """Build from a DataFrame of runs (columns eps, nu_c, gamma, replicate, mean_H,
         attractor): one row per point, one column per replicate.
 
         Runs whose attractor is in ``exclude_attractors`` become NaN, at nu_c = 0 only: with
         bead-bead events a run hops between attractors and its average includes them all (its
-        label only says where it was after its last event), so no such run is excluded."""
+        label only says where it was after its last event), so no such run is excluded.
+        A sticking cycle of fewer than ``short_cycle_events`` events counts as a periodic
+        orbit (the deterministic release's short cycles, which a search for periods of up to
+        512 events finds, as the first version of this code did)."""
         runs = runs.copy()
-        drop = runs["attractor"].isin(list(exclude_attractors)) & (runs["nu_c"] == 0)
+        label = runs["attractor"]
+        if short_cycle_events > 0 and "cycle_events" in runs:
+            short = (label == "sticking_cycle") & (runs["cycle_events"] < short_cycle_events)
+            label = label.where(~short, "periodic")
+        drop = label.isin(list(exclude_attractors)) & (runs["nu_c"] == 0)
         runs.loc[drop, "mean_H"] = np.nan
         wide = runs.pivot_table(index=["eps", "nu_c", "gamma"], columns="replicate",
                                 values="mean_H", aggfunc="first", dropna=False)
