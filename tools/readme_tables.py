@@ -43,14 +43,16 @@ def convergence(tables):
     c = pd.read_csv(tables / "convergence.csv")
     summary = c.groupby(["form", "level"]).agg(chi2=("chi2", "first"), dof=("dof", "first"),
                                                 p=("p_value", "first"),
-                                                plateau=("on_plateau", "first"),
-                                                max_shift=("rel_shift",
-                                                           lambda x: x.abs().max()))
-    lines = ["| form | level | chi2 / dof | p | on plateau | largest shift |",
-             "|---|---|---|---|---|---|"]
+                                                points=("point_on_plateau", "sum"),
+                                                n=("point_on_plateau", "size"),
+                                                forms=("forms_z", lambda z: (z.abs() <= 3).sum()),
+                                                max_forms=("forms_z", lambda z: z.abs().max()))
+    lines = ["| form | level | chi2 / dof vs plateau | p | points within 3 sigma of the plateau | "
+             "points where the two forms agree (3 sigma) |", "|---|---|---|---|---|---|"]
     for (form, level), r in summary.iterrows():
+        forms = f"{r.forms:.0f} of {r.n:.0f}" if r.max_forms == r.max_forms else "-"
         lines.append(f"| {form} | {level:g} | {r.chi2:.1f} / {r.dof:.0f} | {r.p:.2g} | "
-                     f"{'yes' if r.plateau else 'no'} | {100 * r.max_shift:.2f} % |")
+                     f"{r.points:.0f} of {r.n:.0f} | {forms} |")
     pts = c[c["form"] != "deterministic"].groupby(["eps", "gamma"])[["reference",
                                                                       "reference_sem"]].first()
     det = c[c["form"] == "deterministic"].set_index(["eps", "gamma"])

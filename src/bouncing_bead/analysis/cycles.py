@@ -38,15 +38,16 @@ def ensemble(runs, keys):
     return out.drop(columns="sd")
 
 
-def convergence_table(runs, p_min=0.01):
+def convergence_table(runs, p_min=0.01, z_max=3.0):
     """The convergence study (see module docstring). ``runs``: one row per run with columns
     form ('release_noise', 'eps_noise' or 'deterministic'), level, eps, gamma, replicate,
     mean_H, attractor, n_sticks.
 
     Columns: form, level, eps, gamma, H, sem, n, share_sticking_cycle, mean_n_sticks,
     reference (the plateau), reference_sem, rel_shift ((H - reference) / reference), z (the
-    shift over the combined error), and per (form, level) chi2, dof, p_value and on_plateau
-    (p_value >= ``p_min``)."""
+    shift over the combined error), point_on_plateau (|z| <= ``z_max``), forms_z (release
+    minus impact noise at the same level, over its error; NaN where one form lacks the level),
+    and per (form, level) chi2, dof, p_value and on_plateau (p_value >= ``p_min``)."""
     pts = ensemble(runs, ["form", "level"] + POINT)
     noisy = pts[pts["form"] != "deterministic"]
     g = noisy.groupby(POINT)
@@ -58,9 +59,18 @@ def convergence_table(runs, p_min=0.01):
     pts["rel_shift"] = (pts["H"] - pts["reference"]) / pts["reference"]
     pts["z"] = (pts["H"] - pts["reference"]) / np.sqrt(pts["sem"] ** 2
                                                        + pts["reference_sem"] ** 2)
+    pts["point_on_plateau"] = pts["z"].abs() <= z_max
     test = pts.groupby(["form", "level"]).apply(_chi2, include_groups=False).reset_index()
     pts = pts.merge(test, on=["form", "level"], how="left")
     pts["on_plateau"] = pts["p_value"] >= p_min
+    # the two forms at the same level: the difference over its error
+    forms = noisy.pivot_table(index=POINT + ["level"], columns="form", values=["H", "sem"])
+    if {"release_noise", "eps_noise"} <= set(noisy["form"]):
+        diff = ((forms["H"]["release_noise"] - forms["H"]["eps_noise"])
+                / np.sqrt(forms["sem"]["release_noise"] ** 2 + forms["sem"]["eps_noise"] ** 2))
+        pts = pts.merge(diff.rename("forms_z").reset_index(), on=POINT + ["level"], how="left")
+    else:
+        pts["forms_z"] = np.nan
     return pts.sort_values(["form", "level"] + POINT, ignore_index=True)
 
 
