@@ -7,7 +7,12 @@ from snakemake.utils import min_version
 min_version("9.0")
 
 
-configfile: "config/config.yaml"
+# The full config, unless the user gives their own with --configfile: theirs is then the whole
+# config (it is not merged onto this one), and the keys it leaves out take the schema's
+# defaults (validated in workflow/rules/common.smk).
+if not workflow.overwrite_configfiles:
+
+    configfile: "config/config.yaml"
 
 
 include: "workflow/rules/common.smk"

@@ -1,5 +1,6 @@
 # Reduced configuration for CI and the end-to-end tests: the same workflow, a few points.
-# Keys not given here take the defaults of workflow/schemas/config.schema.yaml.
+# Given with --configfile, it replaces config/config.yaml (it is not merged onto it); keys not
+# given here take the defaults of workflow/schemas/config.schema.yaml.
 seed: 7
 
 simulation:
@@ -8,7 +9,7 @@ simulation:
   n_batches: 10
   h0_range: [1.0, 10.0]
   max_events_per_period: 2000
-  release_noise: 1.0e-5
+  release_noise: 1.0e-3
   eps_noise: 0.0
   extrapolate_cycles: true
   target_rel_se: 0.02

@@ -47,7 +47,8 @@ sweeps:
     n_seeds: 8
     # fixed length: Figs. 4-5 and Eqs. (7)-(8) need no 0.5 % points, and at nu_c ~ 0.003-0.01
     # the runs hop between attractors at each rare renewal, so an adaptive length would run to
-    # its cap (see README, Speed). Its nu_c = 0 runs are then not those of the free sweep.
+    # its cap (see README, Speed). Its nu_c = 0 runs are copied from the free sweep (same
+    # points, seeds and physics, longer runs), not simulated again.
     simulation: {target_rel_se: null}
   deterministic:            # the paper's deterministic release, for comparison (sensitivity, cycles)
     eps: [0.70, 0.75, 0.80, 0.85, 0.88, 0.90, 0.95]

@@ -35,7 +35,13 @@ def test_the_collisions_sweep_copies_its_nu_c_0_runs_only_from_an_identical_free
     assert pipeline.reuse_source(ci_config, "free", "0.8", "0") is None
     # the deterministic sweep has other simulation settings: nothing to copy from free
     assert pipeline.reuse_source(ci_config, "deterministic", "0.8", "0") is None
+    # shorter runs cannot stand in for longer ones, longer ones can for shorter ones
     ci_config["sweeps"]["collisions"]["n_periods"] += 1
+    assert pipeline.reuse_source(ci_config, "collisions", "0.8", "0") is None
+    ci_config["sweeps"]["collisions"]["n_periods"] -= 2
+    assert pipeline.reuse_source(ci_config, "collisions", "0.8", "0") == ("free", "0.8", "0")
+    # other physics (here the impact noise) never
+    ci_config["sweeps"]["collisions"]["simulation"] = {"eps_noise": 1e-6}
     assert pipeline.reuse_source(ci_config, "collisions", "0.8", "0") is None
 
 

@@ -100,20 +100,38 @@ def sweep_jobs(config):
             for e in config["sweeps"][name]["eps"] for n in config["sweeps"][name]["nu_c"]]
 
 
+LENGTH_KEYS = ("n_periods", "target_rel_se", "max_periods")
+"""How long a run goes on; a longer run of the same point and seed may stand in for it."""
+
+
 def _run_settings(job):
-    """What decides the numbers of a run, apart from its point and replicate."""
-    return {k: v for k, v in job.items() if k not in ("sweep", "gamma", "n_seeds", "reuse")}
+    """What decides the physics of a run, apart from its point, replicate and length."""
+    return {k: v for k, v in job.items()
+            if k not in ("sweep", "gamma", "n_seeds", "reuse") + LENGTH_KEYS}
+
+
+def _at_least_as_long(theirs, mine):
+    """Runs of ``theirs`` average at least as long and as precisely as those of ``mine``."""
+    if theirs["n_periods"] < mine["n_periods"]:
+        return False
+    if mine["target_rel_se"] is None:
+        return True
+    return (theirs["target_rel_se"] is not None
+            and theirs["target_rel_se"] <= mine["target_rel_se"]
+            and theirs["max_periods"] >= mine["max_periods"])
 
 
 def reuse_source(config, sweep, eps, nu_c):
     """(sweep, eps label, nu_c label) of an earlier job whose runs include this job's, or None.
 
-    Two sweeps whose settings agree (simulation options, n_periods, seeds, ...) simulate the
-    same run at a common (eps, gamma, nu_c, replicate) bit for bit: the nu_c = 0 column of
-    ``collisions`` is a subset of ``free``. Such runs are simulated once and copied, from the
-    sweep that comes first in the order free, collisions, then the others by name (a fixed
-    order, whatever the config's, so that no two jobs wait on each other)."""
-    mine = _run_settings(job_params(config, sweep, eps, nu_c, reuse=False))
+    Two sweeps whose physics agree (simulation options, seeds, ...) simulate the same run at a
+    common (eps, gamma, nu_c, replicate): the nu_c = 0 column of ``collisions`` is a subset of
+    ``free``. Such runs are simulated once and copied, with their own length (``n_periods``,
+    ``periods_averaged``), from a sweep whose runs are at least as long and as precise, and
+    that comes first in the order free, collisions, then the others by name (a fixed order,
+    whatever the config's, so that no two jobs wait on each other)."""
+    job = job_params(config, sweep, eps, nu_c, reuse=False)
+    mine = _run_settings(job)
     order = [s for s in SWEEPS if s in config["sweeps"]] + sorted(
         s for s in config["sweeps"] if s not in SWEEPS)
     for other in order:
@@ -123,7 +141,7 @@ def reuse_source(config, sweep, eps, nu_c):
         if eps in {label(e) for e in labels["eps"]} and nu_c in {label(n) for n in
                                                                     labels["nu_c"]}:
             theirs = job_params(config, other, eps, nu_c, reuse=False)
-            if _run_settings(theirs) == mine:
+            if _run_settings(theirs) == mine and _at_least_as_long(theirs, job):
                 return (other, eps, nu_c)
     return None
 
@@ -173,8 +191,9 @@ def job_path(sweep, eps, nu_c):
 def run_sweep_job(job, output, threads=1, log=print, reuse=None):
     """Simulate one line of points and write it to ``output`` (parquet, atomically).
 
-    ``reuse``: the table of the job ``job["reuse"]`` names (same settings): its rows at this
-    job's points are copied, not simulated again (they would be the same bits)."""
+    ``reuse``: the table of the job ``job["reuse"]`` names (same physics, runs at least as
+    long): its rows at this job's points are copied whole (their length included), only the
+    sweep column is this job's."""
     import pyarrow.parquet as pq
 
     from .io import write_parquet
@@ -229,8 +248,8 @@ def run_sweep_job(job, output, threads=1, log=print, reuse=None):
         full[todo] = col
         if copied:
             mine, theirs = list(copied), list(copied.values())
-            full[mine] = (cols[key][mine] if key in cols
-                          else np.asarray(other[key], dtype=col.dtype)[theirs])
+            full[mine] = (cols[key][mine] if key == "sweep"
+                          else np.asarray(other[key], dtype=full.dtype)[theirs])
         res[key] = full.astype(str) if col.dtype.kind == "U" else full
     write_parquet(res, output, {"kernel_seconds": f"{kernel:.6f}"})
     n_coll = int(fresh["n_collisions"].sum())

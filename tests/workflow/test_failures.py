@@ -282,12 +282,12 @@ def test_bad_experiment_config_stops_before_any_job(tmp_path, env, edit, key):
 # -- provenance ---------------------------------------------------------------------------------
 
 def used_config():
-    """The config Snakemake ran with: config/config.yaml updated with the small config, then
-    the schemas' defaults filled in (as the Snakefile and experiment.smk do)."""
-    from snakemake.utils import update_config, validate
+    """The config Snakemake ran with: the small config alone (--configfile replaces
+    config/config.yaml, it is not merged onto it), the schemas' defaults filled in (as
+    common.smk does)."""
+    from snakemake.utils import validate
 
-    cfg = yaml.safe_load((ROOT / "config/config.yaml").read_text())
-    update_config(cfg, small_config())
+    cfg = small_config()
     validate(cfg, str(ROOT / "workflow/schemas/config.schema.yaml"))
     validate(cfg["experiment"], str(ROOT / "workflow/schemas/experiment.schema.yaml"))
     return cfg

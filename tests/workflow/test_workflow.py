@@ -204,3 +204,31 @@ def test_recordings_given_as_user_files_give_the_synthetic_runs_energies(ci_run,
     assert len(ours) == len(synth) == len(entries)
     for col in ("gamma", "n_detected", "mean_E_eq5", "mean_E_plate", "locked_k"):
         np.testing.assert_array_equal(ours[col].to_numpy(), synth[col].to_numpy(), err_msg=col)
+
+
+def test_a_users_config_replaces_the_full_one_and_takes_the_schema_defaults(project, tmp_path):
+    """--configfile is the whole config: a key it leaves out takes the schema's default, not
+    config/config.yaml's value; a required key it leaves out stops the run before any job."""
+    cfg = yaml.safe_load((ROOT / "config/ci.yaml").read_text())
+    # schema default 0 (the paper's release); config/config.yaml has 1e-3
+    del cfg["simulation"]["release_noise"]
+    cfg["simulation"]["target_rel_se"] = None
+    cfg["sweeps"]["free"].update(eps=[0.7], gamma={"start": 2.4, "stop": 2.4, "step": 0.1},
+                                 n_periods=2000, n_seeds=1)
+    path = tmp_path / "user.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    out = snakemake(project, "-j1", "results/sims/free/eps0.7_nuc0.parquet", "--configfile",
+                    str(path))
+    assert "extended by additional config" not in out.stdout + out.stderr
+    row = pd.read_parquet(project / "results/sims/free/eps0.7_nuc0.parquet").iloc[0]
+    sim = cfg["simulation"]
+    kw = dict(n_periods=2000, seed=int(row.seed), n_transient=sim["n_transient"],
+              n_batches=sim["n_batches"], extrapolate_cycles=sim["extrapolate_cycles"])
+    assert row.mean_H == bb.simulate(2.4, 0.7, **kw).mean_H  # release_noise = 0
+    assert row.mean_H != bb.simulate(2.4, 0.7, **kw, release_noise=1e-3).mean_H
+    del cfg["sweeps"]["free"]["n_periods"]
+    path.write_text(yaml.safe_dump(cfg))
+    res = snakemake(project, "-n", "--configfile", str(path), check=False)
+    assert res.returncode != 0
+    assert "n_periods" in res.stdout + res.stderr
+    assert "Nothing to be done" not in res.stdout + res.stderr

@@ -203,4 +203,4 @@ properties:
   experiment:
     type: object
     description: synthetic-experiment branch, validated by experiment.schema.yaml
-required: [sweeps, fit, figures, convergence]
+required: [sweeps, fit, figures, convergence, experiment]
