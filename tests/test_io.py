@@ -66,3 +66,25 @@ def test_provenance_records_the_checksum_of_every_table(tmp_path):
     assert doc["tables"]["c.csv"]["sha256"] == hashlib.sha256(csv.read_bytes()).hexdigest()
     assert doc["tables"]["p.parquet"]["embedded"] == {"git_commit": "abc"}
     assert json.loads((tmp_path / "prov.json").read_text())["config"] == {"seed": 1}
+
+
+def test_verify_tables_finds_truncated_and_silently_changed_tables(tmp_path):
+    par = tmp_path / "runs.parquet"
+    io.write_parquet({"a": list(range(1000))}, par)
+    csv = tmp_path / "c.csv"
+    csv.write_text("a\n1\n")
+    prov = tmp_path / "provenance.json"
+    io.write_provenance([par, csv], {}, prov)
+    assert io.verify_tables(prov) == []
+    # same size and mtime, other content: what Snakemake cannot see
+    st = csv.stat()
+    csv.write_text("a\n2\n")
+    os.utime(csv, ns=(st.st_atime_ns, st.st_mtime_ns))
+    # truncated parquet (any mtime)
+    par.write_bytes(par.read_bytes()[:100])
+    found = dict(io.verify_tables(prov))
+    assert "not a readable parquet" in found[str(par)]
+    assert "SHA-256 no longer matches" in found[str(csv)]
+    # a table rewritten since (new mtime) is the next provenance's business
+    csv.write_text("a\n3\n")
+    assert str(csv) not in dict(io.verify_tables(prov))

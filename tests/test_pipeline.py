@@ -104,3 +104,31 @@ def test_convergence_job_runs_every_level_with_the_deterministic_release_first(c
                     n_transient=job["n_transient"], n_batches=job["n_batches"],
                     release_noise=row.level, extrapolate_cycles=job["extrapolate_cycles"])
     assert r.mean_H == row.mean_H
+
+
+@pytest.mark.parametrize("sweep", ["free", "collisions", "deterministic"])
+def test_a_fitted_sweep_with_one_seed_is_refused(ci_config, sweep):
+    ci_config["sweeps"][sweep]["n_seeds"] = 1
+    with pytest.raises(ValueError, match=rf"sweeps\.{sweep}\.n_seeds: 1 gives no error"):
+        pipeline.check_config(ci_config)
+
+
+def test_a_fit_range_without_points_is_refused_when_parsed(ci_config):
+    ci_config["fit"]["gamma_range"] = [2.6, 3.0]  # the CI grids stop at 2.5
+    with pytest.raises(ValueError, match=r"fit\.gamma_range: \[2\.6, 3\] holds 0 of the 7 "):
+        pipeline.check_config(ci_config)
+
+
+def test_recordings_are_checked_when_parsed(ci_config, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    ci_config["experiment"]["source"] = "recordings"
+    ci_config["experiment"]["recordings"] = [{"file": "a.csv"}, {"file": "b.txt"}]
+    with pytest.raises(ValueError, match=r"recordings\[0\]\.file = 'a.csv': no such file"):
+        pipeline.check_recordings(ci_config)
+    (tmp_path / "a.csv").write_text("time_s,signal\n")
+    (tmp_path / "b.txt").write_text("")
+    with pytest.raises(ValueError, match=r"recordings\[1\]\.file = 'b.txt': unknown format"):
+        pipeline.check_recordings(ci_config)
+    ci_config["experiment"]["recordings"] = [{"file": "a.csv"}]
+    (path, size, mtime), = pipeline.check_recordings(ci_config)
+    assert (path, size) == ("a.csv", len("time_s,signal\n"))

@@ -164,7 +164,9 @@ def write_provenance(tables, config, path, directory="."):
     doc = dict(provenance(config, directory))
     entries = {}
     for table in tables:
-        entry = {"sha256": file_sha256(table)}
+        st = os.stat(table)
+        entry = {"sha256": file_sha256(table), "path": str(table), "size": st.st_size,
+                 "mtime_ns": st.st_mtime_ns}
         if str(table).endswith(".parquet"):
             meta = read_metadata(table)
             entry["embedded"] = {k: meta[k] for k in PROVENANCE_FIELDS if k in meta}
@@ -173,3 +175,36 @@ def write_provenance(tables, config, path, directory="."):
     doc["config"] = config
     write_text(json.dumps(doc, indent=2, sort_keys=True, default=str) + "\n", path)
     return doc
+
+
+def verify_tables(provenance_path):
+    """Problems with the tables that ``provenance_path`` (a provenance.json) describes: a
+    parquet table that cannot be read (truncated, overwritten), or a table whose content no
+    longer matches the SHA-256 recorded when it was written although its size and modification
+    time are the same (corruption that keeps the mtime, which Snakemake cannot see). A table
+    rewritten since (another mtime) is not checked: the next provenance.json describes it.
+    Returns [(path, what is wrong)]; nothing if there is no provenance.json yet."""
+    path = Path(provenance_path)
+    if not path.is_file():
+        return []
+    try:
+        doc = json.loads(path.read_text())
+    except (OSError, ValueError) as err:
+        return [(str(path), f"cannot be read ({err})")]
+    problems = []
+    for entry in doc.get("tables", {}).values():
+        table = Path(entry.get("path", ""))
+        if not table.is_file():
+            continue
+        if table.suffix == ".parquet":
+            try:
+                pq.read_metadata(table)
+            except Exception as err:  # pyarrow raises several kinds for a damaged file
+                problems.append((str(table), f"is not a readable parquet file ({err})"))
+                continue
+        st = table.stat()
+        if (st.st_size, st.st_mtime_ns) == (entry.get("size"), entry.get("mtime_ns")) and \
+                file_sha256(table) != entry["sha256"]:
+            problems.append((str(table), "has changed since it was written (its SHA-256 no "
+                                         "longer matches provenance.json, same size and mtime)"))
+    return problems

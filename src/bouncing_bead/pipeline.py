@@ -54,8 +54,50 @@ def label(x):
     return f"{float(x):g}"
 
 
+FITTED_SWEEPS = ("free", "collisions", "deterministic")
+"""Sweeps whose points enter the fits: their error bars need >= 2 independent runs."""
+
+RECORDING_SUFFIXES = (".csv", ".parquet", ".pq")
+
+
+def check_recordings(config):
+    """With ``experiment.source: recordings``, every listed file must exist, be readable and
+    have a known format, before any job runs (an existing result of another input must never
+    stand in for it). Returns [(file, size, mtime_ns)] of the files; raises ValueError naming
+    the entry and the path."""
+    import os
+
+    exp = config["experiment"]
+    if exp["source"] == "synthetic":
+        return []
+    entries = exp.get("recordings") or []
+    if not entries:
+        raise ValueError("config key experiment.recordings: empty, but experiment.source is "
+                         "'recordings'; list your files there, or set source: synthetic")
+    out = []
+    for i, entry in enumerate(entries):
+        path = str(entry.get("file", ""))
+        where = f"config key experiment.recordings[{i}].file = {path!r}"
+        if not os.path.isfile(path):
+            raise ValueError(f"{where}: no such file (paths are relative to the directory "
+                             f"Snakemake runs in, {os.getcwd()})")
+        if not os.access(path, os.R_OK):
+            raise ValueError(f"{where}: the file is not readable")
+        if not path.lower().endswith(RECORDING_SUFFIXES):
+            raise ValueError(f"{where}: unknown format; use one of {list(RECORDING_SUFFIXES)}")
+        st = os.stat(path)
+        out.append((path, st.st_size, st.st_mtime_ns))
+    return out
+
+
 def check_config(config):
     """Checks that a JSON schema cannot express; raises ValueError naming the key."""
+    for name in FITTED_SWEEPS:
+        n_seeds = config["sweeps"].get(name, {}).get("n_seeds", 2)
+        if n_seeds < 2:
+            raise ValueError(f"config key sweeps.{name}.n_seeds: {n_seeds} gives no error "
+                             "estimate (the errors come from the scatter of independent runs); "
+                             "use >= 2 (8 in the full config)")
     for name in sweep_names(config):
         sweep = config["sweeps"][name]
         sim = sweep_simulation(config, name)
@@ -78,6 +120,14 @@ def check_config(config):
     lo, hi = config["fit"]["gamma_range"]
     if not lo < hi:
         raise ValueError(f"config key fit.gamma_range: need low < high, got {[lo, hi]}")
+    for name in ("free", "collisions"):
+        grid = gamma_grid(config["sweeps"][name]["gamma"])
+        inside = int(np.sum((grid >= lo - 1e-9) & (grid <= hi + 1e-9)))
+        if inside == 0:
+            raise ValueError(
+                f"config key fit.gamma_range: [{lo:g}, {hi:g}] holds {inside} of the "
+                f"{len(grid)} Gamma points of sweeps.{name} ({grid[0]:g} ... {grid[-1]:g}), "
+                "so every one of its runs would be left out of the fits")
     for i, variant in enumerate(config.get("sensitivity", [])):
         if "gamma_range" in variant and not variant["gamma_range"][0] < variant["gamma_range"][1]:
             raise ValueError(f"config key sensitivity[{i}].gamma_range: need low < high")

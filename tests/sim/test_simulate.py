@@ -201,3 +201,21 @@ def test_point_seed_depends_on_the_point_only():
     assert bb.point_seed(0.88, 1.15, 0.0, 3) == bb.point_seed(0.88, 1.1500000000000001, 0.0, 3)
     seeds = {bb.point_seed(0.88, g, 0.0, r) for g in (1.0, 1.05) for r in range(4)}
     assert len(seeds) == 8
+
+
+def test_a_bead_that_never_comes_down_is_labelled_so():
+    """At Gamma = 1e6 a bead dropped from 10 A takes sqrt(2 * 10 * 1e6) ~ 4500 units of time
+    (> 700 periods) to land: a 100-period window holds no collision."""
+    r = bb.simulate(1e6, 0.9, n_periods=100, n_transient=0)
+    assert r.n_collisions == 0 and r.attractor == "no_collision" and r.status == "ok"
+
+
+@pytest.mark.parametrize("key, value", [("n_periods", 2**63), ("n_transient", 10**14),
+                                        ("max_periods", 10**14)])
+def test_run_lengths_beyond_the_range_are_refused_naming_the_key(key, value):
+    kw = dict(n_periods=100)
+    if key == "max_periods":
+        kw.update(target_rel_se=0.01)
+    kw[key] = value
+    with pytest.raises(ValueError, match=rf"{key} must be <= 1e\+13, got {value}"):
+        bb.simulate(2.0, 0.9, **kw)

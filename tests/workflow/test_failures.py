@@ -210,8 +210,40 @@ def test_unknown_recording_path_stops_before_any_job(tmp_path, env):
     res = smk(work, env, "-n", "results/tables/experiment_thresholds.csv", check=False)
     out = res.stdout + res.stderr
     assert res.returncode != 0
-    assert "MissingInputException" in out and "data/no_such_recording.csv" in out
+    assert ("experiment.recordings[0].file = 'data/no_such_recording.csv': no such file"
+            in out)
     assert not (work / "results").exists()
+
+
+def test_a_missing_recording_after_a_synthetic_run_is_an_error_not_old_results(reference, env,
+                                                                                tmp_path):
+    """The trap: with the synthetic run's results on disk, a recordings config whose file does
+    not exist must stop, never answer 'Nothing to be done' with the synthetic analysis."""
+    cfg = recordings_config(["data/typo.csv"])
+    path = tmp_path / "user.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    res = subprocess.run([sys.executable, "-m", "snakemake", "-n", "--configfile", str(path)],
+                         cwd=reference, env=env, capture_output=True, text=True, timeout=300)
+    out = res.stdout + res.stderr
+    assert res.returncode != 0 and "'data/typo.csv': no such file" in out
+    assert "Nothing to be done" not in out
+    # a file that exists: the analysis runs on it, under results/experiment/recordings/,
+    # never on the synthetic recordings of results/experiment/synthetic/
+    (reference / "data").mkdir(exist_ok=True)
+    good = reference / "data/typo.csv"
+    pd.DataFrame({"time_s": np.arange(6000) / 60000.0, "signal": np.zeros(6000)}).to_csv(
+        good, index=False)
+    try:
+        res = subprocess.run([sys.executable, "-m", "snakemake", "-n",
+                              "results/tables/experiment_energy.parquet", "--configfile",
+                              str(path)],
+                             cwd=reference, env=env, capture_output=True, text=True, timeout=300)
+        out = res.stdout + res.stderr
+        assert res.returncode == 0, out[-2000:]
+        assert "rule experiment_manifest" in out and "rule experiment_analyse" in out
+        assert "results/experiment/recordings/analysis/events.parquet" in out
+    finally:
+        good.unlink()
 
 
 def test_corrupt_recording_fails_its_job_naming_file_and_problem(tmp_path, env):
@@ -229,8 +261,8 @@ def test_corrupt_recording_fails_its_job_naming_file_and_problem(tmp_path, env):
     assert ("recording 'data/bad.csv': column 'signal' has 1 NaN, infinite or non-numeric "
             "value(s), the first at row 17") in out
     assert "Error in rule experiment_analyse" in out
-    for p in ("results/experiment/analysis/events.parquet",
-              "results/experiment/analysis/settings.parquet",
+    for p in ("results/experiment/recordings/analysis/events.parquet",
+              "results/experiment/recordings/analysis/settings.parquet",
               "results/tables/experiment_events.parquet",
               "results/tables/experiment_thresholds.csv"):
         assert not (work / p).exists(), p

@@ -184,7 +184,7 @@ def test_recordings_given_as_user_files_give_the_synthetic_runs_energies(ci_run,
     directory and listed in the config with their settings, are analysed like the synthetic
     ones (same detection, same Eq. (5) energies), without any ground truth."""
     user = copy_project(tmp_path / "user")
-    manifest = pd.read_csv(ci_run / "results/experiment/recordings.csv")
+    manifest = pd.read_csv(ci_run / "results/experiment/synthetic/recordings.csv")
     entries = []
     for row in manifest.itertuples():
         dest = user / "data" / Path(row.file).name
@@ -198,7 +198,8 @@ def test_recordings_given_as_user_files_give_the_synthetic_runs_energies(ci_run,
     (user / "config/user.yaml").write_text(yaml.safe_dump(cfg))
     snakemake(user, "-j2", "results/tables/experiment_energy.parquet", "--configfile",
               "config/user.yaml")
-    assert not (user / "results/experiment/truth").exists()
+    assert not (user / "results/experiment/synthetic").exists()
+    assert not (user / "results/experiment/recordings/truth").exists()
     ours = pd.read_parquet(user / "results/tables/experiment_energy.parquet")
     synth = pd.read_parquet(ci_run / "results/tables/experiment_energy.parquet")
     assert len(ours) == len(synth) == len(entries)

@@ -6,15 +6,29 @@ import glob
 from snakemake.utils import validate
 
 import bouncing_bead.pipeline as pipeline
-from bouncing_bead import plots
+from bouncing_bead import io, plots
 
 # --- config --------------------------------------------------------------------------------
 validate(config, "../schemas/config.schema.yaml")
 validate(config["experiment"], "../schemas/experiment.schema.yaml")
 try:
     pipeline.check_config(config)
+    # what the user's recordings are, as the manifest rule's params: a changed file reruns it
+    USER_RECORDINGS = pipeline.check_recordings(config)
 except ValueError as err:
     raise WorkflowError(str(err)) from None
+
+
+# A corrupt table (truncated, or changed behind Snakemake's back) would fail every rerun, or
+# pass unnoticed: stop and say how to rebuild it.
+_corrupt = io.verify_tables("results/tables/provenance.json")
+if _corrupt:
+    raise WorkflowError(
+        "\n".join(
+            f"{p} {what}; rebuild it with: uv run snakemake -j2 --force {p}"
+            for p, what in _corrupt
+        )
+    )
 
 
 # --- package sources -------------------------------------------------------------------------
@@ -134,6 +148,11 @@ def figure_inputs(wildcards):
     return FIGURE_INPUTS[plots.FIGURES[wildcards.name].inputs]
 
 
+# The experiment's intermediate files live under results/experiment/<source>/, so that the
+# results of one source can never be taken for those of the other.
+EXP_DIR = f"results/experiment/{config['experiment']['source']}"
+
+
 def experiment_recordings():
     """Recording files: the synthetic ramp's, or the user's from the config."""
     if config["experiment"]["source"] != "synthetic":
@@ -143,7 +162,7 @@ def experiment_recordings():
     r = config["experiment"]["ramp"]
     ext = config["experiment"]["sensor"]["format"]
     return [
-        f"results/experiment/recordings/{recording_name(s.step, s.direction, s.gamma)}.{ext}"
+        f"{EXP_DIR}/recordings/{recording_name(s.step, s.direction, s.gamma)}.{ext}"
         for s in gamma_ramp(
             r["gamma_max"], r["gamma_min"], r["step"], r["gamma_floor"]
         ).itertuples()

@@ -4,10 +4,10 @@
 EXP = config["experiment"]
 EXP_SYNTHETIC = EXP["source"] == "synthetic"
 EXP_SOURCES = sources("sim", "experiment", "units.py")
-EXP_MANIFEST = "results/experiment/recordings.csv"
+EXP_MANIFEST = f"{EXP_DIR}/recordings.csv"
 EXP_TRUTH = {
-    "collisions": "results/experiment/truth/collisions.parquet",
-    "settings": "results/experiment/truth/settings.parquet",
+    "collisions": f"{EXP_DIR}/truth/collisions.parquet",
+    "settings": f"{EXP_DIR}/truth/settings.parquet",
 }
 
 
@@ -56,6 +56,8 @@ else:
             CONDA_ENV
         params:
             recordings=EXP["recordings"],
+            # (path, size, mtime) of every file: a changed or replaced file reruns the analysis
+            identity=USER_RECORDINGS,
         script:
             "../scripts/experiment_manifest.py"
 
@@ -66,8 +68,8 @@ rule experiment_analyse:
         manifest=EXP_MANIFEST,
         recordings=EXP_RECORDINGS,
     output:
-        events="results/experiment/analysis/events.parquet",
-        settings="results/experiment/analysis/settings.parquet",
+        events=f"{EXP_DIR}/analysis/events.parquet",
+        settings=f"{EXP_DIR}/analysis/settings.parquet",
     log:
         "results/logs/experiment/analyse.log",
     benchmark:

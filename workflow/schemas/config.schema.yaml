@@ -84,7 +84,7 @@ definitions:
       exclude_attractors:
         type: array
         uniqueItems: true
-        items: {enum: [chaotic, periodic, stuck, sticking_cycle]}
+        items: {enum: [chaotic, periodic, stuck, sticking_cycle, no_collision]}
         description: attractors whose runs are left out of the ensemble averages
       exclude_eps:
         type: array

@@ -33,6 +33,7 @@ ATTRACTOR_CHAOTIC = 0  # no period found among the recorded events (chaotic, or 
 ATTRACTOR_PERIODIC = 1
 ATTRACTOR_STUCK = 2  # stuck on the plate for good (Gamma <= 1)
 ATTRACTOR_STICKING_CYCLE = 3  # an orbit that repeats through a stick and a release
+ATTRACTOR_NO_COLLISION = 4  # no collision in the window: the bead never came down
 
 # Status codes.
 STATUS_OK = 0
@@ -766,6 +767,8 @@ def run_point(p, out, rec):
         period = release_cycle_periods
         events = release_cycle_events
         bounces = release_cycle_bounces
+    if attractor == ATTRACTOR_CHAOTIC and n_coll == 0 and not stuck:
+        attractor = ATTRACTOR_NO_COLLISION
     if attractor == ATTRACTOR_CHAOTIC:
         pattern_events, pattern_periods = _release_pattern(ring_ev, ring_per, n_ring)
         if pattern_events > 0:

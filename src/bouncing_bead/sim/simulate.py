@@ -16,6 +16,7 @@ ATTRACTORS = {
     model.ATTRACTOR_PERIODIC: "periodic",
     model.ATTRACTOR_STUCK: "stuck",
     model.ATTRACTOR_STICKING_CYCLE: "sticking_cycle",
+    model.ATTRACTOR_NO_COLLISION: "no_collision",
 }
 STATUSES = {
     model.STATUS_OK: "ok",
@@ -114,13 +115,23 @@ def _finite(name, value):
     return x
 
 
-def _count(name, value, minimum):
-    if isinstance(value, bool) or not float(value).is_integer():
+def _count(name, value, minimum, maximum=None):
+    try:
+        whole = not isinstance(value, bool) and float(value).is_integer()
+    except (TypeError, ValueError, OverflowError):
+        whole = False
+    if not whole:
         raise ValueError(f"{name} must be a whole number >= {minimum}, got {value!r}")
     n = int(value)
     if n < minimum:
-        raise ValueError(f"{name} must be a whole number >= {minimum}, got {value!r}")
+        raise ValueError(f"{name} must be a whole number >= {minimum}, got {n}")
+    if maximum is not None and n > maximum:
+        raise ValueError(f"{name} must be <= {maximum:.0e}, got {n}")
     return n
+
+
+MAX_PERIODS = 10**13
+"""Longest run (plate periods; 5000 years at 60 Hz): its event budget must fit in 64 bits."""
 
 
 def check_parameters(gamma, eps, nu_c=0.0, cutoff=1e-4):
@@ -224,7 +235,7 @@ def check_options(release_noise=0.0, eps_noise=0.0, extrapolate_cycles=False,
         raise ValueError(f"target_rel_se must be in (0, 1), got {target:g}")
     if max_periods is None:
         raise ValueError("max_periods is required with target_rel_se (the cap of the run length)")
-    max_periods = _count("max_periods", max_periods, 1)
+    max_periods = _count("max_periods", max_periods, 1, MAX_PERIODS)
     if n_periods is not None and max_periods < n_periods:
         raise ValueError(f"max_periods must be >= n_periods = {n_periods}, got {max_periods}")
     return regularisation, (target, max_periods)
@@ -233,13 +244,13 @@ def check_options(release_noise=0.0, eps_noise=0.0, extrapolate_cycles=False,
 def _prepare(gamma, eps, nu_c, cutoff, n_periods, n_transient, seed, h0, v0, phase0, state,
              n_batches, max_events_per_period, h0_range, options=None):
     gamma, eps, nu_c, cutoff = check_parameters(gamma, eps, nu_c, cutoff)
-    n_periods = _count("n_periods", n_periods, 1)
-    n_transient = _count("n_transient", n_transient, 0)
-    n_batches = _count("n_batches", n_batches, 2)
+    n_periods = _count("n_periods", n_periods, 1, MAX_PERIODS)
+    n_transient = _count("n_transient", n_transient, 0, MAX_PERIODS)
+    n_batches = _count("n_batches", n_batches, 2, 10**6)
     seed = _seed64(seed)
     per = _finite("max_events_per_period", max_events_per_period)
-    if per < 1:
-        raise ValueError(f"max_events_per_period must be >= 1, got {max_events_per_period!r}")
+    if not 1 <= per <= 10**5:
+        raise ValueError(f"max_events_per_period must be in [1, 1e5], got {per:g}")
     if state is None:
         state = initial_state(seed, h0=h0, v0=v0, phase0=phase0, h0_range=h0_range)
     elif not isinstance(state, State):

@@ -1,0 +1,358 @@
+"""The command line, for users who do not write Python: ``bouncing-bead`` (or
+``python -m bouncing_bead``).
+
+* ``bouncing-bead simulate --gamma 2 --eps 0.88``: one run of ``bouncing_bead.simulate``; prints
+  its observables as aligned ``key value`` lines, or one JSON object with ``--json``.
+* ``bouncing-bead analyse RECORDING --nu 60 --gamma 1.2 --mass 0.004``: the analysis of one
+  recording (CSV or Parquet with columns ``time_s`` and ``signal``) as the workflow does it
+  (``experiment.analyse.analyse_recording``): collision detection, energies by Eq. (5) and with
+  the plate position, the locked mode.
+
+Errors: argparse's own for malformed options; a ValueError of the package (a parameter out of
+range, an unreadable recording) is printed as ``bouncing-bead: error: <message>`` with exit
+status 2, without a traceback. A simulation that hits its event budget exits with status 1.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+
+PROG = "bouncing-bead"
+
+DETECT_DEFAULTS = {
+    "n_harmonics": 3,
+    "threshold_sigma": 6.0,
+    "dead_time": 1.0e-3,
+    "template_frequency": 6000.0,
+    "template_decay": 1.5e-4,
+    "template_decays": 6.0,
+    "pickup_polarity": 1,
+    "min_samples_per_period": 100,
+    "lock_tolerance": 0.02,
+    "lock_fraction": 0.9,
+    "match_tolerance": 2.0e-4,
+}
+"""Detection parameters of ``analyse``: the defaults of the config's ``experiment.detect``
+section as workflow/schemas/experiment.schema.yaml gives them (the schema is not installed with
+the package, so they are copied here; tests/test_cli.py checks that the two agree, key for key).
+``--detect KEY=VALUE`` overrides one."""
+
+INTEGER_DETECT_KEYS = ("n_harmonics",)
+"""Detection parameters that the schema types as integers."""
+
+SIMULATE_SHOWN = ("mean_H", "sem_H", "attractor", "period", "n_collisions", "stuck_fraction",
+                  "n_sticks", "cycle_events", "cycle_periods", "periods_averaged", "status")
+"""The observables that ``simulate`` prints as text (``--json`` gives them all)."""
+
+ANALYSE_SHOWN = ("file", "sampling_rate", "duration_s", "n_detected", "noise_sigma",
+                 "threshold", "mean_E_eq5_u", "mean_E_plate_u", "mean_E_eq5", "mean_E_plate",
+                 "locked_k", "locked_fraction", "E_k_u")
+"""The fields of a recording's analysis that ``analyse`` prints as text."""
+
+MASS_FIELDS = ("mass", "energy_unit", "mean_E_eq5", "mean_E_plate")
+"""Fields that depend on the bead's mass: unknown (null) when no mass is given."""
+
+SIMULATE_OPTIONS = {
+    "gamma": "--gamma", "eps": "--eps", "nu_c": "--nu-c", "n_periods": "--periods",
+    "n_transient": "--transient", "seed": "--seed", "cutoff": "--cutoff", "h0": "--h0",
+    "v0": "--v0", "phase0": "--phase0", "release_noise": "--release-noise",
+    "eps_noise": "--eps-noise", "target_rel_se": "--target-rel-se",
+    "max_periods": "--max-periods", "max_events_per_period": "--max-events-per-period",
+}
+"""The option of each ``simulate`` keyword, to name it in the package's error messages."""
+
+
+# ------------------------------------------------------------------------------------------
+# Option types
+# ------------------------------------------------------------------------------------------
+def _whole(minimum):
+    def parse(text):
+        try:
+            x = float(text)
+        except ValueError:
+            x = math.nan
+        if not (math.isfinite(x) and x.is_integer() and x >= minimum):
+            raise argparse.ArgumentTypeError(f"must be a whole number >= {minimum}, got {text!r}")
+        return int(x)
+
+    parse.__name__ = "whole number"
+    return parse
+
+
+def _real(low=-math.inf, high=math.inf, low_open=False, high_open=False):
+    lo = f"{'(' if low_open else '['}{low:g}"
+    hi = f"{high:g}{')' if high_open else ']'}"
+    allowed = f"a number in {lo}, {hi}"
+    if math.isinf(high):
+        allowed = f"a number {'>' if low_open else '>='} {low:g}"
+
+    def parse(text):
+        try:
+            x = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be {allowed}, got {text!r}") from None
+        ok = (math.isfinite(x) and (x > low if low_open else x >= low)
+              and (x < high if high_open else x <= high))
+        if not ok:
+            raise argparse.ArgumentTypeError(f"must be {allowed}, got {text!r}")
+        return x
+
+    parse.__name__ = "number"
+    return parse
+
+
+_positive = _real(0.0, low_open=True)
+
+
+def _detect_setting(text):
+    key, sep, value = text.partition("=")
+    key = key.strip().replace("-", "_")
+    if not sep or key not in DETECT_DEFAULTS:
+        raise argparse.ArgumentTypeError(
+            f"expected KEY=VALUE with KEY one of {', '.join(DETECT_DEFAULTS)}; got {text!r}")
+    try:
+        x = float(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{key}: not a number: {value!r}") from None
+    if not math.isfinite(x):
+        raise argparse.ArgumentTypeError(f"{key}: must be finite, got {value!r}")
+    if key in INTEGER_DETECT_KEYS:
+        if not x.is_integer():
+            raise argparse.ArgumentTypeError(f"{key}: must be a whole number, got {value!r}")
+        x = int(x)
+    return key, x
+
+
+# ------------------------------------------------------------------------------------------
+# The parser
+# ------------------------------------------------------------------------------------------
+def build_parser():
+    from . import __version__
+
+    parser = argparse.ArgumentParser(
+        prog=PROG,
+        description="A single bead bouncing on a vibrating plate: the reproduction of "
+        "Geminard & Laroche, Phys. Rev. E 68, 031305 (2003). Simulate one run of the model, or "
+        "analyse one impact-sensor recording.",
+    )
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    sim = sub.add_parser(
+        "simulate", help="simulate the bead at one (Gamma, eps) and print its observables",
+        description="Event-driven simulation of the bead (bouncing_bead.simulate): time "
+        "averages over --periods plate periods after --transient ones. Units: heights in A, "
+        "velocities in A omega, energies H_b = Gamma v^2/2 + h in A, phases in radians.",
+    )
+    sim.add_argument("--gamma", type=_positive, required=True,
+                     help="dimensionless peak plate acceleration Gamma = A omega^2 / g (> 0)")
+    sim.add_argument("--eps", type=_real(0.0, 1.0, high_open=True), required=True,
+                     help="restitution coefficient of the bead-plate collisions, in [0, 1)")
+    sim.add_argument("--periods", type=_whole(1), default=10_000, metavar="N",
+                     help="plate periods averaged over (default: %(default)s; the paper: 1e5)")
+    sim.add_argument("--transient", type=_whole(0), default=1000, metavar="N",
+                     help="plate periods simulated first and discarded (default: %(default)s)")
+    sim.add_argument("--nu-c", type=_real(0.0), default=0.0, metavar="X",
+                     help="bead-bead collisions per plate period, nu_c/nu (default: 0)")
+    sim.add_argument("--seed", type=_whole(0), default=0, metavar="S",
+                     help="seed of the initial state and of the random events (default: 0)")
+    sim.add_argument("--cutoff", type=_positive, default=1e-4, metavar="X",
+                     help="sticking cutoff on the time between bounces, units 1/omega "
+                     "(default: 1e-4, the paper's)")
+    sim.add_argument("--release-noise", type=_real(0.0, 1.0), default=0.0, metavar="X",
+                     help="regularised release: delay each release of a stuck bead by a phase "
+                     "uniform in [0, X] rad, X in [0, 1] (default: 0, the paper's deterministic "
+                     "release; the workflow uses 1e-3)")
+    sim.add_argument("--eps-noise", type=_real(0.0, 0.1), default=0.0, metavar="X",
+                     help="each impact's eps uniform in eps +- X, X in [0, 0.1] (default: 0)")
+    sim.add_argument("--extrapolate-cycles", action="store_true",
+                     help="stop early on an exact cycle and add its average for the rest")
+    sim.add_argument("--target-rel-se", type=_real(0.0, 1.0, True, True), metavar="X",
+                     help="adaptive length: go on past --periods until sem_H/mean_H <= X "
+                     "(needs --max-periods)")
+    sim.add_argument("--max-periods", type=_whole(1), metavar="N",
+                     help="cap of the adaptive length")
+    sim.add_argument("--max-events-per-period", type=_real(1.0), default=2000.0, metavar="X",
+                     help="event budget per simulated period (default: %(default)g)")
+    sim.add_argument("--allow-incomplete", action="store_true",
+                     help="report a run that hit its event budget instead of failing")
+    start = sim.add_argument_group(
+        "initial state", "missing values are drawn from the seed (phase uniform, height "
+        "uniform in [1, 10] A, at rest)")
+    start.add_argument("--h0", type=_real(), metavar="H", help="initial height (units of A)")
+    start.add_argument("--v0", type=_real(), metavar="V",
+                       help="initial velocity (units of A omega)")
+    start.add_argument("--phase0", type=_real(), metavar="PHI",
+                       help="initial plate phase (radians)")
+    sim.add_argument("--json", action="store_true",
+                     help="print one JSON object: the inputs and every observable")
+    sim.set_defaults(func=run_simulate)
+
+    ana = sub.add_parser(
+        "analyse", aliases=["analyze"],
+        help="detect the collisions in one recording and compute the energies",
+        description="Analyse one impact-sensor recording (CSV or Parquet with columns time_s "
+        "(s, uniformly sampled) and signal (V)) as the workflow does: remove the vibration "
+        "pickup, detect the collision pulses with a matched filter, compute the energies of "
+        "the flights by Eq. (5) and with the plate position, and the mode the bead is locked "
+        "on. Energies with the suffix _u are in units of m g^2 / omega^2 and need no mass; "
+        "those in J need --mass, or --diameter and --density.",
+    )
+    ana.add_argument("recording", metavar="RECORDING", help="the recording (.csv or .parquet)")
+    ana.add_argument("--nu", type=_positive, required=True, help="drive frequency (Hz, > 0)")
+    ana.add_argument("--gamma", type=_real(0.0), required=True,
+                     help="peak acceleration Gamma of the setting (>= 0)")
+    ana.add_argument("--mass", type=_positive, metavar="KG", help="bead mass (kg)")
+    ana.add_argument("--diameter", type=_positive, metavar="M", help="bead diameter (m)")
+    ana.add_argument("--density", type=_positive, metavar="KG_M3", help="bead density (kg/m^3)")
+    ana.add_argument("--eps", type=_real(0.0, 1.0, high_open=True), default=0.88,
+                     help="restitution coefficient, for E_k of Eq. (6) only (default: 0.88)")
+    ana.add_argument("--g", type=_positive, default=None, metavar="G",
+                     help="acceleration of gravity (m/s^2, default: 9.81)")
+    ana.add_argument("--detect", type=_detect_setting, action="append", default=[],
+                     metavar="KEY=VALUE",
+                     help="override a detection parameter (repeatable); keys and defaults: "
+                     + ", ".join(f"{k}={v:g}" for k, v in DETECT_DEFAULTS.items()))
+    ana.add_argument("--events", metavar="PATH",
+                     help="also write the detected collisions and their flights (.csv or "
+                     ".parquet)")
+    ana.add_argument("--json", action="store_true",
+                     help="print one JSON object: every field of the analysis")
+    ana.set_defaults(func=run_analyse)
+    return parser
+
+
+# ------------------------------------------------------------------------------------------
+# Output
+# ------------------------------------------------------------------------------------------
+def _plain(x):
+    """A JSON-ready Python value: numpy scalars unwrapped, NaN and infinities as None."""
+    if hasattr(x, "item"):
+        x = x.item()
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    return x
+
+
+def _text(x):
+    if x is None:
+        return "nan"
+    if isinstance(x, float):
+        return repr(x)  # the shortest string that reads back as the same double
+    return str(x)
+
+
+def emit(record, keys, as_json, out=None):
+    """Print ``record`` (a dict): one JSON object of all of it, or ``keys`` as aligned lines."""
+    out = out or sys.stdout
+    plain = {k: _plain(v) for k, v in record.items()}
+    if as_json:
+        out.write(json.dumps(plain, allow_nan=False) + "\n")
+        return
+    width = max(len(k) for k in keys)
+    for k in keys:
+        out.write(f"{k:<{width}}  {_text(plain[k])}\n")
+
+
+# ------------------------------------------------------------------------------------------
+# Commands
+# ------------------------------------------------------------------------------------------
+class CommandError(Exception):
+    """A failure to report as ``bouncing-bead: error: <message>`` with an exit status."""
+
+    def __init__(self, message, status):
+        super().__init__(message)
+        self.status = status
+
+
+def run_simulate(args):
+    from .sim.simulate import SimulationBudgetError, simulate
+
+    if (args.target_rel_se is None) != (args.max_periods is None):
+        raise CommandError("arguments --target-rel-se and --max-periods go together (the "
+                           "adaptive length and its cap)", 2)
+    kw = dict(n_periods=args.periods, n_transient=args.transient, nu_c=args.nu_c,
+              seed=args.seed, cutoff=args.cutoff, h0=args.h0, v0=args.v0, phase0=args.phase0,
+              release_noise=args.release_noise, eps_noise=args.eps_noise,
+              extrapolate_cycles=args.extrapolate_cycles, target_rel_se=args.target_rel_se,
+              max_periods=args.max_periods, max_events_per_period=args.max_events_per_period,
+              allow_incomplete=args.allow_incomplete)
+    try:
+        r = simulate(args.gamma, args.eps, **kw)
+    except SimulationBudgetError as err:
+        raise CommandError(f"{err} (options --max-events-per-period, --cutoff, "
+                           "--allow-incomplete)", 1) from None
+    except ValueError as err:
+        msg = str(err)
+        option = SIMULATE_OPTIONS.get(msg.split(" ", 1)[0])
+        raise CommandError(f"{option}: {msg}" if option else msg, 2) from None
+    inputs = dict(gamma=r.gamma, eps=r.eps, n_periods=r.n_periods, n_transient=r.n_transient,
+                  nu_c=r.nu_c, seed=r.seed, cutoff=r.cutoff, release_noise=args.release_noise,
+                  eps_noise=args.eps_noise, initial_phase=r.initial_state.phase,
+                  initial_h=r.initial_state.h, initial_v=r.initial_state.v)
+    emit({**inputs, **r.observables}, SIMULATE_SHOWN, args.json)
+
+
+def run_analyse(args):
+    from .experiment.analyse import analyse_recording
+    from .units import G
+
+    row = {"file": args.recording, "nu": args.nu, "gamma": args.gamma}
+    has_mass = True
+    if args.mass is not None:
+        if args.diameter is not None or args.density is not None:
+            raise CommandError("argument --mass: give --mass, or --diameter and --density, "
+                               "not both", 2)
+        row["mass"] = args.mass
+    elif args.diameter is not None or args.density is not None:
+        if args.diameter is None or args.density is None:
+            raise CommandError("arguments --diameter and --density go together (or give "
+                               "--mass)", 2)
+        row["diameter"], row["density"] = args.diameter, args.density
+    else:
+        # without a mass the energies in m g^2/omega^2 (suffix _u) are still known, as they do
+        # not depend on it; those in J are reported as unknown
+        has_mass = False
+        row["mass"] = 1.0
+    params = dict(DETECT_DEFAULTS)
+    params.update(dict(args.detect))
+    g = G if args.g is None else args.g
+    try:
+        events, setting = analyse_recording(row, 0, params, args.eps, g)
+    except ValueError as err:
+        raise CommandError(str(err), 2) from None
+    if not has_mass:
+        setting.update({k: math.nan for k in MASS_FIELDS})
+        events = events.drop(columns=[c for c in ("E_eq4", "E_plate") if c in events])
+    if args.events:
+        from .experiment.recordings import write_table
+
+        try:
+            write_table(events, args.events)
+        except OSError as err:
+            raise CommandError(f"argument --events: cannot write {args.events!r}: {err}",
+                               2) from None
+    setting.pop("step", None)
+    setting.pop("direction", None)
+    emit(setting, ANALYSE_SHOWN, args.json)
+
+
+def main(argv=None):
+    """Entry point of ``bouncing-bead``; returns the exit status."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        args.func(args)
+    except CommandError as err:
+        sys.stderr.write(f"{PROG}: error: {err}\n")
+        return err.status
+    except BrokenPipeError:  # e.g. piped into `head`
+        return 0
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
