@@ -9,9 +9,11 @@ from .seeds import point_seed
 from .sim.orbits import energy_k, gamma_k, mean_height_k, orbit_state, stability_bound
 from .sim.simulate import (
     SimulationBudgetError,
+    SimulationInterrupted,
     SimulationResult,
     State,
     initial_state,
+    request_stop,
     simulate,
     simulate_columns,
     simulate_many,
@@ -25,6 +27,7 @@ except PackageNotFoundError:  # pragma: no cover - running from a source tree
 
 __all__ = [
     "SimulationBudgetError",
+    "SimulationInterrupted",
     "SimulationResult",
     "State",
     "energy_k",
@@ -33,6 +36,7 @@ __all__ = [
     "mean_height_k",
     "orbit_state",
     "point_seed",
+    "request_stop",
     "simulate",
     "simulate_columns",
     "simulate_many",

@@ -219,3 +219,30 @@ def test_run_lengths_beyond_the_range_are_refused_naming_the_key(key, value):
     kw[key] = value
     with pytest.raises(ValueError, match=rf"{key} must be <= 1e\+13, got {value}"):
         bb.simulate(2.0, 0.9, **kw)
+
+
+def test_ctrl_c_stops_a_run_that_would_take_years():
+    """simulate(n_periods=1e12) in a fresh process: one SIGINT stops it within a few seconds
+    (the kernel looks at the stop flag every ~10 ms of work) with SimulationInterrupted."""
+    import signal
+    import time
+
+    code = ("import bouncing_bead as bb; bb.simulate(2.0, 0.95, n_periods=10**12, "
+            "max_events_per_period=100)")
+    proc = subprocess.Popen([sys.executable, "-c", code], stderr=subprocess.PIPE, text=True)
+    time.sleep(3.0)
+    assert proc.poll() is None
+    t0 = time.monotonic()
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=30)
+    assert time.monotonic() - t0 < 5.0
+    assert proc.returncode != 0 and "SimulationInterrupted" in err
+
+
+def test_progress_bar_counts_the_finished_runs(capsys):
+    table = pd.DataFrame({"gamma": [1.5, 2.0, 2.5], "eps": 0.9, "n_periods": 500})
+    bb.simulate_many(table, progress=True)
+    err = capsys.readouterr().err
+    assert "simulate" in err and "3/3" in err
+    bb.simulate_many(table, progress=False)
+    assert "simulate" not in capsys.readouterr().err

@@ -370,3 +370,37 @@ def test_stale_temporary_file_of_a_killed_writer_is_removed(tmp_path):
     assert not stale.exists() and other.exists()
     assert pd.read_csv(out)["a"].tolist() == [1]
     assert not stat.S_ISDIR(out.stat().st_mode)
+
+
+# -- Ctrl-C ---------------------------------------------------------------------------------
+
+def test_ctrl_c_stops_the_simulations_at_once_and_keeps_the_finished_jobs(tmp_path, env):
+    """Three simulation jobs of ~20 s each, one at a time. After the first has finished, one
+    SIGINT (Ctrl-C) must stop the run while the second runs, far sooner than the second would
+    end, and the first job must stay finished: a dry run then lists only the other two."""
+    cfg = small_config()
+    cfg["simulation"].update(target_rel_se=None, extrapolate_cycles=False)
+    cfg["sweeps"]["free"].update(eps=[0.9, 0.91, 0.92], n_seeds=2, n_periods=10**8,
+                                 gamma={"start": 2.0, "stop": 2.0, "step": 0.1})
+    work = new_project(tmp_path, cfg)
+    target = "results/tables/runs_free.parquet"
+    proc = subprocess.Popen(smk_cmd("-j1", target), cwd=work, env=env, text=True,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    sims = work / "results/sims/free"
+    deadline = time.monotonic() + 240
+    while not (sims.exists() and list(sims.glob("*.parquet"))):
+        assert proc.poll() is None and time.monotonic() < deadline, "no job finished"
+        time.sleep(0.2)
+    time.sleep(2.0)  # the second job is running now
+    t0 = time.monotonic()
+    proc.send_signal(signal.SIGINT)
+    proc.communicate(timeout=60)
+    stopped = time.monotonic() - t0
+    assert proc.returncode != 0
+    assert stopped < 10.0, f"took {stopped:.1f} s to stop; a job takes ~20 s"
+    finished = sorted(sims.glob("*.parquet"))
+    assert len(finished) == 1
+    assert recorded_complete(work, str(finished[0].relative_to(work)))
+    res = smk(work, env, "-n", target)
+    assert jobs_run(res, "simulate") == 2
+    assert leftovers(work) == []

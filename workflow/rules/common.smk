@@ -2,11 +2,13 @@
 # each stage, the simulation jobs, every output by stage (final_outputs() is rule all's
 # input), and the input functions.
 import glob
+import signal
 
 from snakemake.utils import validate
 
 import bouncing_bead.pipeline as pipeline
 from bouncing_bead import io, plots
+from bouncing_bead.sim.simulate import request_stop
 
 # --- config --------------------------------------------------------------------------------
 validate(config, "../schemas/config.schema.yaml")
@@ -17,6 +19,26 @@ try:
     USER_RECORDINGS = pipeline.check_recordings(config)
 except ValueError as err:
     raise WorkflowError(str(err)) from None
+
+
+# Ctrl-C stops the simulations at once: the jobs run in threads of this process
+# (force-use-threads), where no KeyboardInterrupt arrives, so the kernels' stop flag is set
+# here, then Snakemake's own handling goes on (jobs that finished stay finished).
+_previous_sigint = signal.getsignal(signal.SIGINT)
+
+
+def _stop_simulations(signum, frame):
+    request_stop()
+    if callable(_previous_sigint):
+        _previous_sigint(signum, frame)
+    else:
+        raise KeyboardInterrupt
+
+
+try:
+    signal.signal(signal.SIGINT, _stop_simulations)
+except ValueError:  # not the main thread of the interpreter: nothing to install
+    pass
 
 
 # A corrupt table (truncated, or changed behind Snakemake's back) would fail every rerun, or

@@ -4,9 +4,11 @@
 from .orbits import energy_k, gamma_k, mean_height_k, orbit_state, stability_bound
 from .simulate import (
     SimulationBudgetError,
+    SimulationInterrupted,
     SimulationResult,
     State,
     initial_state,
+    request_stop,
     simulate,
     simulate_columns,
     simulate_many,
@@ -15,6 +17,7 @@ from .simulate import (
 
 __all__ = [
     "SimulationBudgetError",
+    "SimulationInterrupted",
     "SimulationResult",
     "State",
     "energy_k",
@@ -22,6 +25,7 @@ __all__ = [
     "initial_state",
     "mean_height_k",
     "orbit_state",
+    "request_stop",
     "simulate",
     "simulate_columns",
     "simulate_many",

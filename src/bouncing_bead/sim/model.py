@@ -39,6 +39,10 @@ ATTRACTOR_NO_COLLISION = 4  # no collision in the window: the bead never came do
 STATUS_OK = 0
 STATUS_EVENT_BUDGET = 1  # the run hit its bound on events before reaching its end time
 STATUS_ROOT_BUDGET = 2  # one root search hit its bound on iterations
+STATUS_INTERRUPTED = 3  # the caller asked the run to stop (control[0] != 0)
+
+CHECK_EVERY = 1 << 15
+"""Events between two looks at the stop flag (~10 ms of work)."""
 
 MAX_ROOT_ITER = 100_000
 """Bound on the steps of one root search (a grazing approach needs ~log steps, never this)."""
@@ -492,7 +496,7 @@ def _seen_release(rel_theta, n_rel, theta):
 # One run
 # --------------------------------------------------------------------------------------------
 @jit
-def run_point(p, out, rec):
+def run_point(p, out, rec, control):
     """Simulate one bead (parameters ``p``, a PARAMS record) from elapsed time 0 and write its
     observables into ``out`` (an OBSERVABLES record).
 
@@ -516,7 +520,8 @@ def run_point(p, out, rec):
       end to ~1e-13 relative.
     * Events (collisions, releases) are written into ``rec`` (EVENT records) while it has
       room; with p.record_stop > 0 the run stops after that many recorded collisions. The loop
-      ends after at most p.max_events events (status STATUS_EVENT_BUDGET).
+      ends after at most p.max_events events (status STATUS_EVENT_BUDGET), or when another
+      thread sets control[0] (looked at every CHECK_EVERY events; status STATUS_INTERRUPTED).
     """
     gamma = p.gamma
     eps = p.eps
@@ -585,6 +590,9 @@ def run_point(p, out, rec):
     cut = 0.0
     while n_events < p.max_events:
         n_events += 1
+        if n_events % CHECK_EVERY == 0 and control[0] != 0:
+            status = STATUS_INTERRUPTED
+            break
         t = TWO_PI * n_per + frac
         by_event = t_event < t_stop
         horizon = max((t_event if by_event else t_stop) - t, 0.0)
@@ -800,28 +808,38 @@ def run_point(p, out, rec):
 
 
 @jit
-def run_recorded(params, out, rec):
+def run_recorded(params, out, rec, control):
     """Serial entry point: one run (``params``, ``out``: arrays of one record) with an event
-    record ``rec`` (EVENT records; empty for none)."""
-    run_point(params[0], out[0], rec)
+    record ``rec`` (EVENT records; empty for none). ``control``: int64 array, [0] the stop
+    flag (see ``run_point``)."""
+    run_point(params[0], out[0], rec, control)
 
 
 @jit
-def run_rows(params, out):
+def run_rows(params, out, control, done):
     """Serial loop over the runs of ``params``: the same numbers as ``run_many``, without the
-    start-up cost of the parallel runtime (for one-thread jobs)."""
+    start-up cost of the parallel runtime (for one-thread jobs). ``done[i]`` is set when run i
+    has finished (progress); the loop stops early when control[0] is set."""
     no_rec = np.empty(0, dtype=EVENT)
     for i in range(params.shape[0]):
-        run_point(params[i], out[i], no_rec)
+        if control[0] != 0:
+            out[i].status = STATUS_INTERRUPTED
+            continue
+        run_point(params[i], out[i], no_rec, control)
+        done[i] = 1
 
 
 @jit_parallel
-def run_many(params, out):
+def run_many(params, out, control, done):
     """Parallel entry point: every run of ``params`` (PARAMS records), one thread per run at a
-    time, into ``out`` (OBSERVABLES records).
+    time, into ``out`` (OBSERVABLES records); ``control`` and ``done`` as in ``run_rows``.
 
     Each run seeds its own generator from its seed, so the results do not depend on which
     thread runs which point, nor on their order."""
     for i in prange(params.shape[0]):
         no_rec = np.empty(0, dtype=EVENT)
-        run_point(params[i], out[i], no_rec)
+        if control[0] != 0:
+            out[i].status = STATUS_INTERRUPTED
+        else:
+            run_point(params[i], out[i], no_rec, control)
+            done[i] = 1

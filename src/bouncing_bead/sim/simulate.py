@@ -22,6 +22,7 @@ STATUSES = {
     model.STATUS_OK: "ok",
     model.STATUS_EVENT_BUDGET: "event_budget",
     model.STATUS_ROOT_BUDGET: "root_budget",
+    model.STATUS_INTERRUPTED: "interrupted",
 }
 EVENTS = {
     model.KIND_COLLISION: "collision",
@@ -33,6 +34,68 @@ DEFAULT_H0_RANGE = (1.0, 10.0)
 
 class SimulationBudgetError(RuntimeError):
     """A run hit one of its bounds (events per period, steps of a root search) before its end."""
+
+
+class SimulationInterrupted(KeyboardInterrupt):
+    """The runs were asked to stop (Ctrl-C, or ``request_stop`` from another thread)."""
+
+
+STOP = np.zeros(1, dtype=np.int64)
+"""The kernels' stop flag: every running kernel looks at it every ~10 ms of work."""
+
+
+def request_stop():
+    """Ask every running simulation of this process to stop (safe from a signal handler)."""
+    STOP[0] = 1
+
+
+def _call_kernel(work, n_runs=1, done=None, progress=None):
+    """Run ``work()`` (which calls a kernel with ``STOP``) so that Ctrl-C stops it.
+
+    In the main thread the kernel runs in a worker thread (the kernels release the GIL) while
+    this one waits, so that KeyboardInterrupt arrives at once; it then sets the stop flag, waits
+    for the kernel to return (within ~10 ms of work) and raises SimulationInterrupted. A
+    progress bar (tqdm) counts finished runs (``done``) when ``progress`` is true, or when it is
+    None and stderr is a terminal and there are several runs. In any other thread (a Snakemake
+    job) the kernel runs directly; ``request_stop`` stops it."""
+    import sys
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        work()
+        return
+    failure = []
+
+    def target():
+        try:
+            work()
+        except BaseException as err:  # re-raised in the calling thread
+            failure.append(err)
+
+    worker = threading.Thread(target=target, daemon=True)
+    if progress is None:
+        progress = n_runs > 1 and done is not None and sys.stderr.isatty()
+    bar = None
+    if progress and done is not None:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=n_runs, unit="run", desc="simulate")
+    worker.start()
+    try:
+        while worker.is_alive():
+            worker.join(0.1)
+            if bar is not None:
+                bar.update(int(done.sum()) - bar.n)
+    except KeyboardInterrupt:
+        STOP[0] = 1
+        worker.join()
+        STOP[0] = 0
+        raise SimulationInterrupted("simulation stopped by Ctrl-C") from None
+    finally:
+        if bar is not None:
+            bar.close()
+    if failure:
+        raise failure[0]
 
 
 @dataclass(frozen=True)
@@ -278,6 +341,11 @@ def _result(params, seed, state, out):
                             initial_state=state, final_state=final)
 
 
+def _raise_if_stopped(out):
+    if np.any(out["status"] == model.STATUS_INTERRUPTED):
+        raise SimulationInterrupted("simulation stopped on request (request_stop)")
+
+
 def _budget_message(status, gamma, eps, nu_c, budget_note):
     return (
         f"simulation at gamma={float(gamma):g}, eps={float(eps):g}, nu_c={float(nu_c):g} "
@@ -387,7 +455,8 @@ def simulate(
     n_rec = _count("record_events", record_events, 0)
     out = np.zeros(1, dtype=model.OBSERVABLES)
     events = np.zeros(n_rec + 1 if n_rec else 0, dtype=model.EVENT)
-    model.run_recorded(rec, out, events)
+    _call_kernel(lambda: model.run_recorded(rec, out, events, STOP))
+    _raise_if_stopped(out)
     result = _result(params, seed, state, out)
     if n_rec:
         if out[0]["n_recorded"] > n_rec:
@@ -413,12 +482,14 @@ TABLE_DEFAULTS = {
 def simulate_columns(columns, *, threads=None, h0_range=DEFAULT_H0_RANGE, n_batches=20,
                      max_events_per_period=2000, allow_incomplete=False, release_noise=0.0,
                      eps_noise=0.0, extrapolate_cycles=False, target_rel_se=None,
-                     max_periods=None):
+                     max_periods=None, progress=None):
     """Like ``simulate_many``, on a mapping of equal-length columns, returning a dict of numpy
     arrays (no pandas: the workflow's simulation jobs need only numpy, numba and pyarrow).
 
-    ``threads``: None uses numba's default thread count; 1 runs the serial kernel. The other
-    keywords are as in ``simulate``.
+    ``threads``: None uses numba's default thread count; 1 runs the serial kernel.
+    ``progress``: a progress bar of finished runs (True, False, or None: in a terminal). Ctrl-C
+    stops the runs within ~10 ms of work and raises SimulationInterrupted. The other keywords
+    are as in ``simulate``.
     """
     options = dict(release_noise=release_noise, eps_noise=eps_noise,
                    extrapolate_cycles=extrapolate_cycles, target_rel_se=target_rel_se,
@@ -458,21 +529,27 @@ def simulate_columns(columns, *, threads=None, h0_range=DEFAULT_H0_RANGE, n_batc
         params[i] = rec[0]
         states.append(state)
     out = np.zeros(n, dtype=model.OBSERVABLES)
+    done = np.zeros(n, dtype=np.uint8)
     if threads is not None:
         threads = _count("threads", threads, 1)
-    if n and (threads == 1 or n == 1):
-        model.run_rows(params, out)
-    elif n:
-        import numba
 
-        old = numba.get_num_threads()
-        numba.set_num_threads(min(threads or old, numba.config.NUMBA_NUM_THREADS))
-        chunk = numba.set_parallel_chunksize(1)  # points differ in cost: hand them out one by one
-        try:
-            model.run_many(params, out)
-        finally:
-            numba.set_parallel_chunksize(chunk)
-            numba.set_num_threads(old)
+    def work():
+        if n and (threads == 1 or n == 1):
+            model.run_rows(params, out, STOP, done)
+        elif n:
+            import numba
+
+            old = numba.get_num_threads()  # thread-local settings: set in the thread that runs
+            numba.set_num_threads(min(threads or old, numba.config.NUMBA_NUM_THREADS))
+            chunk = numba.set_parallel_chunksize(1)  # points differ in cost: one at a time
+            try:
+                model.run_many(params, out, STOP, done)
+            finally:
+                numba.set_parallel_chunksize(chunk)
+                numba.set_num_threads(old)
+
+    _call_kernel(work, n, done, progress)
+    _raise_if_stopped(out)
     res = dict(cols)
     res["initial_phase"] = np.array([s.phase for s in states])
     res["initial_h"] = np.array([s.h for s in states])
@@ -548,7 +625,8 @@ def trajectory(gamma, eps, *, h0, v0, phase0, n_collisions, cutoff=1e-4, t_max=N
     rec[0]["record_stop"] = n_collisions
     events = np.zeros(2 * n_collisions + 2, dtype=model.EVENT)
     out = np.zeros(1, dtype=model.OBSERVABLES)
-    model.run_recorded(rec, out, events)
+    _call_kernel(lambda: model.run_recorded(rec, out, events, STOP))
+    _raise_if_stopped(out)
     if out[0]["status"] != model.STATUS_OK:
         raise SimulationBudgetError(
             f"trajectory at gamma={gamma!r}, eps={eps!r} stopped early: "
