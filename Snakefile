@@ -11,6 +11,12 @@ min_version("9.0")
 # config (it is not merged onto this one), and the keys it leaves out take the schema's
 # defaults (validated in workflow/rules/common.smk).
 if not workflow.overwrite_configfiles:
+    import bouncing_bead.pipeline
+
+    try:  # a YAML syntax error named with its file and line
+        bouncing_bead.pipeline.load_config_file("config/config.yaml")
+    except ValueError as err:
+        raise WorkflowError(str(err)) from None
 
     configfile: "config/config.yaml"
 

@@ -194,3 +194,21 @@ def test_help_and_version(tmp_path):
     assert res.returncode == 0 and "simulate" in res.stdout and "analyse" in res.stdout
     res = run_cli("--version", cwd=tmp_path)
     assert res.returncode == 0 and res.stdout.strip() == f"bouncing-bead {bb.__version__}"
+
+
+def test_check_config_names_the_line_of_a_yaml_syntax_error(tmp_path):
+    from tests.support import ROOT
+
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("seed: 7\nsimulation:\n  n_transient: [1, 2\n  cutoff: 1\n")
+    res = run_cli("check-config", bad, "--schemas", ROOT / "workflow/schemas")
+    assert res.returncode == 2
+    assert f"config file {bad}, line 4, column 9: not valid YAML" in res.stderr
+    ok = run_cli("check-config", ROOT / "config/ci.yaml", "--schemas", ROOT / "workflow/schemas")
+    assert ok.returncode == 0 and ok.stdout.strip().endswith(": ok")
+    cfg = yaml.safe_load((ROOT / "config/ci.yaml").read_text())
+    del cfg["sweeps"]["free"]["n_periods"]  # required, no default
+    missing = tmp_path / "missing.yaml"
+    missing.write_text(yaml.safe_dump(cfg))
+    res = run_cli("check-config", missing, "--schemas", ROOT / "workflow/schemas")
+    assert res.returncode == 2 and "n_periods" in res.stderr

@@ -222,6 +222,17 @@ def build_parser():
     ana.add_argument("--json", action="store_true",
                      help="print one JSON object: every field of the analysis")
     ana.set_defaults(func=run_analyse)
+
+    chk = sub.add_parser(
+        "check-config", help="check a workflow config file before running it",
+        description="Check a config file as the workflow does before any job: YAML syntax "
+        "(naming the line and column), the schemas, and the checks across keys. Run it in the "
+        "repository (it reads workflow/schemas/); prints 'ok' or the error.",
+    )
+    chk.add_argument("config", metavar="CONFIG", help="the YAML file given to --configfile")
+    chk.add_argument("--schemas", default="workflow/schemas", metavar="DIR",
+                     help="the directory of the schemas (default: workflow/schemas)")
+    chk.set_defaults(func=run_check_config)
     return parser
 
 
@@ -266,6 +277,21 @@ class CommandError(Exception):
     def __init__(self, message, status):
         super().__init__(message)
         self.status = status
+
+
+def run_check_config(args):
+    from pathlib import Path
+
+    from .pipeline import check_config_file
+
+    if not (Path(args.schemas) / "config.schema.yaml").is_file():
+        raise CommandError(f"--schemas: no config.schema.yaml in {args.schemas!r}; run this in "
+                           "the repository, or name the directory", 2)
+    try:
+        check_config_file(args.config, args.schemas)
+    except ValueError as err:
+        raise CommandError(str(err), 2) from None
+    print(f"{args.config}: ok")
 
 
 def run_simulate(args):

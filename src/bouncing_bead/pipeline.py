@@ -28,6 +28,47 @@ it first meets its target stops on a low estimate: each run aims below its share
 point's target by this factor (0.7 left 4 of 166 Fig. 1 points at 0.50-0.64 %)."""
 
 
+def load_config_file(path):
+    """A YAML config file as a dict; a syntax error names the file, the line and the column
+    (Snakemake's own message names neither). Raises ValueError."""
+    import yaml
+
+    try:
+        with open(path) as fh:
+            data = yaml.safe_load(fh)
+    except OSError as err:
+        raise ValueError(f"config file {path}: cannot be read ({err.strerror or err})") from None
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None)
+        where = f", line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        what = getattr(err, "problem", None) or str(err)
+        raise ValueError(f"config file {path}{where}: not valid YAML: {what}") from None
+    if not isinstance(data, dict):
+        raise ValueError(f"config file {path}: not a mapping of keys (got "
+                         f"{type(data).__name__})")
+    return data
+
+
+def check_config_file(path, schemas):
+    """Everything the workflow checks of a config before any job: YAML syntax (file, line),
+    the schemas (``schemas``: the directory of config.schema.yaml and experiment.schema.yaml;
+    missing keys take their defaults), and ``check_config``. Returns the config with the
+    defaults filled in; raises ValueError naming the file and the key."""
+    from pathlib import Path
+
+    from snakemake.exceptions import WorkflowError
+    from snakemake.utils import validate
+
+    config = load_config_file(path)
+    try:
+        validate(config, str(Path(schemas) / "config.schema.yaml"))
+        validate(config["experiment"], str(Path(schemas) / "experiment.schema.yaml"))
+    except WorkflowError as err:
+        raise ValueError(f"config file {path}: {err}") from None
+    check_config(config)
+    return config
+
+
 def sweep_names(config):
     """Every sweep of the config, in config order."""
     return list(config["sweeps"])

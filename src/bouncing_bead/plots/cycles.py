@@ -40,7 +40,9 @@ def convergence(convergence, deterministic, params=None, **_):
                   "open diamonds: deterministic", fontsize=8)
     ax.set_ylabel(r"$(\langle H_b\rangle - \mathrm{plateau}) / \mathrm{plateau}$ (%)")
     ax.legend(fontsize=7)
-    ax.set_title("Convergence of the regularised release (nu_c = 0)", fontsize=9)
+    n = int(conv["n"].median()) if len(conv) else 0
+    ax.set_title(f"Convergence of the regularised release (nu_c = 0; {n} replicates per level "
+                 "and point)", fontsize=9)
     fig.tight_layout()
     return fig
 

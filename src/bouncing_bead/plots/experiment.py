@@ -65,6 +65,11 @@ def fig2(events, settings, choices, max_delta_tau=0.1, bin_width=5e-4):
     ax.set_ylabel(r"$P(\Delta\tau)$ (rescaled and shifted)")
     ax.set_xlim(0, 1e3 * max_delta_tau)
     ax.set_yticks([])
+    if {"sampling_rate", "duration_s", "nu"} <= set(settings.columns) and len(settings):
+        # the run's own recording parameters, so that no caption has to state them
+        fs = settings["sampling_rate"].median()
+        ax.set_title(f"recordings at {fs / 1e3:.4g} kHz, {settings['duration_s'].median():g} s "
+                     f"per setting, $\nu$ = {settings['nu'].median():g} Hz", fontsize=9)
     return fig
 
 
@@ -109,6 +114,7 @@ def fig3(energy, constants, eps, gamma_max=3.0, k_max=3):
     top = np.nanmax(energy["mean_E_eq5_u"].to_numpy()) if len(energy) else 1.0
     ax.set_ylim(0, 1.15 * max(top, 1.0))
     ax.legend(fontsize=7, loc="upper left")
+    ax.set_title(f"$\\epsilon$ = {eps:g} (E_k, Gamma_k and Eq. (3))", fontsize=9)
     return fig
 
 
