@@ -151,6 +151,7 @@ experiment:
     template_decays: 6.0     # template length, in decay times
     pickup_polarity: 1       # +1: the signal rises with the plate's upward acceleration
     min_samples_per_period: 100  # reject recordings with fewer samples per plate period
+    time_tolerance: 0.2      # time stamps within 0.2 sampling interval of the fitted uniform grid (rounded stamps pass)
     lock_tolerance: 0.02     # a flight is locked on k if |Delta_tau nu - k| < 0.02
     lock_fraction: 0.9       # a setting is locked on k if such flights cover 90% of the flight time
     match_tolerance: 2.0e-4  # s: scoring, a detection matches a true collision within this

@@ -31,6 +31,7 @@ DETECT_DEFAULTS = {
     "template_decays": 6.0,
     "pickup_polarity": 1,
     "min_samples_per_period": 100,
+    "time_tolerance": 0.2,
     "lock_tolerance": 0.02,
     "lock_fraction": 0.9,
     "match_tolerance": 2.0e-4,

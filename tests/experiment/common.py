@@ -15,6 +15,7 @@ SENSOR = dict(sampling_rate=FS, ring_frequency=6000.0, ring_decay=1.5e-4, gain=5
               adc_range=10.0)
 DETECT = dict(n_harmonics=3, threshold_sigma=6.0, dead_time=1e-3, template_frequency=6000.0,
               template_decay=1.5e-4, template_decays=6.0, min_samples_per_period=100,
+              time_tolerance=0.2,
               pickup_polarity=1.0, lock_tolerance=0.02, lock_fraction=0.9, match_tolerance=2e-4)
 RAMP_CONFIG = dict(  # a tiny ramp: Gamma 2.5, 1.5, 0.5 and back up
     g=G, nu=NU, eps=EPS, seed=5, bead=dict(diameter=0.01, density=7800.0),
@@ -31,3 +32,11 @@ def pulse_train(times, amps, duration=1.0, seed=1, pickup=0.5):
     for t0, a in zip(times, amps, strict=True):
         x += a * ring_template(t - t0, 6000.0, 1.5e-4)
     return t, x + rng.normal(0, NOISE, len(t))
+
+
+def straddling_onsets(chunk_rows, duration, offsets=(-40.3, -3.7, 0.0, 0.45, 2.2, 31.6)):
+    """Pulse onsets (s) placed about every other chunk boundary k * chunk_rows (samples), at
+    the ``offsets`` (samples) from it in turn: pulses whose ringing, filter output maximum or
+    onset lie across a boundary. At least 2 chunks apart, so more than the dead time."""
+    edges = np.arange(2, int(duration * FS) // chunk_rows - 1, 2) * chunk_rows
+    return np.array([(e + offsets[i % len(offsets)]) / FS for i, e in enumerate(edges)])

@@ -1,5 +1,6 @@
 """Detection on signals whose answers are known independently: synthetic pulse trains with
-known onsets, weak and too-close pulses, and a pure pickup."""
+known onsets, weak and too-close pulses, a pure pickup, and pulses placed across the boundaries
+of the chunks the detection reads."""
 
 import math
 
@@ -8,7 +9,7 @@ import pytest
 
 from bouncing_bead.experiment import detect as dt
 
-from .common import DETECT, FS, NOISE, NU, pulse_train
+from .common import DETECT, FS, NOISE, NU, pulse_train, straddling_onsets
 
 
 def test_detection_recovers_known_onsets_to_a_fraction_of_a_sample():
@@ -49,3 +50,50 @@ def test_nyquist_is_checked():
     t, x = pulse_train([], [])
     with pytest.raises(ValueError, match="Nyquist"):
         dt.detect_collisions(t, x, NU, FS, dict(DETECT, template_frequency=40000.0))
+
+
+@pytest.mark.parametrize("chunk_rows", [1000, 997, 40])
+def test_chunked_detection_loses_and_doubles_no_pulse_at_the_chunk_boundaries(chunk_rows):
+    times = straddling_onsets(1000, 0.6)  # onsets, ringing and filter maxima across boundaries
+    amps = np.linspace(0.03, 2.0, len(times))
+    t, x = pulse_train(times, amps, duration=0.6)
+    one, info1 = dt.detect_collisions(t, x, NU, FS, DETECT)
+    many, info = dt.detect_collisions(t, x, NU, FS, DETECT, chunk_rows=chunk_rows)
+    assert len(many) == len(one) == len(times)
+    np.testing.assert_allclose(many["time_s"], times, atol=0.1 / FS)
+    np.testing.assert_allclose(many["time_s"], one["time_s"], atol=1e-9)
+    np.testing.assert_allclose(many["amplitude"], amps, rtol=0.05, atol=3 * NOISE)
+    assert info["sigma"] == pytest.approx(info1["sigma"], rel=1e-9)
+
+
+def test_a_subsampled_noise_sigma_keeps_the_detections():
+    rng = np.random.default_rng(3)
+    times = np.sort(0.01 + np.cumsum(rng.uniform(0.004, 0.03, 40)))
+    times = times[times < 0.98]
+    t, x = pulse_train(times, rng.uniform(0.05, 3.0, len(times)))
+    ev, info = dt.detect_collisions(t, x, NU, FS, DETECT, chunk_rows=7001, sigma_sample=3000)
+    assert info["sigma"] == pytest.approx(NOISE, rel=0.1)  # from 1 output in 32
+    assert len(ev) == len(times)
+    np.testing.assert_allclose(ev["time_s"], times, atol=0.1 / FS)
+
+
+def test_stride_sample_keeps_every_value_then_every_2k_th():
+    s = dt.StrideSample(100)
+    start = 0
+    for m in (7, 30, 1, 64, 13, 400, 5):
+        s.add(start, np.arange(start, start + m, dtype=float))
+        start += m
+        stride = s.stride
+        # the multiples of the stride, all of them, at most capacity
+        np.testing.assert_array_equal(s.values, np.arange(0, start, stride))
+        assert len(s.values) <= 100
+    assert s.stride == 8  # 520 values: 0, 8, ..., 512
+
+
+def test_template_length_ignores_a_rate_a_rounding_error_off():
+    # 6 decays of 0.15 ms at 60 kHz: 54 samples, also from the rate 1 / (median interval) of
+    # the stamps i / 60000, 60000.0000000066 Hz; 54.9 samples at 61 kHz: 55
+    assert dt.template_length(60000.0, 1.5e-4, 6.0) == 54
+    assert dt.template_length(1.0 / np.median(np.diff(np.arange(30000) / FS)), 1.5e-4, 6.0) == 54
+    assert dt.template_length(61000.0, 1.5e-4, 6.0) == 55
+    assert dt.template_length(1000.0, 1.5e-4, 6.0) == 4

@@ -1,5 +1,7 @@
-"""The experiment's files: bad recordings raise naming the file and the problem, good ones read
-back in both formats, manifests are checked, tables carry their metadata."""
+"""The experiment's files: bad recordings raise naming the file and the problem (in plain
+numbers), good ones read back in both formats, time stamps rounded off a uniform grid are
+accepted with the grid's rate, chunked reading gives the detections of one piece, manifests are
+checked, tables carry their metadata."""
 
 import math
 
@@ -8,9 +10,11 @@ import pandas as pd
 import pyarrow.parquet as pq
 import pytest
 
+from bouncing_bead.experiment import analyse as an
+from bouncing_bead.experiment import detect as dt
 from bouncing_bead.experiment import recordings as rc
 
-from .common import FS, NU
+from .common import DETECT, FS, NU, pulse_train, straddling_onsets
 
 
 def good_recording():
@@ -96,3 +100,182 @@ def test_manifest_is_checked_and_numbered(tmp_path):
         rc.write_manifest([{"file": "a.csv", "gamma": 1.0, "mass": 1.0}], tmp_path / "m.csv")
     with pytest.raises(ValueError, match="is empty"):
         rc.write_manifest([], tmp_path / "m.csv")
+
+
+# ------------------------------------------------------------------------------------------
+# Rounded time stamps, streaming, errors
+# ------------------------------------------------------------------------------------------
+def pulse_recording(path, times, round_to=None, duration=0.5, chunk=None):
+    """A pulse train (``common.pulse_train``) written to ``path``, its time stamps rounded to
+    ``round_to`` s if given; returns the true (unrounded) sample times."""
+    t, x = pulse_train(times, np.linspace(0.05, 1.0, len(times)), duration=duration)
+    stamps = t if round_to is None else np.round(t / round_to) * round_to
+    rc.write_table(pd.DataFrame({"time_s": stamps, "signal": x}), path)
+    return t
+
+
+def detect_file(path, **kw):
+    """Open a recording (``kw``: chunk_rows, time_tolerance) and detect its collisions."""
+    rec = rc.open_recording(path, NU, **kw)
+    return rec, dt.detect_in_chunks(rec, NU, DETECT)[0]["time_s"].to_numpy()
+
+
+@pytest.mark.parametrize("suffix", [".csv", ".parquet"])
+def test_microsecond_rounded_time_stamps_give_the_rate_and_the_detections(tmp_path, suffix):
+    times = straddling_onsets(1000, 0.5)
+    t = pulse_recording(tmp_path / f"exact{suffix}", times)
+    pulse_recording(tmp_path / f"rounded{suffix}", times, round_to=1e-6)
+    stamps = pd.read_csv(tmp_path / f"rounded{suffix}") if suffix == ".csv" else \
+        pd.read_parquet(tmp_path / f"rounded{suffix}")
+    # by construction the intervals are 16 and 17 us, 4% off their mean
+    assert set(np.round(np.diff(stamps["time_s"]) * 1e6)) == {16.0, 17.0}
+    rec, got = detect_file(tmp_path / f"rounded{suffix}")
+    assert rec.fs == pytest.approx(FS, rel=1e-9) and rec.n == len(t)
+    assert rec.t0 == pytest.approx(0.0, abs=1e-9)
+    _, exact = detect_file(tmp_path / f"exact{suffix}")
+    assert len(got) == len(exact) == len(times)
+    np.testing.assert_allclose(got, times, atol=0.1 / FS)  # the placed onsets
+    np.testing.assert_allclose(got, exact, atol=1e-9)  # the rounding changes nothing
+    # read whole: the file's stamps, the fitted rate
+    tt, _, fs = rc.read_recording(tmp_path / f"rounded{suffix}", NU)
+    assert fs == pytest.approx(FS, rel=1e-9)
+    np.testing.assert_allclose(tt, np.round(t * 1e6) / 1e6, atol=1e-12)
+
+
+def test_the_fitted_rate_is_the_analysis_sampling_rate(tmp_path):
+    times = straddling_onsets(1000, 0.5)
+    pulse_recording(tmp_path / "r.csv", times, round_to=1e-6)
+    fs_true = FS
+    ev, setting = an.analyse_recording({"file": str(tmp_path / "r.csv"), "nu": NU,
+                                        "gamma": 1.0, "mass": 0.004}, 0, DETECT, 0.9)
+    assert setting["sampling_rate"] == pytest.approx(fs_true, rel=1e-9)
+    assert setting["duration_s"] == pytest.approx(0.5, rel=1e-9)
+    np.testing.assert_allclose(ev["time_s"], times, atol=0.1 / FS)
+
+
+@pytest.mark.parametrize("suffix", [".csv", ".parquet"])
+def test_time_stamps_off_the_grid_beyond_the_tolerance_are_rejected(tmp_path, suffix):
+    df = good_recording()
+    df.loc[3000, "time_s"] += 0.4 / FS  # one sample 0.4 interval late: 0.4 off the grid
+    path = tmp_path / f"r{suffix}"
+    rc.write_table(df, path)
+    with pytest.raises(ValueError, match="not uniformly sampled") as err:
+        rc.read_recording(path, NU)
+    msg = str(err.value)
+    assert str(path) in msg and "time_tolerance" in msg and "row 3000 " in msg
+    assert "0.4 sampling intervals" in msg and "np.float64" not in msg
+    # the key is honoured: 0.5 interval accepts it
+    assert rc.read_recording(path, NU, time_tolerance=0.5)[2] == pytest.approx(FS, rel=1e-6)
+    # stamps rounded to 10 us at 60 kHz: up to 5 us = 0.3 interval off, beyond 0.2
+    rounded = good_recording().assign(time_s=lambda d: np.round(d["time_s"] * 1e5) / 1e5)
+    rc.write_table(rounded, path)
+    with pytest.raises(ValueError, match="time_tolerance"):
+        rc.read_recording(path, NU)
+    assert rc.read_recording(path, NU, time_tolerance=0.35)[2] == pytest.approx(FS, rel=1e-6)
+
+
+def test_garbage_parquet_is_named_as_not_a_parquet_file(tmp_path):
+    path = tmp_path / "garbage.parquet"
+    path.write_bytes(np.random.default_rng(0).bytes(5000))
+    with pytest.raises(ValueError, match="not a readable Parquet file") as err:
+        rc.read_recording(path, NU)
+    assert str(path) in str(err.value)
+    with pytest.raises(ValueError, match="not a readable Parquet file"):
+        an.analyse_recording({"file": str(path), "nu": NU, "gamma": 1.0, "mass": 0.004}, 0,
+                             DETECT, 0.9)
+
+
+@pytest.mark.parametrize("suffix", [".csv", ".parquet"])
+@pytest.mark.parametrize("chunk_rows", [1000, 333, 50])
+def test_chunked_reading_gives_the_detections_of_one_chunk(tmp_path, suffix, chunk_rows):
+    # pulses about the boundaries of chunks of 1000 rows (and not those of 333 or 50)
+    times = straddling_onsets(1000, 0.5)
+    path = tmp_path / f"r{suffix}"
+    pulse_recording(path, times)
+    rec1, one = detect_file(path)  # 30000 rows: one chunk
+    assert rec1.chunk_rows > rec1.n
+    rec, many = detect_file(path, chunk_rows=chunk_rows)
+    assert sum(1 for _ in rec.chunks()) == -(-rec.n // chunk_rows)
+    assert len(many) == len(one) == len(times)  # none lost, none doubled
+    np.testing.assert_allclose(many, times, atol=0.1 / FS)
+    np.testing.assert_allclose(many, one, atol=1e-9)
+
+
+def test_chunks_are_the_rows_in_order(tmp_path):
+    df = good_recording()
+    for suffix in (".csv", ".parquet"):
+        rc.write_table(df, tmp_path / f"r{suffix}")
+        rec = rc.open_recording(tmp_path / f"r{suffix}", NU, chunk_rows=700)
+        parts = list(rec.chunks(grid=False))
+        assert [s for s, _, _ in parts] == list(range(0, 6000, 700))
+        np.testing.assert_allclose(np.concatenate([x for _, _, x in parts]), df["signal"],
+                                   rtol=1e-9)  # the CSV keeps 10 digits
+        np.testing.assert_allclose(np.concatenate([t for _, t, _ in parts]), df["time_s"],
+                                   rtol=1e-9)
+
+
+def test_a_non_numeric_csv_value_is_named_with_its_row(tmp_path):
+    df = good_recording().astype(object)
+    df.loc[[1234, 4000], "signal"] = "overflow"
+    df.loc[5000, "signal"] = np.nan
+    path = tmp_path / "r.csv"
+    df.to_csv(path, index=False)
+    with pytest.raises(ValueError) as err:
+        rc.read_recording(path, NU, chunk_rows=500)
+    assert (f"recording {str(path)!r}: column 'signal' has 3 NaN, infinite or non-numeric "
+            "value(s), the first at row 1234") in str(err.value)
+
+
+def test_a_decreasing_time_is_named_with_plain_numbers(tmp_path):
+    df = good_recording()
+    df.loc[10, "time_s"] = df.loc[8, "time_s"]
+    rc.write_table(df, tmp_path / "r.parquet")
+    with pytest.raises(ValueError) as err:
+        rc.read_recording(tmp_path / "r.parquet", NU, chunk_rows=4)
+    assert (f"time_s is not increasing: row 10 ({float(df.loc[8, 'time_s'])!r} s) follows "
+            f"row 9 ({float(df.loc[9, 'time_s'])!r} s)") in str(err.value)
+
+
+@pytest.mark.parametrize("case", ["nonuniform", "decreasing", "low_rate", "off_grid", "nan",
+                                  "nyquist", "garbage"])
+def test_error_messages_show_plain_numbers(tmp_path, case):
+    df = good_recording()
+    if case == "nonuniform":
+        df.loc[3000:, "time_s"] += 0.5 / FS
+    elif case == "decreasing":
+        df.loc[10, "time_s"] = df.loc[8, "time_s"]
+    elif case == "low_rate":
+        df["time_s"] *= 20.0
+    elif case == "off_grid":
+        df.loc[17, "time_s"] += 0.3 / FS
+    elif case == "nan":
+        df.loc[5, "signal"] = np.nan
+    path = tmp_path / "r.parquet"
+    rc.write_table(df, path)
+    if case == "garbage":
+        path.write_bytes(b"PAR1" + bytes(100))
+    params = dict(DETECT, template_frequency=40000.0) if case == "nyquist" else DETECT
+    with pytest.raises(ValueError) as err:
+        an.analyse_recording({"file": str(path), "nu": NU, "gamma": 1.0, "mass": 0.004}, 0,
+                             params, 0.9)
+    msg = str(err.value)
+    assert str(path) in msg
+    assert "np.float64" not in msg and "float64(" not in msg and "np.int64" not in msg
+
+
+def test_nan_values_are_counted_over_the_whole_file(tmp_path):
+    df = good_recording()
+    df.loc[[2500, 5999], "signal"] = np.nan
+    df.loc[4000, "time_s"] = np.inf
+    for suffix in (".csv", ".parquet"):
+        path = tmp_path / f"r{suffix}"
+        rc.write_table(df, path)
+        with pytest.raises(ValueError) as err:
+            rc.read_recording(path, NU, chunk_rows=1000)
+        # the first column with bad values, as read whole
+        assert (f"recording {str(path)!r}: column 'time_s' has 1 NaN, infinite or "
+                "non-numeric value(s), the first at row 4000") in str(err.value)
+        rc.write_table(df.assign(time_s=good_recording()["time_s"]), path)
+        with pytest.raises(ValueError, match=r"'signal' has 2 NaN, infinite or non-numeric "
+                                             r"value\(s\), the first at row 2500"):
+            rc.read_recording(path, NU, chunk_rows=1000)

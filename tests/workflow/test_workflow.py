@@ -205,6 +205,16 @@ def test_recordings_given_as_user_files_give_the_synthetic_runs_energies(ci_run,
     assert len(ours) == len(synth) == len(entries)
     for col in ("gamma", "n_detected", "mean_E_eq5", "mean_E_plate", "locked_k"):
         np.testing.assert_array_equal(ours[col].to_numpy(), synth[col].to_numpy(), err_msg=col)
+    # the tables say which files, with which content, they were computed from
+    import hashlib
+    import json
+
+    meta = pq.read_schema(user / "results/tables/experiment_energy.parquet").metadata
+    listed = json.loads(meta[b"recordings"])
+    assert [e["file"] for e in listed] == [e["file"] for e in entries]
+    for e in listed:
+        assert e["sha256"] == hashlib.sha256((user / e["file"]).read_bytes()).hexdigest()
+    assert list(ours["sha256"]) == [e["sha256"] for e in listed]
 
 
 def test_a_users_config_replaces_the_full_one_and_takes_the_schema_defaults(project, tmp_path):
@@ -215,7 +225,7 @@ def test_a_users_config_replaces_the_full_one_and_takes_the_schema_defaults(proj
     del cfg["simulation"]["release_noise"]
     cfg["simulation"]["target_rel_se"] = None
     cfg["sweeps"]["free"].update(eps=[0.7], gamma={"start": 2.4, "stop": 2.4, "step": 0.1},
-                                 n_periods=2000, n_seeds=1)
+                                 n_periods=2000, n_seeds=2)
     path = tmp_path / "user.yaml"
     path.write_text(yaml.safe_dump(cfg))
     out = snakemake(project, "-j1", "results/sims/free/eps0.7_nuc0.parquet", "--configfile",

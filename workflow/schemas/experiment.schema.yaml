@@ -103,6 +103,7 @@ properties:
       template_decays: {type: number, exclusiveMinimum: 0, default: 6.0, description: "template length in decay times"}
       pickup_polarity: {type: number, enum: [-1, 1], default: 1, description: "+1 if the signal rises with the plate's upward acceleration (sets the plate phase)"}
       min_samples_per_period: {type: number, exclusiveMinimum: 0, default: 100, description: "reject recordings sampled at fewer samples per plate period 1/nu"}
+      time_tolerance: {type: number, exclusiveMinimum: 0, default: 0.2, description: "largest distance of a time stamp from the uniform grid fitted to time_s (least squares against the row), in sampling intervals: rounded stamps are accepted (60 kHz to 1 us: 0.03), a recording further off is rejected as not uniformly sampled"}
       lock_tolerance: {type: number, exclusiveMinimum: 0, default: 0.02, description: "a flight is locked on k if |Delta_tau nu - k| < this"}
       lock_fraction: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.9, description: "a setting is locked on k if such flights cover this fraction of the flight time"}
       match_tolerance: {type: number, exclusiveMinimum: 0, default: 2.0e-4, description: "scoring: a detection matches a true collision within this time (s)"}

@@ -13,7 +13,7 @@ import pandas as pd
 
 from ..sim.orbits import energy_k, gamma_k
 from ..units import G, amplitude, energy_unit
-from .detect import detect_collisions
+from .detect import detect_in_chunks
 from .energy import (
     flight_energies,
     locked_mode,
@@ -22,19 +22,29 @@ from .energy import (
     plate_position,
     time_average,
 )
-from .recordings import read_recording, setting_mass, write_table
+from .recordings import CHUNK_ROWS, TIME_TOLERANCE, open_recording, setting_mass, write_table
 
 
-def analyse_recording(row, step, params, eps, g=G):
+def analyse_recording(row, step, params, eps, g=G, *, chunk_rows=CHUNK_ROWS):
     """Analyse the recording of one manifest ``row`` (a dict); return (events, setting): the
     detected collisions with their flights, and the setting's row (see
-    ``analyse_recordings``)."""
+    ``analyse_recordings``). The recording is read in chunks of ``chunk_rows`` rows
+    (``recordings.open_recording``, ``detect.detect_in_chunks``): the memory this takes does
+    not grow with its length."""
     where = f"recording {str(row['file'])!r}"
     nu, gamma = float(row["nu"]), float(row["gamma"])
     mass = setting_mass(row, where)
-    t, x, fs = read_recording(row["file"], nu,
-                              min_samples_per_period=params["min_samples_per_period"])
-    ev, info = detect_collisions(t, x, nu, fs, params)
+    rec = open_recording(row["file"], nu,
+                         min_samples_per_period=params["min_samples_per_period"],
+                         time_tolerance=params.get("time_tolerance", TIME_TOLERANCE),
+                         chunk_rows=chunk_rows)
+    try:
+        ev, info = detect_in_chunks(rec, nu, params)
+    except ValueError as err:  # the reader's errors name the file, the detector's do not
+        if rec.where in str(err):
+            raise
+        raise ValueError(f"{rec.where}: {err}") from None
+    fs = rec.fs
     unit = energy_unit(mass, nu, g)
     times = ev["time_s"].to_numpy()
     z = plate_position(times - info["t0"], nu, amplitude(gamma, nu, g), info["pickup_a1"],
@@ -50,7 +60,7 @@ def analyse_recording(row, step, params, eps, g=G):
                        E_plate=np.concatenate([ep, pad]),
                        locked=np.concatenate([locked, np.zeros(len(pad), bool)]))
     e5, e5p = mean_energy(dtau, mass, g), time_average(ep, dtau)
-    duration = t[-1] - t[0] + 1.0 / fs
+    duration = rec.duration
     setting = {
         "step": step, "file": str(row["file"]), "direction": row.get("direction", "none"),
         "nu": nu, "gamma": gamma, "mass": mass, "energy_unit": unit,
@@ -78,7 +88,8 @@ def analyse_recordings(manifest, params, eps, g=G):
         density (kg/m^3), optionally direction ('down'/'up') and step (ramp order).
     params : mapping
         The config's ``detect`` section (see ``detect.detect_collisions`` and
-        ``recordings.read_recording``; also pickup_polarity, lock_tolerance, lock_fraction).
+        ``recordings.open_recording``: min_samples_per_period, time_tolerance; also
+        pickup_polarity, lock_tolerance, lock_fraction).
     eps : float
         Restitution coefficient, for E_k and Gamma_k of Eq. (6) only.
 

@@ -44,10 +44,10 @@ def gamma_ramp(gamma_max, gamma_min, step, gamma_floor):
     ('down'/'up') and gamma, in the order the settings are run.
     """
     if not gamma_floor > 0:
-        raise ValueError(f"gamma_floor must be > 0, got {gamma_floor!r}")
+        raise ValueError(f"gamma_floor must be > 0, got {float(gamma_floor):g}")
     if not (step > 0 and gamma_max > gamma_min >= 0):
         raise ValueError("need step > 0 and gamma_max > gamma_min >= 0, got "
-                         f"{gamma_max!r}, {gamma_min!r}, {step!r}")
+                         f"{float(gamma_max):g}, {float(gamma_min):g}, {float(step):g}")
     n = int(math.floor((gamma_max - gamma_min) / step + 1e-9))
     down = [gamma_max - i * step for i in range(n + 1)]
     if down[-1] - gamma_min > 1e-9:
@@ -137,7 +137,7 @@ def simulate_setting(gamma, eps, nu, duration, state, mass, g=G, cutoff=1e-4, re
     n_periods = int(round(duration * nu))
     if n_periods < 1 or abs(n_periods - duration * nu) > 1e-6:
         raise ValueError(f"duration * nu must be a whole number of periods >= 1, got "
-                         f"{duration!r} s x {nu!r} Hz")
+                         f"{float(duration):g} s x {float(nu):g} Hz")
     res = simulate(gamma, eps, n_periods=n_periods, n_transient=0, state=state, cutoff=cutoff,
                    max_events_per_period=MAX_EVENTS_PER_PERIOD, release_noise=release_noise,
                    seed=seed, record_events=MAX_EVENTS_PER_PERIOD * n_periods + 1000)

@@ -1,8 +1,12 @@
 """The experiment's files: the recordings, the manifest that lists them, and the table writer.
 
 * A *recording* is what a data acquisition gives a user: columns ``time_s`` (s, uniformly
-  sampled) and ``signal`` (V), as CSV or Parquet. ``read_recording`` reads and checks one (any
-  lab's file, not only ours); ``write_recording`` writes the synthetic ones.
+  sampled, the stamps possibly rounded) and ``signal`` (V), as CSV or Parquet.
+  ``open_recording`` checks one (any lab's file, not only ours) in one streaming pass and fits
+  its sampling grid; the ``Recording`` it returns reads it again chunk by chunk, so that the
+  analysis takes the same memory for a recording of any length. ``read_recording`` reads one
+  whole into memory (short ones: figures, tests); ``write_recording`` writes the synthetic
+  ones.
 * The *manifest* lists the recordings of a ramp with their setting: file, nu (Hz), Gamma,
   direction and the bead's mass, or its diameter and density (``setting_mass``). The synthetic
   ramp writes its own (``generate.run_ramp``); ``write_manifest`` checks and writes a user's.
@@ -31,6 +35,15 @@ RECORDING_PARQUET = {"compression": "zstd", "use_dictionary": ["signal"],
 """Parquet options of the recordings: ~1 MB per 8 s at 60 kHz (the 16-bit codes take a
 dictionary; the uniform times compress once their bytes are split)."""
 MANIFEST_COLUMNS = ("file", "nu", "gamma")
+
+TIME_TOLERANCE = 0.2
+"""Default of ``experiment.detect.time_tolerance``: largest distance, in sampling intervals, of a
+time stamp from the fitted uniform grid. Time stamps rounded to 1 us at 60 kHz are off by at
+most 0.03 interval (accepted); a jump of half an interval halfway through a recording puts
+its samples 0.25 interval off the fitted grid (rejected)."""
+
+CHUNK_ROWS = 1 << 18
+"""Rows per chunk of the streaming readers (a few MB per array)."""
 
 
 # ------------------------------------------------------------------------------------------
@@ -88,7 +101,9 @@ def _csv_batches(path, chunk_rows, as_float):
     types = pa.float64() if as_float else pa.string()
     reader = pacsv.open_csv(
         path,
-        read_options=pacsv.ReadOptions(block_size=max(int(chunk_rows) * 24, 1 << 16)),
+        # blocks of <= 1 MiB: larger ones only make pyarrow hold more (not read faster)
+        read_options=pacsv.ReadOptions(block_size=min(max(int(chunk_rows) * 24, 1 << 16),
+                                                      1 << 20)),
         convert_options=pacsv.ConvertOptions(
             column_types={c: types for c in REQUIRED_COLUMNS},
             include_columns=list(REQUIRED_COLUMNS)))
@@ -98,22 +113,28 @@ def _csv_batches(path, chunk_rows, as_float):
         reader.close()
 
 
-def _first_non_numeric(path, where, chunk_rows):
-    """The CSV parser stops at a value that is not a number without saying where: find the
-    first such value (or NaN) by reading the columns again as text, and raise naming it."""
-    start = 0
-    for batch in _csv_batches(path, chunk_rows, as_float=False):
+def _bad_values(path, where, chunk_rows):
+    """The error for a file with values that are not finite numbers: a pass of its own counts
+    them (CSV read as text: its parser stops at the first non-number without saying where) and
+    names the first column that has any, with the first row."""
+    if path.suffix.lower() == ".csv":
+        batches = _csv_batches(path, chunk_rows, as_float=False)
+    else:
+        batches = pq.ParquetFile(path).iter_batches(batch_size=int(chunk_rows),
+                                                    columns=list(REQUIRED_COLUMNS))
+    count, first, start = dict.fromkeys(REQUIRED_COLUMNS, 0), {}, 0
+    for batch in batches:
         for c in REQUIRED_COLUMNS:
-            _check_finite(_to_float(batch.column(c)), c, start, where)
+            bad = np.flatnonzero(~np.isfinite(_to_float(batch.column(c))))
+            if len(bad):
+                count[c] += len(bad)
+                first.setdefault(c, start + int(bad[0]))
         start += batch.num_rows
-    raise ValueError(f"{where}: cannot be read as numbers (columns {list(REQUIRED_COLUMNS)})")
-
-
-def _check_finite(x, column, start, where):
-    bad = np.flatnonzero(~np.isfinite(x))
-    if len(bad):
-        raise ValueError(f"{where}: column {column!r} has a NaN, infinite or non-numeric value "
-                         f"at row {start + int(bad[0])} (the first such row)")
+    for c in REQUIRED_COLUMNS:
+        if count[c]:
+            return ValueError(f"{where}: column {c!r} has {count[c]} NaN, infinite or "
+                              f"non-numeric value(s), the first at row {first[c]}")
+    return ValueError(f"{where}: columns {list(REQUIRED_COLUMNS)} cannot be read as numbers")
 
 
 def _raw_chunks(path, where, chunk_rows):
@@ -145,23 +166,25 @@ def _raw_chunks(path, where, chunk_rows):
     if missing:
         raise ValueError(f"{where}: missing column(s) {missing}; found {list(names)} "
                          f"(required: {list(REQUIRED_COLUMNS)})")
-    start, pend = 0, []  # rows read but not yet given out, to give out chunks of chunk_rows
-    n_pend = 0
+    start, pend, n_pend = 0, [], 0  # rows given out; rows read but not yet given out
     try:
         for batch in batches:
             cols = [_to_float(batch.column(c)) for c in REQUIRED_COLUMNS]
-            for c, x in zip(REQUIRED_COLUMNS, cols, strict=True):
-                _check_finite(x, c, start + n_pend, where)
+            if not all(np.isfinite(x).all() for x in cols):
+                raise _bad_values(path, where, chunk_rows)
             pend.append(cols)
             n_pend += batch.num_rows
-            while n_pend >= chunk_rows:
-                t, x = (np.concatenate([p[k] for p in pend]) for k in (0, 1))
-                yield start, t[:chunk_rows], x[:chunk_rows]
-                start += chunk_rows
-                pend, n_pend = [(t[chunk_rows:], x[chunk_rows:])], n_pend - chunk_rows
+            if n_pend < chunk_rows:
+                continue
+            t, x = (np.concatenate([p[k] for p in pend]) for k in (0, 1))
+            k = 0
+            while n_pend - k >= chunk_rows:
+                yield start, t[k:k + chunk_rows], x[k:k + chunk_rows]
+                start, k = start + chunk_rows, k + chunk_rows
+            pend, n_pend = [(t[k:], x[k:])], n_pend - k
     except pa.ArrowInvalid as err:
         if suffix == ".csv" and "conversion error" in str(err):
-            _first_non_numeric(path, where, chunk_rows)
+            raise _bad_values(path, where, chunk_rows) from None
         raise ValueError(f"{where}: cannot be read ({type(err).__name__}: {err})") from None
     except OSError as err:
         raise ValueError(f"{where}: cannot be read ({type(err).__name__}: {err})") from None
@@ -221,8 +244,9 @@ class Recording:
     def duration(self):
         return self.n * self.step
 
-    def chunks(self, chunk_rows=None):
-        """Read the file again: chunks (start_row, t, signal), t the fitted grid t0 + i step.
+    def chunks(self, chunk_rows=None, *, grid=True):
+        """Read the file again: chunks (start_row, t, signal), t the fitted grid t0 + i step
+        (``grid``; else the file's time stamps).
 
         Every time stamp is checked to lie within ``time_tolerance`` sampling intervals of the
         grid (a ValueError names the first that does not), so that a full pass over the chunks
@@ -230,8 +254,8 @@ class Recording:
         t0, step, tol = self.t0, self.step, self.time_tolerance
         n = 0
         for start, t, x in _raw_chunks(self.path, self.where, chunk_rows or self.chunk_rows):
-            grid = t0 + step * np.arange(start, start + len(t), dtype=float)
-            dev = np.abs(t - grid) / step
+            t_grid = t0 + step * np.arange(start, start + len(t), dtype=float)
+            dev = np.abs(t - t_grid) / step
             bad = np.flatnonzero(dev > tol)
             if len(bad):
                 i = int(bad[0])
@@ -242,18 +266,9 @@ class Recording:
                     f"({1.0 / step:.9g} Hz); the tolerance is {tol:g} intervals "
                     f"(experiment.detect.time_tolerance)")
             n = start + len(t)
-            yield start, grid, x
+            yield start, (t_grid if grid else t), x
         if n != self.n:
             raise ValueError(f"{self.where}: has {n} samples now, {self.n} when it was opened")
-
-
-TIME_TOLERANCE = 0.2
-"""Default of ``experiment.detect.time_tolerance``: largest distance, in sampling intervals, of a
-time stamp from the fitted uniform grid. Time stamps rounded to 1 us at 60 kHz are off by at
-most 0.03 interval; a jump of half an interval halfway through a recording, by 0.25."""
-
-CHUNK_ROWS = 1 << 18
-"""Rows per chunk of the streaming readers (a few MB per array)."""
 
 
 def open_recording(path, nu, *, min_samples_per_period=100, time_tolerance=TIME_TOLERANCE,
@@ -295,14 +310,13 @@ def open_recording(path, nu, *, min_samples_per_period=100, time_tolerance=TIME_
     for start, t, _ in _raw_chunks(path, where, chunk_rows):
         if t_first is None:
             t_first = float(t[0])
-        prev = np.concatenate([[t_last], t[:-1]]) if t_last is not None else t[:-1]
-        dt = t[1:] - t[:-1] if t_last is None else t - prev
-        off = 1 if t_last is None else 0  # row of dt[k] within the chunk: k + off
+        full = t if t_last is None else np.concatenate([[t_last], t])
+        dt = np.diff(full)  # full[k + 1] is the time of row start + k + (t_last is None)
         if np.any(dt <= 0):
-            k = int(np.flatnonzero(dt <= 0)[0]) + off
-            before = t[k - 1] if k > 0 else t_last
-            raise ValueError(f"{where}: time_s is not increasing: row {start + k} "
-                             f"({_num(t[k])} s) follows row {start + k - 1} ({_num(before)} s)")
+            k = int(np.flatnonzero(dt <= 0)[0])
+            row = start + k + (t_last is None)
+            raise ValueError(f"{where}: time_s is not increasing: row {row} "
+                             f"({_num(full[k + 1])} s) follows row {row - 1} ({_num(full[k])} s)")
         t_last = float(t[-1])
         fit.add(start, t - t_first)
         n = start + len(t)
@@ -326,13 +340,14 @@ def read_recording(path, nu, *, min_samples_per_period=100, time_tolerance=TIME_
 
     Returns
     -------
-    (time_s, signal, sampling_rate) : numpy arrays and float (Hz); ``time_s`` is the fitted
-    uniform grid (the file's stamps, rounded or not, lie within ``time_tolerance`` of it).
+    (time_s, signal, sampling_rate) : numpy arrays and float (Hz); ``time_s`` as in the file
+    (within ``time_tolerance`` sampling intervals of the uniform grid of rate sampling_rate
+    fitted to it: ``Recording.t0``, ``Recording.step``).
     """
     rec = open_recording(path, nu, min_samples_per_period=min_samples_per_period,
                          time_tolerance=time_tolerance, chunk_rows=chunk_rows)
     t, x = np.empty(rec.n), np.empty(rec.n)
-    for start, tc, xc in rec.chunks():
+    for start, tc, xc in rec.chunks(grid=False):
         t[start:start + len(tc)], x[start:start + len(xc)] = tc, xc
     return t, x, rec.fs
 

@@ -148,9 +148,19 @@ def run_scoring(*, events, settings, truth_collisions, truth_settings, params, g
 
     ``events`` and ``settings`` are the analysis tables (``analyse.run_analysis``). Without
     ground truth (``truth_collisions`` and ``truth_settings`` None: real recordings) the score
-    and true-energy columns are left out."""
+    and true-energy columns are left out. Both Parquet tables also record the recordings they
+    were computed from, with the SHA-256 of each (metadata key ``recordings``, JSON), and the
+    energy table has a column ``sha256``."""
+    import json
+
+    from ..io import file_sha256
+
     ev = pd.read_parquet(events)
     st = pd.read_parquet(settings)
+    st["sha256"] = [file_sha256(f) for f in st["file"]]
+    inputs = json.dumps([{"file": f, "sha256": h}
+                         for f, h in zip(st["file"], st["sha256"], strict=True)])
+    provenance = {**(provenance or {}), "recordings": inputs}
     if truth_collisions is not None:
         ev, st = score_detection(ev, st, pd.read_parquet(truth_collisions),
                                  pd.read_parquet(truth_settings), params, gain, g)
