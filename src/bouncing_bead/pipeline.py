@@ -237,6 +237,18 @@ def reuse_source(config, sweep, eps, nu_c):
     return None
 
 
+def _common_settings(config, sim):
+    """The settings every simulation job takes from the config's seed and ``simulation``."""
+    return {
+        "base_seed": int(config.get("seed", 0)),
+        "n_transient": int(sim["n_transient"]),
+        "cutoff": float(sim["cutoff"]),
+        "n_batches": int(sim["n_batches"]),
+        "h0_range": [float(x) for x in sim["h0_range"]],
+        "max_events_per_period": float(sim["max_events_per_period"]),
+    }
+
+
 def job_params(config, sweep, eps, nu_c, reuse=True):
     """Everything one simulation job needs, and nothing else (a change elsewhere in the config
     does not rerun it). With an adaptive length, each run of a point aims at a relative
@@ -256,12 +268,7 @@ def job_params(config, sweep, eps, nu_c, reuse=True):
         "gamma": [float(g) for g in gamma_grid(s["gamma"])],
         "n_periods": int(s["n_periods"]),
         "n_seeds": int(s["n_seeds"]),
-        "base_seed": int(config.get("seed", 0)),
-        "n_transient": int(sim["n_transient"]),
-        "cutoff": float(sim["cutoff"]),
-        "n_batches": int(sim["n_batches"]),
-        "h0_range": [float(x) for x in sim["h0_range"]],
-        "max_events_per_period": float(sim["max_events_per_period"]),
+        **_common_settings(config, sim),
         "release_noise": float(sim.get("release_noise", 0.0)),
         "eps_noise": float(sim.get("eps_noise", 0.0)),
         "extrapolate_cycles": bool(sim.get("extrapolate_cycles", False)),
@@ -418,12 +425,7 @@ def convergence_params(config, form):
         "points": [(float(p["eps"]), float(p["gamma"])) for p in conv["points"]],
         "n_seeds": int(conv["n_seeds"]),
         "n_periods": int(conv["n_periods"]),
-        "base_seed": int(config.get("seed", 0)),
-        "n_transient": int(sim["n_transient"]),
-        "cutoff": float(sim["cutoff"]),
-        "n_batches": int(sim["n_batches"]),
-        "h0_range": [float(x) for x in sim["h0_range"]],
-        "max_events_per_period": float(sim["max_events_per_period"]),
+        **_common_settings(config, sim),
         "extrapolate_cycles": bool(sim.get("extrapolate_cycles", False)),
     }
 

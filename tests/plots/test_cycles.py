@@ -21,12 +21,12 @@ def test_convergence_figure_has_a_series_per_point_and_form():
 
 def test_deterministic_figure_shows_shift_and_cycle_length_per_eps(tmp_path):
     det = pd.DataFrame({"eps": [0.7, 0.7, 0.9], "gamma": [1.5, 2.0, 2.0],
-                        "shift_sigmas": [3.0, -1.0, 0.5],
+                        "rel_shift": [0.03, -0.01, 0.005],
                         "median_cycle_periods": [10.0, 300.0, np.nan]})
     fig = cycles.deterministic(pd.DataFrame(), det)
     ax, bx = fig.axes
     assert len(ax.get_lines()) >= 2 and bx.get_yscale() == "log"
-    np.testing.assert_array_equal(ax.get_lines()[0].get_ydata(), [3.0, -1.0])
+    np.testing.assert_allclose(ax.get_lines()[0].get_ydata(), [3.0, -1.0])  # in %
     path = tmp_path / "d.png"
     fig.savefig(path)
     assert path.read_bytes()[:4] == b"\x89PNG"

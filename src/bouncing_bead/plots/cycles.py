@@ -48,22 +48,22 @@ def convergence(convergence, deterministic, params=None, **_):
 
 
 def deterministic(convergence, deterministic, params=None, **_):
-    """Left: the shift of <H_b> from the regularised to the deterministic release, per eps, in
-    units of the regularised error. Right: the length of the sticking cycles the deterministic
-    runs end on (median over the runs on one)."""
+    """Left: the relative shift of <H_b> from the regularised to the deterministic release, per
+    eps (%; points where every regularised run sits on one orbit have no scatter, so a shift in
+    units of their error would say little). Right: the length of the sticking cycles the
+    deterministic runs end on (median over the runs on one)."""
     det = deterministic
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(10.5, 4.2))
     eps_values = sorted(det["eps"].unique())
     colors = plt.cm.viridis(np.linspace(0.0, 0.9, max(len(eps_values), 1)))
     for color, e in zip(colors, eps_values, strict=True):
         d = det[det["eps"] == e]
-        ax.plot(d["gamma"], d["shift_sigmas"], "o-", ms=3, lw=1, color=color,
+        ax.plot(d["gamma"], 100 * d["rel_shift"], "o-", ms=3, lw=1, color=color,
                 label=f"$\\epsilon$ = {e:g}")
         bx.semilogy(d["gamma"], d["median_cycle_periods"], "o", ms=3, color=color)
-    for y in (-2, 2):
-        ax.axhline(y, color="k", lw=0.6, ls=":")
+    ax.axhline(0.0, color="k", lw=0.6, ls=":")
     ax.set_xlabel(r"$\Gamma$")
-    ax.set_ylabel(r"$(H_{det} - H_{reg}) / \sigma_{reg}$")
+    ax.set_ylabel(r"$(H_{det} - H_{reg}) / H_{reg}$ (%)")
     ax.legend(fontsize=7)
     bx.set_xlabel(r"$\Gamma$")
     bx.set_ylabel("sticking cycle length (plate periods)")
