@@ -246,3 +246,22 @@ def test_progress_bar_counts_the_finished_runs(capsys):
     assert "simulate" in err and "3/3" in err
     bb.simulate_many(table, progress=False)
     assert "simulate" not in capsys.readouterr().err
+
+
+def test_a_stopped_batch_keeps_the_runs_that_finished():
+    """request_stop from another thread while simulate_many runs one long run after short
+    ones, serially: the short runs' rows come back in the exception, equal to running them
+    alone."""
+    import threading
+
+    table = pd.DataFrame({"gamma": [1.5, 2.0, 2.0], "eps": [0.9, 0.9, 0.95],
+                          "n_periods": [500, 500, 10**11], "seed": [1, 2, 3]})
+    timer = threading.Timer(2.0, bb.request_stop)
+    timer.start()
+    with pytest.raises(bb.SimulationInterrupted) as info:
+        bb.simulate_many(table, threads=1, progress=False, max_events_per_period=100)
+    timer.join()
+    kept = info.value.partial
+    assert list(kept["seed"]) == [1, 2]
+    alone = bb.simulate_many(table.iloc[:2], threads=1)
+    np.testing.assert_array_equal(kept["mean_H"], alone["mean_H"])

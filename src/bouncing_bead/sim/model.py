@@ -826,7 +826,8 @@ def run_rows(params, out, control, done):
             out[i].status = STATUS_INTERRUPTED
             continue
         run_point(params[i], out[i], no_rec, control)
-        done[i] = 1
+        if out[i].status != STATUS_INTERRUPTED:
+            done[i] = 1
 
 
 @jit_parallel
@@ -842,4 +843,5 @@ def run_many(params, out, control, done):
             out[i].status = STATUS_INTERRUPTED
         else:
             run_point(params[i], out[i], no_rec, control)
-            done[i] = 1
+            if out[i].status != STATUS_INTERRUPTED:
+                done[i] = 1

@@ -37,7 +37,11 @@ class SimulationBudgetError(RuntimeError):
 
 
 class SimulationInterrupted(KeyboardInterrupt):
-    """The runs were asked to stop (Ctrl-C, or ``request_stop`` from another thread)."""
+    """The runs were asked to stop (Ctrl-C, or ``request_stop`` from another thread). From
+    ``simulate_columns`` and ``simulate_many`` its ``partial`` holds the rows of the runs that
+    had finished (a dict of columns), so that nothing finished is lost."""
+
+    partial = None
 
 
 STOP = np.zeros(1, dtype=np.int64)
@@ -342,7 +346,12 @@ def _result(params, seed, state, out):
 
 
 def _raise_if_stopped(out):
+    import threading
+
     if np.any(out["status"] == model.STATUS_INTERRUPTED):
+        if threading.current_thread() is threading.main_thread():
+            STOP[0] = 0  # the caller has its answer; in a worker thread (a Snakemake job) the
+            # flag stays set, for the other jobs of the stopping process
         raise SimulationInterrupted("simulation stopped on request (request_stop)")
 
 
@@ -548,13 +557,23 @@ def simulate_columns(columns, *, threads=None, h0_range=DEFAULT_H0_RANGE, n_batc
                 numba.set_parallel_chunksize(chunk)
                 numba.set_num_threads(old)
 
-    _call_kernel(work, n, done, progress)
-    _raise_if_stopped(out)
-    res = dict(cols)
-    res["initial_phase"] = np.array([s.phase for s in states])
-    res["initial_h"] = np.array([s.h for s in states])
-    res["initial_v"] = np.array([s.v for s in states])
-    res.update(decode(out))
+    def table():
+        res = dict(cols)
+        res["initial_phase"] = np.array([s.phase for s in states])
+        res["initial_h"] = np.array([s.h for s in states])
+        res["initial_v"] = np.array([s.v for s in states])
+        res.update(decode(out))
+        return res
+
+    try:
+        _call_kernel(work, n, done, progress)
+        _raise_if_stopped(out)
+    except SimulationInterrupted as err:
+        # keep what finished: the rows of the runs that ended before the stop
+        kept = np.flatnonzero(done == 1)
+        err.partial = {k: np.asarray(v)[kept] for k, v in table().items()}
+        raise
+    res = table()
     bad = np.flatnonzero(res["status"] != "ok")
     if len(bad) and not allow_incomplete:
         i = bad[0]
@@ -586,7 +605,12 @@ def simulate_many(table, *, threads=None, **kwargs):
 
     if isinstance(table, pd.DataFrame):
         table = {k: table[k].to_numpy() for k in table.columns}
-    return pd.DataFrame(simulate_columns(table, threads=threads, **kwargs))
+    try:
+        return pd.DataFrame(simulate_columns(table, threads=threads, **kwargs))
+    except SimulationInterrupted as err:
+        if err.partial is not None:
+            err.partial = pd.DataFrame(err.partial)
+        raise
 
 
 def trajectory(gamma, eps, *, h0, v0, phase0, n_collisions, cutoff=1e-4, t_max=None,
