@@ -122,13 +122,13 @@ CYCLE_TABLES = dict(
     convergence="results/tables/convergence.csv",
     deterministic="results/tables/deterministic_cycles.csv",
 )
-FIT_TABLES = list(FREE_FIGURE_INPUTS.values())[:3] + [
-    "results/tables/constants.csv",
-    "results/tables/lines.csv",
-    "results/tables/nu_c_star.csv",
-    "results/tables/points.csv",
-    "results/tables/sensitivity.csv",
-]
+# What the two fit rules write: the figures' tables but the runs, and the sensitivity table.
+FIT_TABLES = [
+    path
+    for inputs in (FREE_FIGURE_INPUTS, COLLISION_FIGURE_INPUTS)
+    for key, path in inputs.items()
+    if key != "runs"
+] + ["results/tables/sensitivity.csv"]
 # The input set of each registered figure (bouncing_bead.plots.INPUTS) as files.
 FIGURE_INPUTS = {
     "free": FREE_FIGURE_INPUTS,

@@ -816,18 +816,24 @@ def run_recorded(params, out, rec, control):
 
 
 @jit
+def _run_unrecorded(params, out, i, control, done):
+    """Run i of a batch without an event record; set done[i] if it ran to its end. A stop
+    requested before it starts marks it interrupted without running it."""
+    if control[0] != 0:
+        out[i].status = STATUS_INTERRUPTED
+        return
+    run_point(params[i], out[i], np.empty(0, dtype=EVENT), control)
+    if out[i].status != STATUS_INTERRUPTED:
+        done[i] = 1
+
+
+@jit
 def run_rows(params, out, control, done):
     """Serial loop over the runs of ``params``: the same numbers as ``run_many``, without the
     start-up cost of the parallel runtime (for one-thread jobs). ``done[i]`` is set when run i
     has finished (progress); the loop stops early when control[0] is set."""
-    no_rec = np.empty(0, dtype=EVENT)
     for i in range(params.shape[0]):
-        if control[0] != 0:
-            out[i].status = STATUS_INTERRUPTED
-            continue
-        run_point(params[i], out[i], no_rec, control)
-        if out[i].status != STATUS_INTERRUPTED:
-            done[i] = 1
+        _run_unrecorded(params, out, i, control, done)
 
 
 @jit_parallel
@@ -838,10 +844,4 @@ def run_many(params, out, control, done):
     Each run seeds its own generator from its seed, so the results do not depend on which
     thread runs which point, nor on their order."""
     for i in prange(params.shape[0]):
-        no_rec = np.empty(0, dtype=EVENT)
-        if control[0] != 0:
-            out[i].status = STATUS_INTERRUPTED
-        else:
-            run_point(params[i], out[i], no_rec, control)
-            if out[i].status != STATUS_INTERRUPTED:
-                done[i] = 1
+        _run_unrecorded(params, out, i, control, done)
