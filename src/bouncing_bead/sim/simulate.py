@@ -90,6 +90,8 @@ def _call_kernel(work, n_runs=1, done=None, progress=None):
             worker.join(0.1)
             if bar is not None:
                 bar.update(int(done.sum()) - bar.n)
+        if bar is not None:  # the runs may all finish before the first look
+            bar.update(int(done.sum()) - bar.n)
     except KeyboardInterrupt:
         STOP[0] = 1
         worker.join()
