@@ -33,6 +33,7 @@ wildcard_constraints:
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/fit.smk"
 include: "workflow/rules/cycles.smk"
+include: "workflow/rules/claims.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/experiment.smk"
 include: "workflow/rules/report.smk"
@@ -49,6 +50,7 @@ localrules:
     fit_free,
     fit,
     cycles,
+    orbit_thresholds,
     constants,
     figure,
     comparison,

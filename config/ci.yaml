@@ -35,6 +35,13 @@ sweeps:
     n_periods: 3000
     n_seeds: 3
     simulation: {release_noise: 0.0, target_rel_se: null}
+  limit:
+    eps: [0.80, 0.90]
+    nu_c: [30.0, 300.0]
+    gamma: {start: 1.0, stop: 2.5, step: 0.5}
+    n_periods: 1000
+    n_seeds: 3
+    simulation: {target_rel_se: 0.1, max_periods: 5000}
 
 convergence:
   points:
@@ -61,6 +68,10 @@ sensitivity:
   # sticking cycles (<= 512 events) as periodic orbits, long ones as "complicated motion"
   - {name: "deterministic release (the paper's model)", free_sweep: deterministic,
      exclude_attractors: [periodic, stuck], short_cycle_events: 513}
+
+claims:
+  alpha: 0.05
+  threshold_tolerance: 0.05
 
 figures:
   fig4_eps: 0.80

@@ -57,6 +57,15 @@ sweeps:
     n_periods: 100000
     n_seeds: 8
     simulation: {release_noise: 0.0, target_rel_se: null}
+  limit:                    # the approach to nu_c -> infinity (b(nu_c), a*, renewal_limit.csv)
+    eps: [0.70, 0.80, 0.88, 0.90, 0.95]
+    nu_c: [30.0, 100.0, 300.0, 1000.0]
+    gamma: {start: 1.0, stop: 2.5, step: 0.5}   # coarse: at nu_c = 1000 a plate collision
+                            # costs ~3000-8000 renewals (README, Speed)
+    n_periods: 5000         # shortest run; then adaptive up to max_periods
+    n_seeds: 8
+    # each point aims at 3 % (its runs at 0.5 x 3 % x sqrt(8), so the points land near 1.5 %)
+    simulation: {target_rel_se: 0.03, max_periods: 200000}
 
 # Is the nu_c = 0 limit well defined? <H_b> at a few points for each level of two
 # regularisations (release delay, impact noise); the deterministic release is added.
@@ -103,6 +112,12 @@ sensitivity:
   # sticking cycles (<= 512 events) as periodic orbits, long ones as "complicated motion"
   - {name: "deterministic release (the paper's model)", free_sweep: deterministic,
      exclude_attractors: [periodic, stuck], short_cycle_events: 513}
+
+# Tests of the paper's nu_c > 0 statements and of the Fig. 3 thresholds (rules claims, thresholds).
+claims:
+  alpha: 0.05               # level of the chi^2 tests (b constant over nu_c; a nu_c at the limit)
+  threshold_tolerance: 0.05 # a threshold is reproduced by an orbit bound within 0.05 in Gamma
+                            # (half the ramp's step)
 
 # Figures (they read only the tables).
 figures:

@@ -90,12 +90,24 @@ def gamma_grid(spec):
     return np.round(start + step * np.arange(n), 9)
 
 
+def limit_points(config):
+    """The (eps, Gamma) pairs of the renewal_limit table: every point of the sweeps with bead-bead
+    collisions (``collisions`` and, if present, ``limit``), sorted."""
+    pairs = set()
+    for name in ("collisions", "limit"):
+        s = config["sweeps"].get(name)
+        if s is not None:
+            pairs |= {(round(float(e), 9), round(float(g), 9)) for e in s["eps"]
+                      for g in gamma_grid(s["gamma"])}
+    return sorted(pairs)
+
+
 def label(x):
     """Compact, exact-enough text of a parameter value for file names: 0.88 -> '0.88'."""
     return f"{float(x):g}"
 
 
-FITTED_SWEEPS = ("free", "collisions", "deterministic")
+FITTED_SWEEPS = ("free", "collisions", "deterministic", "limit")
 """Sweeps whose points enter the fits: their error bars need >= 2 independent runs."""
 
 RECORDING_SUFFIXES = (".csv", ".parquet", ".pq")

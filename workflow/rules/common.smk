@@ -122,6 +122,19 @@ CYCLE_TABLES = dict(
     convergence="results/tables/convergence.csv",
     deterministic="results/tables/deterministic_cycles.csv",
 )
+# The nu_c -> oo limit and the tests of the paper's nu_c > 0 statements (claims.smk).
+CLAIM_TABLES = dict(
+    b_nu_c="results/tables/b_nu_c.csv",
+    comparison="results/tables/limit_comparison.csv",
+    plateau="results/tables/limit_plateau.csv",
+    constants_limit="results/tables/limit_constants.csv",
+    claims="results/tables/claims.csv",
+)
+CLAIM_FIGURE_INPUTS = dict(
+    limit="results/tables/renewal_limit.csv",
+    **{k: CLAIM_TABLES[k] for k in ("b_nu_c", "comparison", "constants_limit")},
+)
+THRESHOLD_TABLE = "results/tables/orbit_thresholds.csv"
 # What the two fit rules write: the figures' tables but the runs, and the sensitivity table.
 FIT_TABLES = [
     path
@@ -134,6 +147,7 @@ FIGURE_INPUTS = {
     "free": FREE_FIGURE_INPUTS,
     "collisions": COLLISION_FIGURE_INPUTS,
     "cycles": CYCLE_TABLES,
+    "claims": CLAIM_FIGURE_INPUTS,
 }
 
 
@@ -151,7 +165,15 @@ EXPERIMENT_TABLES = [
 ]
 # Every table under results/tables: the parquet ones carry their provenance in their metadata,
 # provenance.json records it for all of them (with their SHA-256), the CSV ones included.
-ALL_TABLES = RUN_TABLES + FIT_TABLES + list(CYCLE_TABLES.values()) + EXPERIMENT_TABLES
+ALL_TABLES = (
+    RUN_TABLES
+    + FIT_TABLES
+    + list(CYCLE_TABLES.values())
+    + [CLAIM_FIGURE_INPUTS["limit"]]
+    + list(CLAIM_TABLES.values())
+    + [THRESHOLD_TABLE]
+    + EXPERIMENT_TABLES
+)
 
 
 def final_outputs():

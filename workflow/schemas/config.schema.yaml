@@ -151,6 +151,11 @@ properties:
         description: >
           the nu_c = 0 sweep with the paper's deterministic release (sweeps.deterministic.
           simulation.release_noise: 0), for the sensitivity variant and the cycle table
+      limit:
+        $ref: "#/definitions/sweep"
+        description: >
+          large nu_c (beyond the collisions sweep) on a coarse Gamma grid: the approach to the
+          nu_c -> infinity limit (rules renewal_limit and claims)
     required: [free, collisions]
   convergence:
     type: object
@@ -192,6 +197,27 @@ properties:
       allOf:
         - {$ref: "#/definitions/fit_choices"}
         - required: [name]
+  claims:
+    type: object
+    additionalProperties: false
+    description: tests of the paper's statements about nu_c > 0 and of the Fig. 3 thresholds
+    default: {alpha: 0.05, threshold_tolerance: 0.05}
+    properties:
+      alpha:
+        type: number
+        exclusiveMinimum: 0
+        exclusiveMaximum: 1
+        default: 0.05
+        description: >
+          level of the chi^2 tests (b constant over nu_c; a simulated nu_c consistent with the
+          nu_c -> infinity limit)
+      threshold_tolerance:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.05
+        description: >
+          a Fig. 3 threshold is reproduced by an orbit bound within this much Gamma (default:
+          half the ramp's step of 0.1)
   figures:
     type: object
     additionalProperties: false

@@ -23,8 +23,10 @@ INPUTS = {
     "experiment": ("events", "energy", "constants", "truth", "recordings"),
     # the convergence study of the regularised release and the deterministic release beside it
     "cycles": ("convergence", "deterministic"),
+    # the tests of the paper's nu_c > 0 statements (claims rule) and the nu_c -> oo limit
+    "claims": ("b_nu_c", "comparison", "limit", "constants_limit"),
 }
-SIMULATION_INPUTS = ("free", "collisions", "cycles")
+SIMULATION_INPUTS = ("free", "collisions", "cycles", "claims")
 
 
 @dataclass(frozen=True)
@@ -52,6 +54,8 @@ FIGURES = {f.name: f for f in (
     Figure("gamma_s_eps", "paper", "gamma_s_eps", "free"),
     Figure("convergence", "cycles", "convergence", "cycles"),
     Figure("deterministic", "cycles", "deterministic", "cycles"),
+    Figure("b_nu_c", "claims", "b_nu_c", "claims"),
+    Figure("renewal_limit", "claims", "renewal_limit", "claims"),
     Figure("fig2", "experiment", "fig2", "experiment", paper="Fig. 2"),
     Figure("fig3", "experiment", "fig3", "experiment", paper="Fig. 3"),
     Figure("experiment_detection", "experiment", "detection_figure", "experiment"),

@@ -1,0 +1,94 @@
+"""The paper's nu_c > 0 statements put to the test (``bouncing_bead.analysis.claims``): the
+constants of Eq. (3) fitted at each nu_c, and the simulations at large nu_c against the
+nu_c -> infinity limit of ``analysis.renewal_limit``."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .. import paper
+from ._common import plt
+
+
+def _x(nu_c, zero_at):
+    """nu_c on a log axis, with nu_c = 0 drawn at ``zero_at``."""
+    nu = np.asarray(nu_c, dtype=float)
+    return np.where(nu > 0, nu, zero_at)
+
+
+def b_nu_c(b_nu_c, constants_limit, **_):
+    """b, a and Gamma_s of Eq. (3) fitted with all three free at each nu_c (bootstrap
+    intervals), a with b held at its nu_c = 0 value (as in Eq. 8), the nu_c -> oo limit (the
+    Markov chain) as dashed lines and the paper's values as grey bands."""
+    t = b_nu_c.sort_values("nu_c")
+    lim = constants_limit.set_index("quantity")["limit"]
+    nz = t.loc[t["nu_c"] > 0, "nu_c"]
+    zero_at = nz.min() / 5 if len(nz) else 1e-3
+    x = _x(t["nu_c"], zero_at)
+    fig, axes = plt.subplots(1, 3, figsize=(13.0, 4.0))
+    panels = (("b", "b (free)", r"$b$", "b"), ("a", "a (b free)", r"$a$", "a_star"),
+              ("gamma_s", "Gamma_s (b free)", r"$\Gamma_s$", None))
+    for ax, (col, qty, ylabel, pname) in zip(axes, panels, strict=True):
+        y = t[col].to_numpy()
+        err = np.abs(np.stack([y - t[f"{col}_ci_low"], t[f"{col}_ci_high"] - y]))
+        ax.errorbar(x, y, yerr=err, fmt="o-", ms=4, capsize=2, label="b free")
+        if col == "a":
+            ya = t["a_b0"].to_numpy()
+            ea = np.abs(np.stack([ya - t["a_b0_ci_low"], t["a_b0_ci_high"] - ya]))
+            ax.errorbar(x, ya, yerr=ea, fmt="s--", ms=4, capsize=2, color="C2",
+                        label=r"b held at $b_0$ (Eq. 8)")
+        ax.axhline(lim[qty], color="C1", ls="--", label=r"$\nu_c\to\infty$ limit (Markov chain)")
+        if pname is not None:
+            c = paper.CONSTANTS[pname]
+            ax.axhspan(c.value - c.error, c.value + c.error, color="0.85",
+                       label=f"paper's {'a*' if pname == 'a_star' else 'b'}: {c.value:g}")
+        ax.set_xscale("log")
+        ax.set_xlabel(r"$\nu_c / \nu$  ($\nu_c$ = 0 at the left)")
+        ax.set_ylabel(ylabel)
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def renewal_limit(comparison, limit, **_):
+    """Left: <H_b> (1 - eps) / Gamma of the simulations at large nu_c (symbols) and of the
+    nu_c -> oo limit (lines), per eps. Right: the relative difference simulation / limit - 1
+    against nu_c, per eps, averaged over Gamma (inverse-variance), with its error."""
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11.5, 4.5))
+    eps_values = sorted(limit["eps"].unique())
+    colors = plt.cm.viridis(np.linspace(0.0, 0.9, max(len(eps_values), 1)))
+    nu_values = sorted(comparison["nu_c"].unique())
+    markers = "os^vDP*X"
+    top = [n for n in nu_values if n >= 10.0] or nu_values
+    for color, e in zip(colors, eps_values, strict=True):
+        lim = limit[limit["eps"] == e].sort_values("gamma")
+        ax.plot(lim["gamma"], lim["mean_H"] * (1 - e) / lim["gamma"], "-", color=color, lw=1.2,
+                label=f"$\\epsilon$ = {e:g}")
+        c = comparison[comparison["eps"] == e]
+        for m, nu in zip(markers, top, strict=False):
+            p = c[c["nu_c"] == nu]
+            ax.errorbar(p["gamma"], p["mean_H"] * (1 - e) / p["gamma"],
+                        yerr=p["sem_H"] * (1 - e) / p["gamma"], fmt=m, ms=3.5, color=color,
+                        mfc="none", capsize=1.5, lw=0.8)
+        rel, err = [], []
+        for nu in nu_values:
+            p = c[c["nu_c"] == nu]
+            s = p["sem_H"] / p["limit_H"]
+            w = 1.0 / s**2
+            rel.append(float(np.sum(w * p["rel_diff"]) / np.sum(w)))
+            err.append(float(1.0 / np.sqrt(np.sum(w))))
+        bx.errorbar(nu_values, 100 * np.array(rel), yerr=100 * np.array(err), fmt="o-",
+                    color=color, ms=4, capsize=2, label=f"$\\epsilon$ = {e:g}")
+    for m, nu in zip(markers, top, strict=False):
+        ax.plot([], [], m, color="0.3", mfc="none", label=f"simulation, $\\nu_c$ = {nu:g} $\\nu$")
+    ax.set_xlabel(r"$\Gamma$")
+    ax.set_ylabel(r"$\langle H_b \rangle (1-\epsilon) / \Gamma$")
+    ax.set_title(r"lines: $\nu_c \to \infty$ (Markov chain)", fontsize=9)
+    ax.legend(fontsize=6.5, ncol=2)
+    bx.axhline(0.0, color="k", lw=0.8)
+    bx.set_xscale("log")
+    bx.set_xlabel(r"$\nu_c / \nu$")
+    bx.set_ylabel(r"simulation / limit $- 1$ (%), mean over $\Gamma$")
+    bx.legend(fontsize=7)
+    fig.tight_layout()
+    return fig

@@ -1,0 +1,121 @@
+"""The nu_c -> infinity limit of the renewal model (analysis.renewal_limit), against what is
+known without it: the collision rate and the impact law by brute-force Monte Carlo of the
+renewal density, the high-energy asymptotes, the convergence of the discretisation, and the
+event-driven simulation at large nu_c."""
+
+import math
+
+import numpy as np
+import pytest
+
+import bouncing_bead as bb
+from bouncing_bead.analysis import renewal_limit as rl
+
+
+def _renewal_states(big_h, gamma, n, rng):
+    """n states drawn as the kernel's renewal draws them (uniform on D(H), by rejection)."""
+    e = big_h if big_h >= 0 else big_h + 1.0
+    v_max = math.sqrt(2 * e / gamma)
+    th = rng.uniform(0, 2 * math.pi, 3 * n)
+    v = rng.uniform(-v_max, v_max, 3 * n)
+    h = big_h - 0.5 * gamma * v**2
+    keep = h > np.cos(th)
+    return th[keep][:n], h[keep][:n], v[keep][:n]
+
+
+def _brute_force(big_h, gamma, eps, n=4_000_000, dt=2e-3, seed=1):
+    """Fraction of renewal states whose free flight meets the plate within dt (the rate), and
+    the new energy of those impacts (crossing located by bisection)."""
+    rng = np.random.default_rng(seed)
+    th, h, v = _renewal_states(big_h, gamma, n, rng)
+    n = len(th)
+
+    def gap(t):
+        return h + v * t - t * t / (2 * gamma) - np.cos(th + t)
+
+    hit = gap(dt) < 0
+    th, h, v = th[hit], h[hit], v[hit]
+    lo, hi = np.zeros(hit.sum()), np.full(hit.sum(), dt)
+    for _ in range(40):  # bisection of the crossing time (the gap is positive at 0)
+        mid = 0.5 * (lo + hi)
+        neg = (h + v * mid - mid * mid / (2 * gamma) - np.cos(th + mid)) < 0
+        hi, lo = np.where(neg, mid, hi), np.where(neg, lo, mid)
+    t = hi
+    v_in = v - t / gamma
+    phase = th + t
+    v_out = (1 + eps) * (-np.sin(phase)) - eps * v_in
+    h_new = 0.5 * gamma * v_out**2 + np.cos(phase)
+    return hit.sum() / (n * dt), hit.sum(), h_new
+
+
+@pytest.mark.parametrize("big_h, gamma", [(2.0, 1.5), (0.6, 2.0), (-0.3, 1.2)])
+def test_rate_and_impact_law_match_brute_force(big_h, gamma):
+    eps = 0.8
+    rate_mc, n_hit, h_new = _brute_force(big_h, gamma, eps)
+    rate = float(rl.collision_rate(np.array([big_h]), gamma)[0])
+    assert abs(rate_mc - rate) < 4 * rate / math.sqrt(n_hit) + 0.01 * rate
+    # the impact law: the mean energy after the impact, quadrature vs brute force
+    z, theta, v_in, flux = rl.contact_flux(np.array([big_h]), gamma, nodes=4000)
+    v_out = (1 + eps) * (-np.sin(theta)) - eps * v_in
+    h_q = np.sum(flux * (0.5 * gamma * v_out**2 + np.cos(theta))) / flux.sum()
+    assert abs(np.mean(h_new) - h_q) < 4 * np.std(h_new) / math.sqrt(n_hit) + 0.01 * abs(h_q)
+
+
+def test_rate_at_high_energy_is_half_a_free_flight():
+    # v_max >> 1: the bead meets the plate only on the half-period where the plate is above
+    # h = 0 (elsewhere the renewal puts it back), so R = 1 / (4 Gamma v_max): half the
+    # 1 / (2 Gamma v_max) of a free flight of the same energy
+    gamma = 2.0
+    big_h = np.array([1e3, 1e4])
+    expected = 1.0 / (4 * gamma * np.sqrt(2 * big_h / gamma))
+    np.testing.assert_allclose(rl.collision_rate(big_h, gamma), expected, rtol=2e-3)
+
+
+@pytest.mark.parametrize("eps", [0.7, 0.9, 0.98])
+def test_collision_averaged_energy_has_the_exact_high_bounce_value(eps):
+    # Gamma -> oo, u the impact speed: u' = eps u + (1 + eps) V with E[V | u] = 1/(2u) and
+    # E[V^2 | u] = 1/2 exactly for u > 1 (flux weight u + V, phase uniform on the upper half
+    # cycle), so E[u^2] = (1 + 3 eps) / [2 (1 - eps)] over the collisions: H / Gamma =
+    # (1 + 3 eps) / [4 (1 - eps)], up to the O(1) share of the rare impacts at u < 1. A flux
+    # without its velocity weight gives (1 + eps) / [4 (1 - eps)], half or less.
+    r = rl.mean_height(eps, 200.0)
+    exact = (1 + 3 * eps) / (4 * (1 - eps))
+    assert abs(r["collision_mean_H"] / 200.0 - exact) < 0.2
+
+
+@pytest.mark.parametrize("eps, bound", [(0.9, 0.05), (0.98, 0.01)])
+def test_time_average_tends_to_the_random_phase_estimate(eps, bound):
+    # the diffusion estimate is leading order in 1 - eps: its relative error is O(1 - eps)
+    r = rl.mean_height(eps, 200.0)
+    assert abs(r["mean_H"] / float(rl.random_phase(eps, 200.0)) - 1) < bound * (1 - eps) / 0.1
+
+
+def test_discretisation_is_second_order():
+    # halving the grid step divides the change by ~4 (the basis of the Richardson error)
+    m = [rl._solve(0.88, 2.0, n, 4 * n)[0] for n in (50, 100, 200)]
+    ratio = (m[1] - m[0]) / (m[2] - m[1])
+    assert 3.0 < ratio < 5.0
+    r = rl.mean_height(0.88, 2.0)
+    assert abs(r["mean_H"] - rl._solve(0.88, 2.0, 600, 1200)[0]) < 3 * r["se_H"] + 1e-12
+
+
+def test_limit_matches_the_event_driven_simulation_at_large_nu_c():
+    # nu_c = 1000 bead-bead collisions per period: the chain's <H_b> and its plate collision
+    # rate against the exact simulator (8 independent runs; the finite-nu_c shift of the
+    # rate is ~1 % at this nu_c, see README)
+    eps, gamma, nu_c = 0.7, 1.0, 1000.0
+    r = rl.mean_height(eps, gamma)
+    runs = [bb.simulate(gamma, eps, nu_c=nu_c, n_periods=3000, n_transient=200, seed=s,
+                        release_noise=1e-3) for s in range(8)]
+    h = np.array([x.mean_H for x in runs])
+    rate = np.array([x.n_collisions / x.periods_averaged for x in runs])
+    assert abs(h.mean() - r["mean_H"]) < 4 * h.std(ddof=1) / math.sqrt(len(h))
+    assert abs(rate.mean() / r["collisions_per_period"] - 1) < (
+        4 * rate.std(ddof=1) / math.sqrt(len(h)) / rate.mean() + 0.03)
+
+
+def test_bad_parameters_name_what_is_allowed():
+    with pytest.raises(ValueError, match="eps must be in"):
+        rl.mean_height(1.0, 2.0)
+    with pytest.raises(ValueError, match="gamma must be positive"):
+        rl.mean_height(0.8, 0.0)

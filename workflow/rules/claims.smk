@@ -1,0 +1,81 @@
+# The paper's statements about bead-bead collisions (nu_c > 0), tested: the nu_c -> oo limit
+# computed without event-driven simulation (a Markov chain of the energy from one plate
+# collision to the next), b(nu_c) with a, b, Gamma_s free, the approach of the simulations to
+# the limit, and the Fig. 3 thresholds against the exact bounds of the periodic orbits.
+
+
+rule renewal_limit:
+    input:
+        sources("analysis", "pipeline.py"),
+    output:
+        report(
+            CLAIM_FIGURE_INPUTS["limit"],
+            caption="../report/renewal_limit.rst",
+            category="nu_c claims",
+        ),
+    log:
+        "results/logs/renewal_limit.log",
+    benchmark:
+        "results/benchmarks/renewal_limit.tsv"
+    resources:
+        mem_mb=2000,
+        runtime=30,
+    conda:
+        CONDA_ENV
+    params:
+        points=pipeline.limit_points(config),
+    script:
+        "../scripts/renewal_limit.py"
+
+
+rule claims:
+    input:
+        FIT_SOURCES,
+        runs="results/tables/simulations.parquet",
+        limit=CLAIM_FIGURE_INPUTS["limit"],
+        constants="results/tables/constants.csv",
+    output:
+        b_nu_c=CLAIM_TABLES["b_nu_c"],
+        comparison=CLAIM_TABLES["comparison"],
+        plateau=CLAIM_TABLES["plateau"],
+        constants_limit=CLAIM_TABLES["constants_limit"],
+        claims=report(
+            CLAIM_TABLES["claims"],
+            caption="../report/claims.rst",
+            category="nu_c claims",
+        ),
+    log:
+        "results/logs/claims.log",
+    benchmark:
+        "results/benchmarks/claims.tsv"
+    resources:
+        mem_mb=2000,
+        runtime=30,
+    conda:
+        CONDA_ENV
+    params:
+        fit=config["fit"],
+        claims=config["claims"],
+        seed=config.get("seed", 0),
+    script:
+        "../scripts/claims.py"
+
+
+rule orbit_thresholds:
+    input:
+        sources("analysis", "sim", "paper.py"),
+    output:
+        report(
+            THRESHOLD_TABLE,
+            caption="../report/orbit_thresholds.rst",
+            category="nu_c claims",
+        ),
+    log:
+        "results/logs/orbit_thresholds.log",
+    conda:
+        CONDA_ENV
+    params:
+        eps=config["experiment"]["eps"],
+        tolerance=config["claims"]["threshold_tolerance"],
+    script:
+        "../scripts/orbit_thresholds.py"
