@@ -108,13 +108,25 @@ experiment:
     adc_bits: 16             # converter resolution
     adc_range: 10.0          # V: the converter spans [-10, +10) V
     format: parquet          # file format of the synthetic recordings (parquet or csv)
+    # realism (off here): drift_amplitude: 0.01, drift_frequency: 0.3, pickup_harmonics: [0.005],
+    # ring2_amplitude: 0.3, ring2_frequency: 15000.0, ring2_decay: 1.0e-4, contact_time: 3.5e-5
+    drift_amplitude: 0.0     # V: slow baseline drift (charge amplifier, thermal); 0 = off
+    drift_frequency: 0.3     # Hz: its frequency
+    pickup_harmonics: []     # relative amplitudes of the pickup's 3rd, 4th, ... harmonics
+    ring2_amplitude: 0.0     # second ringing mode, relative to the first; 0 = off
+    ring2_frequency: 15000.0 # Hz
+    ring2_decay: 1.0e-4      # s
+    contact_time: 0.0        # s: Hertz contact time at 1 m/s (weaker pulses from slow impacts); 0 = off
   recordings: []             # source = recordings: [{file: ..., nu: 60, gamma: 1.2, direction: down, mass: 0.0041}, ...]
   detect:
-    n_harmonics: 3           # harmonics of nu removed as vibration pickup
+    n_harmonics: auto        # harmonics of nu removed as vibration pickup: auto (significant ones of 1..20) or 1..n
+    baseline_periods: 1.0    # baseline: running mean over 1 plate period, twice (0 = off)
+    pulse_polarity: auto     # sign of the pulses' first lobe: auto, 1 or -1 (the other sign gives the false rate)
+    inject_pulses: 400       # pulses injected per recording to measure the efficiency (0 = none)
     threshold_sigma: 6.0     # detection threshold, in units of the matched filter's noise rms
     dead_time: 1.0e-3        # s: minimum time between two detected collisions (> the ringing)
-    template_frequency: 6000.0  # Hz: ringing frequency of the matched filter (sensor calibration)
-    template_decay: 1.5e-4   # s: ringing decay of the matched filter (sensor calibration)
+    template_frequency: null # Hz: ringing frequency of the matched filter; null = calibrated from the recordings
+    template_decay: null     # s: ringing decay of the matched filter; null = calibrated
     template_decays: 6.0     # template length, in decay times
     pickup_polarity: 1       # +1: the signal rises with the plate's upward acceleration
     min_samples_per_period: 100  # reject recordings with fewer samples per plate period

@@ -23,11 +23,14 @@ import sys
 PROG = "bouncing-bead"
 
 DETECT_DEFAULTS = {
-    "n_harmonics": 3,
+    "n_harmonics": "auto",
+    "baseline_periods": 1.0,
+    "pulse_polarity": "auto",
+    "inject_pulses": 400,
     "threshold_sigma": 6.0,
     "dead_time": 1.0e-3,
-    "template_frequency": 6000.0,
-    "template_decay": 1.5e-4,
+    "template_frequency": None,
+    "template_decay": None,
     "template_decays": 6.0,
     "pickup_polarity": 1,
     "min_samples_per_period": 100,
@@ -41,8 +44,14 @@ section as workflow/schemas/experiment.schema.yaml gives them (the schema is not
 the package, so they are copied here; tests/test_cli.py checks that the two agree, key for key).
 ``--detect KEY=VALUE`` overrides one."""
 
-INTEGER_DETECT_KEYS = ("n_harmonics",)
+INTEGER_DETECT_KEYS = ("n_harmonics", "inject_pulses", "pulse_polarity")
 """Detection parameters that the schema types as integers."""
+
+WORD_DETECT_VALUES = {"n_harmonics": {"auto": "auto"}, "pulse_polarity": {"auto": "auto"},
+                      "template_frequency": {"null": None, "calibrate": None},
+                      "template_decay": {"null": None, "calibrate": None}}
+"""The words a detection parameter also takes (``--detect n_harmonics=auto``,
+``--detect template_frequency=null``: calibrated from the recording)."""
 
 SIMULATE_SHOWN = ("mean_H", "sem_H", "attractor", "period", "n_collisions", "stuck_fraction",
                   "n_sticks", "cycle_events", "cycle_periods", "periods_averaged", "status")
@@ -50,10 +59,12 @@ SIMULATE_SHOWN = ("mean_H", "sem_H", "attractor", "period", "n_collisions", "stu
 
 ANALYSE_SHOWN = ("file", "sampling_rate", "duration_s", "n_detected", "noise_sigma",
                  "threshold", "mean_E_eq5_u", "mean_E_plate_u", "mean_E_eq5", "mean_E_plate",
-                 "locked_k", "locked_fraction", "E_k_u")
+                 "locked_k", "locked_fraction", "E_k_u", "ring_frequency", "ring_decay",
+                 "calibration", "pulse_polarity", "n_harmonics", "detection_efficiency",
+                 "false_rate", "lost_fraction", "mean_E_eq5_corrected_u", "quality")
 """The fields of a recording's analysis that ``analyse`` prints as text."""
 
-MASS_FIELDS = ("mass", "energy_unit", "mean_E_eq5", "mean_E_plate")
+MASS_FIELDS = ("mass", "energy_unit", "mean_E_eq5", "mean_E_plate", "mean_E_eq5_corrected")
 """Fields that depend on the bead's mass: unknown (null) when no mass is given."""
 
 SIMULATE_OPTIONS = {
@@ -108,16 +119,24 @@ def _real(low=-math.inf, high=math.inf, low_open=False, high_open=False):
 _positive = _real(0.0, low_open=True)
 
 
+def _default_text(v):
+    return "null" if v is None else (v if isinstance(v, str) else f"{v:g}")
+
+
 def _detect_setting(text):
     key, sep, value = text.partition("=")
     key = key.strip().replace("-", "_")
     if not sep or key not in DETECT_DEFAULTS:
         raise argparse.ArgumentTypeError(
             f"expected KEY=VALUE with KEY one of {', '.join(DETECT_DEFAULTS)}; got {text!r}")
+    words = WORD_DETECT_VALUES.get(key, {})
+    if value.strip().lower() in words:
+        return key, words[value.strip().lower()]
     try:
         x = float(value)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"{key}: not a number: {value!r}") from None
+        allowed = f" or one of {', '.join(words)}" if words else ""
+        raise argparse.ArgumentTypeError(f"{key}: not a number{allowed}: {value!r}") from None
     if not math.isfinite(x):
         raise argparse.ArgumentTypeError(f"{key}: must be finite, got {value!r}")
     if key in INTEGER_DETECT_KEYS:
@@ -210,13 +229,17 @@ def build_parser():
     ana.add_argument("--diameter", type=_positive, metavar="M", help="bead diameter (m)")
     ana.add_argument("--density", type=_positive, metavar="KG_M3", help="bead density (kg/m^3)")
     ana.add_argument("--eps", type=_real(0.0, 1.0, high_open=True), default=0.88,
-                     help="restitution coefficient, for E_k of Eq. (6) only (default: 0.88)")
+                     help="restitution coefficient, for E_k of Eq. (6) and the impact law of "
+                     "the lost-collision test (default: 0.88)")
     ana.add_argument("--g", type=_positive, default=None, metavar="G",
                      help="acceleration of gravity (m/s^2, default: 9.81)")
     ana.add_argument("--detect", type=_detect_setting, action="append", default=[],
                      metavar="KEY=VALUE",
                      help="override a detection parameter (repeatable); keys and defaults: "
-                     + ", ".join(f"{k}={v:g}" for k, v in DETECT_DEFAULTS.items()))
+                     + ", ".join(f"{k}={_default_text(v)}" for k, v in DETECT_DEFAULTS.items()))
+    ana.add_argument("--seed", type=_whole(0), default=2003,
+                     help="seed of the injected pulses that measure the detection efficiency "
+                     "(default: 2003, the config's experiment.seed)")
     ana.add_argument("--events", metavar="PATH",
                      help="also write the detected collisions and their flights (.csv or "
                      ".parquet)")
@@ -348,7 +371,7 @@ def run_analyse(args):
     params.update(dict(args.detect))
     g = G if args.g is None else args.g
     try:
-        events, setting = analyse_recording(row, 0, params, args.eps, g)
+        events, setting = analyse_recording(row, 0, params, args.eps, g, seed=args.seed)
     except ValueError as err:
         raise CommandError(str(err), 2) from None
     if not has_mass:

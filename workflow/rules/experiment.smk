@@ -70,6 +70,7 @@ rule experiment_analyse:
     output:
         events=f"{EXP_DIR}/analysis/events.parquet",
         settings=f"{EXP_DIR}/analysis/settings.parquet",
+        injections=f"{EXP_DIR}/analysis/injections.parquet",
     log:
         "results/logs/experiment/analyse.log",
     benchmark:
@@ -81,6 +82,7 @@ rule experiment_analyse:
         detect=EXP["detect"],
         eps=EXP["eps"],
         g=EXP["g"],
+        seed=EXP["seed"],
     script:
         "../scripts/experiment_analyse.py"
 

@@ -73,6 +73,13 @@ properties:
       adc_bits: {type: integer, minimum: 8, maximum: 24, default: 16, description: "converter resolution (bits)"}
       adc_range: {type: number, exclusiveMinimum: 0, default: 10.0, description: "converter range: it spans [-range, +range) V and clips outside"}
       format: {type: string, enum: [parquet, csv], default: parquet, description: "file format of the synthetic recordings"}
+      drift_amplitude: {type: number, minimum: 0, default: 0.0, description: "realism: amplitude of a slow baseline drift (V; 0 = off)"}
+      drift_frequency: {type: number, exclusiveMinimum: 0, default: 0.3, description: "realism: frequency of the baseline drift (Hz)"}
+      pickup_harmonics: {type: array, items: {type: number, minimum: 0}, default: [], description: "realism: relative amplitudes of the pickup's 3rd, 4th, ... harmonics"}
+      ring2_amplitude: {type: number, minimum: 0, default: 0.0, description: "realism: amplitude of a second ringing mode, relative to the first (0 = off)"}
+      ring2_frequency: {type: number, exclusiveMinimum: 0, default: 15000.0, description: "realism: frequency of the second ringing mode (Hz)"}
+      ring2_decay: {type: number, exclusiveMinimum: 0, default: 1.0e-4, description: "realism: decay time of the second ringing mode (s)"}
+      contact_time: {type: number, minimum: 0, default: 0.0, description: "realism: Hertz contact time at an impact speed of 1 m/s (s; t_c ~ v^-1/5; ~3.5e-5 for a 10 mm steel bead on steel); a pulse rings with the contact force's spectrum at ring_frequency, so slow impacts (low Gamma) give weaker pulses; 0 = instantaneous impulses"}
   recordings:
     type: array
     default: []
@@ -95,11 +102,24 @@ properties:
     default: {}
     description: analysis of the recordings (reads no ground truth)
     properties:
-      n_harmonics: {type: integer, minimum: 1, default: 3, description: "harmonics of nu removed as vibration pickup"}
+      n_harmonics:
+        oneOf:
+          - {type: integer, minimum: 1}
+          - {type: string, enum: [auto]}
+        default: auto
+        description: "harmonics of nu removed as vibration pickup: auto (those of 1..20, below 0.45 fs, whose fitted amplitude exceeds 5 standard errors; the fundamental always) or 1..n"
+      baseline_periods: {type: number, minimum: 0, default: 1.0, description: "baseline removal: the signal less its running mean over this many plate periods, taken twice (a triangle of twice the width: zero response at every harmonic of nu, corner ~0.3 nu / baseline_periods, far below the ring frequency); 0 = off"}
+      pulse_polarity:
+        oneOf:
+          - {type: integer, enum: [-1, 1]}
+          - {type: string, enum: [auto]}
+        default: auto
+        description: "sign of the collision pulses' first lobe: auto (the sign whose detections are the larger), 1 or -1; the other sign measures the false-detection rate"
+      inject_pulses: {type: integer, minimum: 0, default: 400, description: "pulses injected per recording to measure the detection efficiency (inject and recover; 0 = none): a quarter at the median detected amplitude, a quarter drawn from the detected amplitudes, half log-uniform over 1/4..4 x the threshold amplitude; seeded from experiment.seed and the file name"}
       threshold_sigma: {type: number, exclusiveMinimum: 0, default: 6.0, description: "detection threshold in units of the matched filter's noise rms"}
       dead_time: {type: number, exclusiveMinimum: 0, default: 1.0e-3, description: "minimum time between two detected collisions (s)"}
-      template_frequency: {type: number, exclusiveMinimum: 0, default: 6000.0, description: "ringing frequency of the matched filter (Hz; the sensor's calibration)"}
-      template_decay: {type: number, exclusiveMinimum: 0, default: 1.5e-4, description: "ringing decay time of the matched filter (s)"}
+      template_frequency: {type: ["number", "null"], exclusiveMinimum: 0, default: null, description: "ringing frequency of the matched filter (Hz); null: calibrated from the recordings' strongest isolated pulses (with template_decay: set both to override the calibration)"}
+      template_decay: {type: ["number", "null"], exclusiveMinimum: 0, default: null, description: "ringing decay time of the matched filter (s); null: calibrated"}
       template_decays: {type: number, exclusiveMinimum: 0, default: 6.0, description: "template length in decay times"}
       pickup_polarity: {type: number, enum: [-1, 1], default: 1, description: "+1 if the signal rises with the plate's upward acceleration (sets the plate phase)"}
       min_samples_per_period: {type: number, exclusiveMinimum: 0, default: 100, description: "reject recordings sampled at fewer samples per plate period 1/nu"}

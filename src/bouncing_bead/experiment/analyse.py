@@ -8,15 +8,20 @@ Reads no ground truth: the comparison with it is ``score``, which takes these ta
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pandas as pd
 
 from ..sim.orbits import energy_k, gamma_k
 from ..units import G, amplitude, energy_unit
+from .calibrate import MIN_PULSES, calibrate_in_chunks
 from .detect import detect_in_chunks
+from .efficiency import efficiency_at, inject_and_recover, injection_seed, threshold_amplitude
 from .energy import (
     flight_energies,
     locked_mode,
+    lost_impacts,
     mean_energy,
     plate_corrected_energies,
     plate_position,
@@ -24,42 +29,147 @@ from .energy import (
 )
 from .recordings import CHUNK_ROWS, TIME_TOLERANCE, open_recording, setting_mass, write_table
 
+QUALITY_LIMITS = {"efficiency": 0.98, "false_rate": 0.01, "lost_fraction": 0.01}
+"""The quality verdict: 'warn' when the efficiency at the median amplitude is below 98 %, or
+the false-detection rate or the lost fraction above 1 %."""
+MIN_FOR_MEDIAN = 10
+"""Fewest detections for an efficiency at the median amplitude (else NaN, no verdict on it)."""
 
-def analyse_recording(row, step, params, eps, g=G, *, chunk_rows=CHUNK_ROWS):
+
+def _template_known(params):
+    return params.get("template_frequency") is not None and \
+        params.get("template_decay") is not None
+
+
+def calibrate_recording(row, params, *, chunk_rows=CHUNK_ROWS):
+    """The ringing calibrated from the recording of a manifest ``row``
+    (``calibrate.calibrate_in_chunks``), None if it has too few strong isolated pulses."""
+    rec = _open(row, params, chunk_rows)
+    try:
+        return calibrate_in_chunks(rec, float(row["nu"]), params)
+    except ValueError as err:
+        raise _named(err, rec) from None
+
+
+def _open(row, params, chunk_rows):
+    return open_recording(row["file"], float(row["nu"]),
+                          min_samples_per_period=params["min_samples_per_period"],
+                          time_tolerance=params.get("time_tolerance", TIME_TOLERANCE),
+                          chunk_rows=chunk_rows)
+
+
+def _named(err, rec):
+    """The reader's errors name the file, the detector's do not."""
+    return err if rec.where in str(err) else ValueError(f"{rec.where}: {err}")
+
+
+def quality_verdict(efficiency, false_rate, lost_fraction, limits=QUALITY_LIMITS):
+    """'ok', or 'warn: <reasons>' (efficiency at the median amplitude below its limit, false
+    rate or lost fraction above theirs; a NaN is no reason)."""
+    why = []
+    if efficiency < limits["efficiency"]:
+        why.append(f"efficiency at the median amplitude {100 * efficiency:.1f} % < "
+                   f"{100 * limits['efficiency']:g} %")
+    if false_rate > limits["false_rate"]:
+        why.append(f"false rate {100 * false_rate:.1f} % > {100 * limits['false_rate']:g} %")
+    if lost_fraction > limits["lost_fraction"]:
+        why.append(f"lost fraction {100 * lost_fraction:.1f} % > "
+                   f"{100 * limits['lost_fraction']:g} %")
+    return "warn: " + "; ".join(why) if why else "ok"
+
+
+def analyse_recording(row, step, params, eps, g=G, *, chunk_rows=CHUNK_ROWS, calibration=None,
+                      calibration_source=None, seed=0, injections=None):
     """Analyse the recording of one manifest ``row`` (a dict); return (events, setting): the
     detected collisions with their flights, and the setting's row (see
     ``analyse_recordings``). The recording is read in chunks of ``chunk_rows`` rows
     (``recordings.open_recording``, ``detect.detect_in_chunks``): the memory this takes does
-    not grow with its length."""
+    not grow with its length.
+
+    The template: the config's ``template_frequency`` and ``template_decay`` when both are
+    set; else ``calibration`` (a dict of ``calibrate.calibrate_in_chunks``, labelled
+    ``calibration_source``), else the recording's own calibration. ``seed``: the config seed
+    of the injections (``efficiency.injection_seed``). ``injections``: a list to which the
+    table of this recording's injections is appended."""
     where = f"recording {str(row['file'])!r}"
     nu, gamma = float(row["nu"]), float(row["gamma"])
     mass = setting_mass(row, where)
-    rec = open_recording(row["file"], nu,
-                         min_samples_per_period=params["min_samples_per_period"],
-                         time_tolerance=params.get("time_tolerance", TIME_TOLERANCE),
-                         chunk_rows=chunk_rows)
+    rec = _open(row, params, chunk_rows)
+    if _template_known(params):
+        cal, source_label = None, "config"
+        f_t, tau_t = float(params["template_frequency"]), float(params["template_decay"])
+    else:
+        if calibration is None:
+            try:
+                calibration = calibrate_in_chunks(rec, nu, params)
+            except ValueError as err:
+                raise _named(err, rec) from None
+            calibration_source = "recording"
+        if calibration is None:
+            raise ValueError(
+                f"{where}: the sensor's ringing cannot be calibrated (fewer than "
+                f"{MIN_PULSES} strong isolated pulses); set experiment.detect."
+                f"template_frequency (Hz) and template_decay (s)")
+        cal, source_label = calibration, calibration_source or "recording"
+        f_t, tau_t = cal["ring_frequency"], cal["ring_decay"]
+    dparams = {**params, "template_frequency": f_t, "template_decay": tau_t}
     try:
-        ev, info = detect_in_chunks(rec, nu, params)
-    except ValueError as err:  # the reader's errors name the file, the detector's do not
-        if rec.where in str(err):
-            raise
-        raise ValueError(f"{rec.where}: {err}") from None
+        ev, info = detect_in_chunks(rec, nu, dparams)
+    except ValueError as err:
+        raise _named(err, rec) from None
     fs = rec.fs
     unit = energy_unit(mass, nu, g)
+    amp_m = amplitude(gamma, nu, g)
     times = ev["time_s"].to_numpy()
-    z = plate_position(times - info["t0"], nu, amplitude(gamma, nu, g), info["pickup_a1"],
-                       info["pickup_b1"], params["pickup_polarity"])
+    polarity = params["pickup_polarity"]
+    z = plate_position(times - info["t0"], nu, amp_m, info["pickup_a1"], info["pickup_b1"],
+                       polarity)
     dtau = np.diff(times)
     e4 = flight_energies(dtau, mass, g)
     _, ep = plate_corrected_energies(times, z, mass, g) if len(times) > 1 else (dtau, dtau)
     k, frac, locked = locked_mode(dtau, nu, params["lock_tolerance"], params["lock_fraction"])
+    # lost impacts: flights that hide a collision, put back (energy.lost_impacts)
+    r1 = math.hypot(info["pickup_a1"], info["pickup_b1"])
+    if r1 > 0 and len(times) > 1:
+        flagged, n_ins, new_times = lost_impacts(
+            times - info["t0"], nu, amp_m, -polarity * info["pickup_a1"] / r1,
+            -polarity * info["pickup_b1"] / r1, eps, g, locked_k=k,
+            lock_tolerance=params["lock_tolerance"])
+    else:
+        flagged, n_ins, new_times = np.zeros(len(dtau), bool), 0, times
+    # inject and recover (efficiency)
+    det = info["detector"]
+    a_thr = threshold_amplitude(det, info["threshold"])
+    amps = ev["amplitude"].to_numpy()
+    inj = inject_and_recover(det, info, amps, params, injection_seed(seed, row["file"], rec.n))
+    med = inj["group"] == "median"
+    eff_median = (float(inj["recovered"][med].mean())
+                  if med.any() and len(times) >= MIN_FOR_MEDIAN else np.nan)
+    obs = inj["group"] == "observed"
+    eff_observed = float(inj["recovered"][obs].mean()) if obs.any() else np.nan
+    terr = inj["timing_error_s"][inj["recovered"]]
+    if len(amps) and len(inj["amplitude"]):
+        eff_each = efficiency_at(amps, inj["amplitude"], inj["recovered"], a_thr)
+        n_est = float(np.sum(1.0 / np.maximum(eff_each, 0.05)))
+        lost_eff = max(0.0, 1.0 - len(amps) / n_est)
+    else:
+        lost_eff = np.nan if not len(inj["amplitude"]) else 0.0
+    lost_flights = n_ins / (len(times) + n_ins) if len(times) else 0.0
+    lost = float(np.nanmax([lost_eff, lost_flights]))
+    if injections is not None:
+        injections.append(pd.DataFrame({"step": step, "file": str(row["file"]), **inj,
+                                        "amplitude_over_threshold": inj["amplitude"] / a_thr}))
     pad = np.full(1, np.nan) if len(times) else np.empty(0)
+    nopad = np.zeros(len(pad), bool)
     events = ev.assign(step=step, plate_z=z,
                        delta_tau_s=np.concatenate([dtau, pad]),
                        E_eq4=np.concatenate([e4, pad]),
                        E_plate=np.concatenate([ep, pad]),
-                       locked=np.concatenate([locked, np.zeros(len(pad), bool)]))
+                       locked=np.concatenate([locked, nopad]),
+                       hides_collision=np.concatenate([flagged, nopad]))
     e5, e5p = mean_energy(dtau, mass, g), time_average(ep, dtau)
+    e5c = mean_energy(np.diff(new_times), mass, g)
+    false_rate = float(info["false_rate"])
     duration = rec.duration
     setting = {
         "step": step, "file": str(row["file"]), "direction": row.get("direction", "none"),
@@ -74,11 +184,38 @@ def analyse_recording(row, step, params, eps, g=G, *, chunk_rows=CHUNK_ROWS):
         "E_locked_plate_u": (time_average(ep[locked], dtau[locked]) / unit if k else np.nan),
         "E_k_u": energy_k(k, eps, gamma) if k else np.nan,
         "gamma_k": gamma_k(k, eps) if k else np.nan,
+        "pulse_polarity": info["polarity"], "n_harmonics": info["n_harmonics"],
+        "harmonics": ",".join(str(h) for h in info["harmonics"]),
+        "ring_frequency": f_t, "ring_decay": tau_t, "calibration": source_label,
+        "calibration_pulses": (cal or {}).get("n_pulses", 0),
+        "threshold_amplitude": a_thr, "median_amplitude": float(np.median(amps)) if len(amps)
+        else np.nan,
+        "n_injected": len(inj["amplitude"]), "detection_efficiency": eff_median,
+        "efficiency_observed": eff_observed,
+        "injection_timing_mean_s": float(terr.mean()) if len(terr) else np.nan,
+        "injection_timing_std_s": float(terr.std()) if len(terr) else np.nan,
+        "false_rate": false_rate, "n_wrong_sign": info["n_wrong_sign"],
+        "lost_fraction": lost, "lost_fraction_efficiency": lost_eff,
+        "lost_fraction_flights": lost_flights, "n_flights_hiding": int(flagged.sum()),
+        "n_collisions_put_back": int(n_ins),
+        "mean_E_eq5_corrected": e5c, "mean_E_eq5_corrected_u": e5c / unit,
+        "quality": quality_verdict(eff_median, false_rate, lost),
     }
     return events, setting
 
 
-def analyse_recordings(manifest, params, eps, g=G):
+def pooled_calibration(calibrations):
+    """The median ring frequency and decay of the recordings that calibrated (None if none
+    did), for the recordings that could not (too few pulses)."""
+    ok = [c for c in calibrations if c is not None]
+    if not ok:
+        return None
+    return {"ring_frequency": float(np.median([c["ring_frequency"] for c in ok])),
+            "ring_decay": float(np.median([c["ring_decay"] for c in ok])),
+            "n_pulses": int(sum(c["n_pulses"] for c in ok))}
+
+
+def analyse_recordings(manifest, params, eps, g=G, *, seed=0, injections=None):
     """Detect the collisions of every recording of ``manifest`` and compute the energies.
 
     Parameters
@@ -89,21 +226,39 @@ def analyse_recordings(manifest, params, eps, g=G):
     params : mapping
         The config's ``detect`` section (see ``detect.detect_collisions`` and
         ``recordings.open_recording``: min_samples_per_period, time_tolerance; also
-        pickup_polarity, lock_tolerance, lock_fraction).
+        pickup_polarity, lock_tolerance, lock_fraction, inject_pulses, match_tolerance).
     eps : float
-        Restitution coefficient, for E_k and Gamma_k of Eq. (6) only.
+        Restitution coefficient: E_k and Gamma_k of Eq. (6), the impact law of the lost-impact
+        test (``energy.lost_impacts``).
+    seed : int
+        The config seed of the injections.
+    injections : list or None
+        Receives one table of injections per recording.
+
+    Without ``template_frequency`` and ``template_decay`` in ``params``, each recording is
+    calibrated from its own pulses (``calibrate``); those with too few take the median of the
+    others' calibrations (column calibration = 'pooled').
 
     Returns
     -------
     (events, settings) : DataFrames. ``events``: one row per detected collision with the flight
-    that follows it (delta_tau_s, E_eq4 by Eq. (4), E_plate with the plate position).
-    ``settings``: one row per recording with <E> by Eq. (5) (mean_E_eq5), with the plate
-    position (mean_E_plate), both also in units of m g^2 / omega^2 (suffix _u), the locked
-    mode and E_k of Eq. (6).
+    that follows it (delta_tau_s, E_eq4 by Eq. (4), E_plate with the plate position,
+    hides_collision). ``settings``: one row per recording with <E> by Eq. (5) (mean_E_eq5),
+    with the plate position (mean_E_plate), both also in units of m g^2 / omega^2 (suffix
+    _u), the locked mode and E_k of Eq. (6), the calibration, the measured efficiency, false
+    rate and lost fraction, <E> with the lost collisions put back, and the quality verdict.
     """
+    rows_in = manifest.to_dict("records")
+    cals = [None] * len(rows_in)
+    if not _template_known(params):
+        cals = [calibrate_recording(row, params) for row in rows_in]
+    pooled = pooled_calibration(cals)
     all_events, rows = [], []
-    for i, row in enumerate(manifest.to_dict("records")):
-        ev, setting = analyse_recording(row, int(row.get("step", i)), params, eps, g)
+    for i, row in enumerate(rows_in):
+        cal, label = (cals[i], "recording") if cals[i] is not None else (pooled, "pooled")
+        ev, setting = analyse_recording(row, int(row.get("step", i)), params, eps, g,
+                                        calibration=cal, calibration_source=label, seed=seed,
+                                        injections=injections)
         all_events.append(ev)
         rows.append(setting)
     events = pd.concat(all_events, ignore_index=True) if all_events else pd.DataFrame()
@@ -111,9 +266,14 @@ def analyse_recordings(manifest, params, eps, g=G):
     return events[cols], pd.DataFrame(rows)
 
 
-def run_analysis(*, manifest, params, eps, g, events, settings):
+def run_analysis(*, manifest, params, eps, g, events, settings, seed=0, injections=None):
     """Analyse the recordings listed in the ``manifest`` CSV; write the ``events`` and
-    per-setting ``settings`` tables (Parquet). Reads no ground truth."""
-    ev, st = analyse_recordings(pd.read_csv(manifest), params, eps, g)
+    per-setting ``settings`` tables (Parquet) and, given a path, the ``injections`` table.
+    Reads no ground truth."""
+    inj = []
+    ev, st = analyse_recordings(pd.read_csv(manifest), params, eps, g, seed=seed,
+                                injections=inj)
     write_table(ev, events)
     write_table(st, settings)
+    if injections is not None:
+        write_table(pd.concat(inj, ignore_index=True) if inj else pd.DataFrame(), injections)

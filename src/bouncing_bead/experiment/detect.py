@@ -37,18 +37,37 @@ import pandas as pd
 from scipy.signal import fftconvolve, find_peaks
 
 MAD_TO_SIGMA = 1.4826
+MAX_HARMONICS = 20
+"""Most harmonics of nu searched for in the pickup with n_harmonics = 'auto' (below 0.45 fs)."""
+HARMONIC_SIGNIFICANCE = 5.0
+"""With n_harmonics = 'auto', a harmonic is removed if its fitted (cos, sin) pair is this many
+standard errors from 0 (Wald statistic > 25; white noise alone: once in 270 000 times)."""
 
 
 # ------------------------------------------------------------------------------------------
 # Pickup removal, matched filter, timing
 # ------------------------------------------------------------------------------------------
-def pickup_design(t, nu, n_harmonics=3):
-    """Design matrix [1, cos(h omega t), sin(h omega t)], h = 1..n_harmonics, shape (n, 2H+1)."""
+def pickup_design(t, nu, n_harmonics=3, harmonics=None):
+    """Design matrix [1, cos(h omega t), sin(h omega t)], h = 1..n_harmonics (or the listed
+    ``harmonics``), shape (n, 2H+1). The h-th harmonic is the h-th power of exp(i omega t)
+    (a product per harmonic instead of two trigonometric functions)."""
     w = 2.0 * math.pi * nu
-    cols = [np.ones_like(t)]
-    for h in range(1, n_harmonics + 1):
-        cols += [np.cos(h * w * t), np.sin(h * w * t)]
-    return np.stack(cols, axis=1)
+    hs = list(range(1, n_harmonics + 1)) if harmonics is None else list(harmonics)
+    t = np.asarray(t, dtype=float)
+    out = np.empty((len(t), 2 * len(hs) + 1), order="F")  # columns written whole
+    out[:, 0] = 1.0
+    if not hs:
+        return out
+    z1 = np.exp(1j * w * t)
+    zh, h_now = np.ones_like(z1), 0
+    for j, h in enumerate(sorted(hs)):
+        while h_now < h:
+            zh *= z1
+            h_now += 1
+            if h_now % 16 == 0:  # renormalise against the drift of the repeated product
+                zh /= np.abs(zh)
+        out[:, 2 * j + 1], out[:, 2 * j + 2] = zh.real, zh.imag
+    return out
 
 
 def remove_pickup(x, design, mask=None):
@@ -197,9 +216,10 @@ def _windows(chunks, pad):
 
 
 def _template(fs, frequency, decay, n_decays):
-    """The sampled ringing, of unit norm (``template_length`` samples)."""
+    """The sampled ringing less its mean, of unit norm (``template_length`` samples)."""
     length = template_length(fs, decay, n_decays)
     tmpl = ring_template(np.arange(length) / fs, frequency, decay)
+    tmpl = tmpl - tmpl.mean()  # zero mean: blind to an offset, a slow baseline
     return tmpl / np.linalg.norm(tmpl)
 
 
@@ -227,6 +247,163 @@ def _select_by_distance(peaks, heights, distance):
     return keep
 
 
+def _running_baseline(x, w0, n, width):
+    """The running mean of ``width`` consecutive samples centred on each sample of the buffer
+    ``x`` (global samples w0 + [0, len(x)) of a recording of ``n``), the window slid inwards at
+    the ends of the recording (and of the buffer), so that it always spans ``width`` samples."""
+    width = min(int(width), n, len(x))
+    if width <= 1:
+        return np.zeros_like(x)
+    cs = np.concatenate([[0.0], np.cumsum(x - x[0])])
+    g = w0 + np.arange(len(x))
+    start = np.clip(np.clip(g - width // 2, 0, n - width) - w0, 0, len(x) - width)
+    return x[0] + (cs[start + width] - cs[start]) / width
+
+
+def resolve_harmonics(value, nu, fs):
+    """The harmonics searched: ``n_harmonics`` = an integer >= 1 (exactly 1..n), or 'auto'
+    (1..``MAX_HARMONICS``, below 0.45 fs, kept where significant). Returns (h_max, auto)."""
+    nyq = max(int(math.floor(0.45 * fs / nu)), 1)
+    if isinstance(value, str):
+        if value.strip().lower() != "auto":
+            raise ValueError(f"n_harmonics must be 'auto' or a whole number >= 1, got {value!r}")
+        return min(MAX_HARMONICS, nyq), True
+    if isinstance(value, bool) or not float(value).is_integer() or int(value) < 1:
+        raise ValueError(f"n_harmonics must be 'auto' or a whole number >= 1, got {value!r}")
+    if int(value) * nu >= fs / 2:
+        raise ValueError(f"n_harmonics {int(value)} x nu = {int(value) * nu:g} Hz is above the "
+                         f"Nyquist frequency {fs / 2:g} Hz")
+    return int(value), False
+
+
+def pickup_columns(harmonics):
+    """Columns of ``pickup_design(t, nu, max(harmonics))`` of the ``harmonics`` (and the
+    offset)."""
+    cols = [0]
+    for h in harmonics:
+        cols += [2 * h - 1, 2 * h]
+    return np.array(cols)
+
+
+class Detector:
+    """The detector of one recording: its template, its baseline and pickup model, and the
+    chunked pass that gives out the residual and the matched-filter output window by window
+    (``windows``). Built by ``detect_in_chunks``; ``efficiency`` reuses it for the injections.
+    """
+
+    def __init__(self, source, nu, params):
+        self.source, self.nu = source, float(nu)
+        self.fs, self.t0, self.n = float(source.fs), float(source.t0), int(source.n)
+        fs = self.fs
+        self.f_t, self.tau_t = _template_values(params)
+        if self.f_t >= fs / 2:
+            raise ValueError(f"template_frequency {self.f_t:g} Hz is above the Nyquist "
+                             f"frequency {fs / 2:g} Hz")
+        self.h_max, self.auto_harmonics = resolve_harmonics(params["n_harmonics"], nu, fs)
+        self.harmonics = list(range(1, self.h_max + 1))
+        self.thr_sigma = float(params["threshold_sigma"])
+        self.dead = max(int(round(float(params["dead_time"]) * fs)), 1)
+        self.tmpl = _template(fs, self.f_t, self.tau_t, float(params["template_decays"]))
+        self.length = len(self.tmpl)
+        periods = float(params.get("baseline_periods", 1.0))
+        if periods < 0:
+            raise ValueError(f"baseline_periods must be >= 0, got {periods:g}")
+        self.width = int(round(periods * fs / nu)) if periods > 0 else 0
+        self.context = self.dead + 2 * self.length + 8  # one side of an injection's window
+        self.pad = max(2 * self.length + 4, self.context) + 2 * self.width
+        self.coef = None
+
+    def design(self, t, full=False):
+        """The pickup design of the harmonics in use (``full``: of all 1..h_max)."""
+        return pickup_design(t - self.t0, self.nu,
+                             harmonics=range(1, self.h_max + 1) if full else self.harmonics)
+
+    def baseline_removed(self, w0, x):
+        if self.width <= 1:
+            return x
+        b = _running_baseline(x, w0, self.n, self.width)
+        return x - _running_baseline(b, w0, self.n, self.width)
+
+    def windows(self, with_filter=True, full=False):
+        """(w0, y, d, r, c, lo, hi) per window: y the signal less its baseline, d the pickup
+        design (``full``: of all the harmonics searched), r the residual y - pickup, c its
+        matched-filter output (None without ``with_filter``), the core [lo, hi)."""
+        cols = pickup_columns(self.harmonics) if full else None
+        for w0, t, x, lo, hi in _windows(self.source.chunks(), self.pad):
+            y = self.baseline_removed(w0, x)
+            d = self.design(t, full)
+            if self.coef is None:
+                yield w0, y, d, None, None, lo, hi
+                continue
+            r = y - (d[:, cols] if full else d) @ self.coef
+            yield w0, y, d, r, (_correlate(r, self.tmpl) if with_filter else None), lo, hi
+
+    def fit_pickup(self):
+        """Pass 1: the least-squares pickup of the baseline-removed signal, all samples, with
+        the first (at most 3) harmonics when n_harmonics = 'auto' (``select_harmonics`` then
+        chooses them without the pulses)."""
+        if self.auto_harmonics:
+            self.harmonics = list(range(1, min(3, self.h_max) + 1))
+        ne = NormalEquations(2 * len(self.harmonics) + 1)
+        for _, y, d, _, _, lo, hi in self.windows():
+            ne.add(d[lo:hi], y[lo:hi])
+        self.coef = ne.solve()
+        return self.coef
+
+    def select_harmonics(self, ne, yy, n_used):
+        """n_harmonics = 'auto': from the normal equations ``ne`` of all the searched
+        harmonics on the samples away from the pulses (``yy``: their sum of squares,
+        ``n_used``: their number), keep the harmonics whose (cos, sin) pair differs from 0 by
+        more than ``HARMONIC_SIGNIFICANCE`` standard errors (Wald test with the fit's own
+        covariance: a harmonic that the pulse masks leave undetermined is not significant),
+        the fundamental always; set the coefficients of the kept ones. Without 'auto', the
+        fit of the configured ones."""
+        coef = ne.solve()
+        if self.auto_harmonics:
+            var = max(yy - float(coef @ ne.dty), 0.0) / max(n_used - len(coef), 1)
+            cov = var * np.linalg.inv(ne.dtd)
+            keep = []
+            for h in range(1, self.h_max + 1):
+                j = [2 * h - 1, 2 * h]
+                b = coef[j]
+                wald = float(b @ np.linalg.solve(cov[np.ix_(j, j)], b)) if var > 0 else np.inf
+                if h == 1 or wald > HARMONIC_SIGNIFICANCE**2:
+                    keep.append(h)
+            cols = pickup_columns(keep)
+            coef = np.linalg.solve(ne.dtd[np.ix_(cols, cols)], ne.dty[cols])
+            self.harmonics = keep
+        self.coef = coef
+        return coef
+
+
+def _template_values(params):
+    f_t, tau_t = params.get("template_frequency"), params.get("template_decay")
+    if f_t is None or tau_t is None:
+        raise ValueError("template_frequency and template_decay are not known: calibrate them "
+                         "from the recording (calibrate.calibrate_in_chunks) or set them")
+    return float(f_t), float(tau_t)
+
+
+def _decide(peaks, height, onset, amp, threshold, dead, env):
+    """The detector's rules on candidate maxima (sorted by sample): the threshold, the dead
+    time (the larger wins) and the side-lobe veto. Returns the mask of the kept ones."""
+    keep = height >= threshold
+    idx = np.flatnonzero(keep)
+    sel = _select_by_distance(peaks[idx], height[idx], dead)
+    idx = idx[sel]
+    p, h = peaks[idx], height[idx]
+    ok = np.ones(len(idx), dtype=bool)
+    for i in range(len(idx)):  # drop maxima that a larger neighbour's side lobes explain
+        for j in (i - 1, i + 1):
+            if 0 <= j < len(idx):
+                lag = abs(int(p[j]) - int(p[i]))
+                if lag < len(env) and h[j] > h[i] and 2.0 * h[j] * env[lag] > h[i]:
+                    ok[i] = False
+    out = np.zeros(len(peaks), dtype=bool)
+    out[idx[ok]] = True
+    return out
+
+
 def detect_collisions(t, x, nu, fs, params, *, chunk_rows=None, sigma_sample=SIGMA_SAMPLE):
     """Collision times detected in one recording held in memory.
 
@@ -237,17 +414,21 @@ def detect_collisions(t, x, nu, fs, params, *, chunk_rows=None, sigma_sample=SIG
     nu, fs : float
         Drive frequency and sampling rate (Hz).
     params : mapping
-        n_harmonics, threshold_sigma, dead_time (s), template_frequency (Hz),
-        template_decay (s), template_decays (template length in decays).
+        n_harmonics ('auto' or an integer), threshold_sigma, dead_time (s),
+        template_frequency (Hz), template_decay (s) (None: calibrated from the recording,
+        ``calibrate``), template_decays (template length in decays), baseline_periods,
+        pulse_polarity ('auto', +1 or -1).
     chunk_rows, sigma_sample : int
         Processed in chunks of this many samples (default: one chunk); see
         ``detect_in_chunks``.
 
     Returns
     -------
-    (events, info): DataFrame with time_s (onset), amplitude (V), snr; dict with sigma (V),
-    threshold (V), the pickup's fundamental coefficients (a1, b1) and the time origin t0 of
-    their phase (the first sample).
+    (events, info): DataFrame with time_s (onset), amplitude (V, > 0 in the pulses'
+    polarity), snr; dict with sigma (V), threshold (V), the pickup's fundamental coefficients
+    (a1, b1), the time origin t0 of their phase (the first sample), the pulse polarity, the
+    harmonics removed, the template used and the false-detection estimate (see
+    ``detect_in_chunks``).
     """
     return detect_in_chunks(ArraySource(t, x, fs, chunk_rows), nu, params,
                             sigma_sample=sigma_sample)
@@ -258,98 +439,119 @@ def detect_in_chunks(source, nu, params, *, sigma_sample=SIGMA_SAMPLE):
     its length: ``source`` is a ``recordings.Recording`` (a file) or an ``ArraySource``
     (attributes n, t0, fs; ``chunks()`` -> consecutive (start, t, x)), read in four passes:
 
-    1. the normal equations of the pickup fit, all samples;
+    1. the normal equations of the pickup fit, all samples (``Detector.fit_pickup``);
     2. the matched filter's noise sigma (median absolute deviation of a ``StrideSample`` of
        ``sigma_sample`` outputs: all of them in a recording of up to that many samples);
     3. the normal equations of the refit without the samples near candidate pulses (those
-       above the threshold of pass 2), and which they are;
-    4. the noise sigma after the refit, and every local maximum of the filter output above
-       half the threshold of pass 2 with its sub-sample onset.
+       whose output exceeds the threshold of pass 2 in either sign), and which they are;
+    4. the noise sigma after the refit, and every local maximum of +c and of -c above half the
+       threshold of pass 2 with its sub-sample onset.
 
-    The threshold, the dead time and the side-lobe veto are then applied to those maxima, as
-    ``scipy.signal.find_peaks`` applies them to the whole output. Each chunk is processed with
-    the context of 2 template lengths + 4 samples on either side, so that no sample near a
-    chunk's edge sees a different filter output than it would in one piece.
+    The threshold, the dead time and the side-lobe veto are then applied to the maxima of each
+    sign, as ``scipy.signal.find_peaks`` applies them to the whole output. The pulses'
+    polarity is ``pulse_polarity`` or, with 'auto', the sign whose detections have the larger
+    summed height (a pulse's first lobe is its largest, so a pulse of one sign also gives a
+    smaller maximum of the other half a ring period later). The detections of the other sign
+    farther than a dead time + a template length from every kept pulse are noise (the
+    sensor's pulses have one sign, the noise both): their number is the false-detection
+    estimate (``n_wrong_sign``; ``false_rate`` = n_wrong_sign / max(n detected, 1)).
+
+    Each chunk is processed with enough context on either side (the baseline's width and 2
+    template lengths) that no sample near a chunk's edge sees a different filter output than
+    it would in one piece. ``info['detector']`` is the ``Detector`` (for the injections).
     """
-    fs, t0 = float(source.fs), float(source.t0)
-    f_t, tau_t = float(params["template_frequency"]), float(params["template_decay"])
-    if f_t >= fs / 2:
-        raise ValueError(f"template_frequency {f_t:g} Hz is above the Nyquist frequency "
-                         f"{fs / 2:g} Hz")
-    n_h = int(params["n_harmonics"])
-    thr_sigma = float(params["threshold_sigma"])
-    dead = max(int(round(float(params["dead_time"]) * fs)), 1)
-    tmpl = _template(fs, f_t, tau_t, float(params["template_decays"]))
-    length = len(tmpl)
-    pad = 2 * length + 4
+    if params.get("template_frequency") is None or params.get("template_decay") is None:
+        from .calibrate import calibrate_in_chunks  # calibrate imports this module
 
-    def design(t):
-        return pickup_design(t - t0, nu, n_h)
-
-    def filtered(coef):
-        for w0, t, x, lo, hi in _windows(source.chunks(), pad):
-            d = design(t)
-            r = x - d @ coef
-            yield w0, x, d, r, _correlate(r, tmpl), lo, hi
-
+        cal = calibrate_in_chunks(source, nu, params)
+        if cal is None:
+            raise ValueError("the sensor's ringing cannot be calibrated from this recording "
+                             "(too few strong isolated pulses): set template_frequency and "
+                             "template_decay")
+        params = {**params, "template_frequency": cal["ring_frequency"],
+                  "template_decay": cal["ring_decay"]}
+    det = Detector(source, nu, params)
+    fs, t0 = det.fs, det.t0
+    thr_sigma, length, tmpl = det.thr_sigma, det.length, det.tmpl
+    pol_param = params.get("pulse_polarity", "auto")
+    if pol_param not in ("auto", 1, -1, 1.0, -1.0):
+        raise ValueError(f"pulse_polarity must be 'auto', 1 or -1, got {pol_param!r}")
     # 1. the pickup fitted to all samples
-    ne = NormalEquations(2 * n_h + 1)
-    for _, t, x in source.chunks():
-        ne.add(design(t), x)
-    coef = ne.solve()
+    det.fit_pickup()
+    n_coef = len(det.coef)
     # 2. the noise sigma of the matched filter
     sample = StrideSample(sigma_sample)
-    for w0, _, _, _, c, lo, hi in filtered(coef):
+    for w0, _, _, _, c, lo, hi in det.windows():
         sample.add(w0 + lo, c[lo:hi])
     sigma = sample.mad_sigma()
-    # 3. refit the pickup without the samples near candidate pulses (within a template length
-    # of an output above the threshold), then filter again
-    ne, n_near = NormalEquations(2 * n_h + 1), 0
-    for _, x, d, _, c, lo, hi in filtered(coef):
-        above = np.concatenate([[0], np.cumsum(c > thr_sigma * sigma)])
+    # 3. refit the pickup without the samples near candidate pulses (from a template length
+    # before an output above the threshold to a dead time + a template length after it: the
+    # ringing), choosing the harmonics (n_harmonics = 'auto'), then filter again
+    full = det.auto_harmonics
+    ne = NormalEquations(2 * det.h_max + 1 if full else n_coef)
+    n_near, yy = 0, 0.0
+    for _, y, d, _, c, lo, hi in det.windows(full=full):
+        above = np.concatenate([[0], np.cumsum(np.abs(c) > thr_sigma * sigma)])
         i = np.arange(lo, hi)
-        near = above[np.minimum(i + length + 1, len(c))] > above[np.maximum(i - length, 0)]
+        near = above[np.minimum(i + length + 1, len(c))] > \
+            above[np.maximum(i - length - det.dead, 0)]
         n_near += int(near.sum())
-        ne.add(d[lo:hi][~near], x[lo:hi][~near])
+        ne.add(d[lo:hi][~near], y[lo:hi][~near])
+        yy += float(y[lo:hi][~near] @ y[lo:hi][~near])
     refit = n_near < 0.5 * source.n
     if refit:
-        coef = ne.solve()
+        det.select_harmonics(ne, yy, source.n - n_near)
     # 4. the sigma of the refit, and the maxima above half the threshold of pass 2 (all that
     # the threshold of the refit can keep unless the refit more than halves sigma)
     low = 0.5 * thr_sigma * sigma if refit else thr_sigma * max(sigma, 1e-12)
-    while True:
-        sample, found = StrideSample(sigma_sample), []
-        for w0, _, _, r, c, lo, hi in filtered(coef):
+    for _ in range(8):
+        sample, found = StrideSample(sigma_sample), {1: [], -1: []}
+        for w0, _, _, r, c, lo, hi in det.windows():
             if refit:
                 sample.add(w0 + lo, c[lo:hi])
-            pk, _ = find_peaks(c, height=low)
-            pk = pk[(pk >= lo) & (pk < hi)]
-            onset, amp = subsample_onsets(r, pk, fs, f_t, tau_t, length)
-            found.append((w0 + pk, c[pk], w0 + onset, amp))
+            for sign in (1, -1):
+                pk, _ = find_peaks(sign * c, height=low)
+                pk = pk[(pk >= lo) & (pk < hi)]
+                onset, amp = subsample_onsets(sign * r, pk, fs, det.f_t, det.tau_t, length)
+                found[sign].append((w0 + pk, sign * c[pk], w0 + onset, amp))
         final = max(sample.mad_sigma() if refit else sigma, 1e-12)
         if thr_sigma * final >= low:
             break
         low = thr_sigma * final  # the refit more than halved sigma: again, at its threshold
     sigma, threshold = final, thr_sigma * final
-    peaks, height, onset, amp = (np.concatenate([f[k] for f in found]) for k in range(4))
-    sel = height >= threshold
-    peaks, height, onset, amp = peaks[sel], height[sel], onset[sel], amp[sel]
-    sel = _select_by_distance(peaks, height, dead)
-    peaks, height, onset, amp = peaks[sel], height[sel], onset[sel], amp[sel]
     env = _side_lobe_envelope(tmpl)
-    keep = np.ones(len(peaks), dtype=bool)
-    for i, p in enumerate(peaks):  # drop maxima that a larger neighbour's side lobes explain
-        for j in (i - 1, i + 1):
-            if 0 <= j < len(peaks):
-                lag = abs(int(peaks[j]) - int(p))
-                if (lag < len(env) and height[j] > height[i]
-                        and 2.0 * height[j] * env[lag] > height[i]):
-                    keep[i] = False
+    kept = {}
+    for sign in (1, -1):
+        peaks, height, onset, amp = (np.concatenate([f[k] for f in found[sign]])
+                                     for k in range(4))
+        sel = _decide(peaks, height, onset, amp, threshold, det.dead, env)
+        kept[sign] = (peaks[sel], height[sel], onset[sel], amp[sel])
+    if pol_param == "auto":
+        polarity = 1 if kept[1][1].sum() >= kept[-1][1].sum() else -1
+    else:
+        polarity = int(pol_param)
+    peaks, height, onset, amp = kept[polarity]
+    other = kept[-polarity][0]
+    mask = det.dead + length
+    if len(peaks) and len(other):
+        j = np.clip(np.searchsorted(peaks, other), 1, len(peaks)) if len(peaks) > 1 else \
+            np.ones(len(other), int)
+        near = np.minimum(np.abs(other - peaks[j - 1]),
+                          np.abs(other - peaks[np.minimum(j, len(peaks) - 1)]))
+        n_wrong = int(np.sum(near > mask))
+    else:
+        n_wrong = len(other)
     events = pd.DataFrame({
-        "time_s": t0 + onset[keep] / fs,
-        "amplitude": amp[keep],
-        "snr": height[keep] / sigma,
+        "time_s": t0 + onset / fs,
+        "amplitude": amp,
+        "snr": height / sigma,
     })
+    coef = det.coef
     info = {"sigma": float(sigma), "threshold": float(threshold), "t0": t0,
-            "pickup_a1": float(coef[1]), "pickup_b1": float(coef[2])}
+            "pickup_a1": float(coef[1]), "pickup_b1": float(coef[2]),
+            "polarity": polarity, "harmonics": list(det.harmonics),
+            "n_harmonics": int(max(det.harmonics)),
+            "template_frequency": det.f_t, "template_decay": det.tau_t,
+            "n_wrong_sign": n_wrong, "false_rate": n_wrong / max(len(peaks), 1),
+            "onset_samples": onset, "detector": det}
     return events, info

@@ -97,3 +97,112 @@ def locked_mode(delta_tau, nu, tol=0.02, min_fraction=0.9):
     mask = on & (k_n == k)
     fraction = float(dtau[mask].sum() / dtau.sum())
     return (k if fraction >= min_fraction else 0), fraction, mask
+
+
+# ------------------------------------------------------------------------------------------
+# Lost impacts: flights that hide a missed collision
+# ------------------------------------------------------------------------------------------
+MAX_INSERTED = 8
+"""Most missed collisions reconstructed inside one flight."""
+
+
+def _plate(nu, amplitude_m, phase_a, phase_b):
+    """z(t), z'(t) of the plate z = amplitude (phase_a cos(omega t) + phase_b sin(omega t))."""
+    w = 2.0 * math.pi * nu
+
+    def z(t):
+        return amplitude_m * (phase_a * np.cos(w * t) + phase_b * np.sin(w * t))
+
+    def u(t):
+        return amplitude_m * w * (-phase_a * np.sin(w * t) + phase_b * np.cos(w * t))
+
+    return z, u
+
+
+def lost_impacts(times, nu, amplitude_m, phase_a, phase_b, eps, g=G, *, locked_k=0,
+                 lock_tolerance=0.02, rel_tol=0.25, abs_tol=0.02):
+    """Flights that hide missed collisions, and the flights with those collisions put back.
+
+    ``times`` (s, the detected collisions, on the clock of the plate z(t) = A (phase_a
+    cos(omega t) + phase_b sin(omega t)), phase_a^2 + phase_b^2 = 1, ``energy.plate_position``)
+    give flights that leave and land on the plate. Two tests:
+
+    * locked on k (``locked_k`` > 0): a flight of m k / nu (|Delta_tau nu - m k| <
+      ``lock_tolerance``, m >= 2) is m flights of the mode, m - 1 collisions lost; it is split
+      into m equal flights;
+    * the impact law (restitution ``eps``): the take-off velocity of flight n, from its
+      duration and the plate positions, must be v_n = (1 + eps) u_n - eps w_{n-1}, w_{n-1} the
+      landing velocity of flight n - 1 and u_n the plate's velocity. A flight that takes off
+      faster than that by more than ``rel_tol`` x (1 + eps) |w_{n-1} - u_n| + ``abs_tol`` x
+      A omega flew through a collision that was not detected: from tau_n with the predicted
+      velocity the bead meets the plate at tau*, where the collision is put back (and again
+      with the impact law, at most ``MAX_INSERTED`` times, while the reconstructed bead
+      meets the plate before tau_{n+1}).
+
+    Returns (flagged, inserted, new_times): the flights (bool per flight) found to hide a
+    collision, the number of collisions put back, and the collision times with them.
+    """
+    times = np.asarray(times, dtype=float)
+    nf = max(len(times) - 1, 0)
+    flagged = np.zeros(nf, bool)
+    if nf == 0:
+        return flagged, 0, times
+    z, u = _plate(nu, amplitude_m, phase_a, phase_b)
+    dtau = np.diff(times)
+    zt, ut = z(times), u(times)
+    v = np.diff(zt) / dtau + 0.5 * g * dtau  # take-off velocity of each flight
+    w = v - g * dtau  # landing velocity
+    extra = {}
+    if locked_k:
+        m = np.rint(dtau * nu / locked_k).astype(int)
+        lock = (m >= 2) & (np.abs(dtau * nu - m * locked_k) < lock_tolerance)
+        for i in np.flatnonzero(lock):
+            flagged[i] = True
+            extra[i] = list(times[i] + dtau[i] * np.arange(1, m[i]) / m[i])
+    aw = amplitude_m * 2.0 * math.pi * nu
+    for i in range(1, nf):
+        if flagged[i]:
+            continue
+        v_pred = (1.0 + eps) * ut[i] - eps * w[i - 1]
+        scale = (1.0 + eps) * abs(w[i - 1] - ut[i])
+        if v[i] - v_pred <= rel_tol * scale + abs_tol * aw or v_pred <= ut[i]:
+            continue
+        flagged[i] = True
+        ins, t_now, v_now = [], times[i], v_pred
+        for _ in range(MAX_INSERTED):
+            t_hit = _first_landing(t_now, z(t_now), v_now, times[i + 1], z, g, nu)
+            if t_hit is None:
+                break
+            ins.append(t_hit)
+            w_hit = v_now - g * (t_hit - t_now)
+            v_now = (1.0 + eps) * u(t_hit) - eps * w_hit
+            t_now = t_hit
+            if v_now <= u(t_hit):
+                break
+        if ins:
+            extra[i] = ins
+    new = np.sort(np.concatenate([times] + [np.asarray(e, float) for e in extra.values()]))
+    return flagged, len(new) - len(times), new
+
+
+def _first_landing(t0, z0, v0, t_end, z, g, nu, step_fraction=0.005):
+    """The first time in (t0, t_end - 2 % of the flight) when the bead thrown from z0 at t0
+    with v0 meets the plate z(t) from above, to 1e-9 s; None if it does not."""
+    span = t_end - t0
+    n = int(min(max(span * nu / step_fraction, 16), 20000))
+    s = np.linspace(0.0, span, n + 1)[1:]
+    gap = z0 + v0 * s - 0.5 * g * s**2 - z(t0 + s)
+    below = np.flatnonzero((gap < 0) & (s < 0.98 * span) & (s > 1e-3 * span))
+    if not len(below):
+        return None
+    j = int(below[0])
+    lo, hi = (s[j - 1] if j > 0 else 0.0), s[j]
+    for _ in range(60):  # bisection to 1e-9 s at most 60 halvings
+        if hi - lo < 1e-9:
+            break
+        mid = 0.5 * (lo + hi)
+        if z0 + v0 * mid - 0.5 * g * mid**2 - z(t0 + mid) < 0:
+            hi = mid
+        else:
+            lo = mid
+    return t0 + hi

@@ -216,8 +216,9 @@ def run_ramp(*, config, recordings, manifest, truth_collisions, truth_settings,
                                               seed=substream_seed(seed, RAMP_RECORD_STREAM))
         gamma_prev = row.gamma
         rng = np.random.default_rng(setting_seed(config["seed"], row.step, row.gamma))
+        speeds = (coll["v_after"] - coll["v_before"]).to_numpy() / (1.0 + eps)
         t, x = sensor_signal(coll["time_s"], coll["impulse_Ns"], row.gamma, nu, phase0,
-                             sensor, ramp["duration"], rng)
+                             sensor, ramp["duration"], rng, speeds=speeds)
         write_recording(t, x, path)
         common = {"step": row.step, "direction": row.direction, "gamma": row.gamma}
         rows.append({"file": str(path), "nu": nu, **common,

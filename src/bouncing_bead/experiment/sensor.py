@@ -9,6 +9,16 @@ The signal is the sum of
   differences give the flight times of Eqs. (4) and (5);
 * white noise;
 quantised by the converter and clipped at its range.
+
+Realism (all off by default, so that the default recordings keep their meaning): a slow
+baseline drift (``drift_amplitude`` V at ``drift_frequency`` Hz, as charge amplifiers and
+thermal effects give), more pickup harmonics (``pickup_harmonics``: relative amplitudes of the
+3rd, 4th, ...), a second ringing mode (``ring2_frequency``, ``ring2_decay``,
+``ring2_amplitude`` relative to the first), and weaker pulses for slow impacts
+(``contact_time``): a Hertz contact lasts t_c = contact_time (v / 1 m/s)^(-1/5), v the impact
+speed, and a sensor that rings at f_r responds to the contact force's spectrum at f_r, which for
+a half-sine force of duration t_c is |cos(pi f_r t_c) / (1 - (2 f_r t_c)^2)| of its value for
+an instantaneous impulse: slow impacts (low Gamma) ring less.
 """
 
 from __future__ import annotations
@@ -18,7 +28,23 @@ import math
 import numpy as np
 
 
-def sensor_signal(collision_times, impulses, gamma, nu, phase0, sensor, duration, rng):
+def contact_factor(speed, ring_frequency, contact_time):
+    """The pulse amplitude of a Hertz contact of impact ``speed`` (m/s) relative to an
+    instantaneous impulse: |cos(pi f t_c) / (1 - (2 f t_c)^2)|, t_c = contact_time
+    (speed / 1 m/s)^(-1/5); 1 when ``contact_time`` is 0."""
+    speed = np.asarray(speed, dtype=float)
+    if contact_time <= 0:
+        return np.ones_like(speed)
+    tc = contact_time * np.maximum(speed, 1e-6) ** -0.2
+    x = 2.0 * ring_frequency * tc
+    den = 1.0 - x**2
+    near = np.abs(den) < 1e-9
+    return np.where(near, math.pi / 4.0,
+                    np.abs(np.cos(0.5 * math.pi * x) / np.where(near, 1.0, den)))
+
+
+def sensor_signal(collision_times, impulses, gamma, nu, phase0, sensor, duration, rng,
+                  speeds=None):
     """The digitised sensor signal (V) of one setting, sampled at sensor['sampling_rate'].
 
     Parameters
@@ -32,8 +58,13 @@ def sensor_signal(collision_times, impulses, gamma, nu, phase0, sensor, duration
         pickup_per_gamma (V: amplitude of the vibration pickup per unit Gamma),
         pickup_harmonic2 (relative amplitude of its second harmonic), noise_rms (V),
         adc_bits, adc_range (V: the converter spans [-range, +range)).
+        Realism (optional, off when absent or 0): drift_amplitude (V), drift_frequency (Hz),
+        pickup_harmonics (list: relative amplitudes of the 3rd, 4th, ... harmonics),
+        ring2_frequency (Hz), ring2_decay (s), ring2_amplitude (relative), contact_time (s).
     rng : numpy.random.Generator
         Source of the noise (seeded from the setting by the caller).
+    speeds : array_like or None
+        Impact speeds (m/s) of the collisions, for ``contact_time``.
 
     Returns
     -------
@@ -46,14 +77,25 @@ def sensor_signal(collision_times, impulses, gamma, nu, phase0, sensor, duration
     # pickup proportional to the plate acceleration z'' = -A omega^2 cos(theta)
     x = sensor["pickup_per_gamma"] * gamma * (
         -np.cos(theta) + sensor["pickup_harmonic2"] * np.cos(2.0 * theta + 0.3))
+    for h, rel in enumerate(sensor.get("pickup_harmonics") or [], start=3):
+        x += sensor["pickup_per_gamma"] * gamma * float(rel) * np.cos(h * theta + 0.3 * h)
+    if sensor.get("drift_amplitude", 0.0):
+        x += sensor["drift_amplitude"] * np.sin(
+            2.0 * math.pi * sensor.get("drift_frequency", 0.3) * t + 0.7)
     tau_r, f_r = float(sensor["ring_decay"]), float(sensor["ring_frequency"])
-    length = int(math.ceil(12.0 * tau_r * fs))
+    length = int(math.ceil(12.0 * max(tau_r, float(sensor.get("ring2_decay", 0.0))) * fs))
     times = np.asarray(collision_times, dtype=float)
     amps = sensor["gain"] * np.asarray(impulses, dtype=float)
+    if sensor.get("contact_time", 0.0) and speeds is not None:
+        amps = amps * contact_factor(speeds, f_r, sensor["contact_time"])
     first = np.ceil(times * fs).astype(np.int64)
     idx = first[:, None] + np.arange(length)[None, :]
     u = idx / fs - times[:, None]
     pulse = amps[:, None] * np.exp(-u / tau_r) * np.sin(2.0 * math.pi * f_r * u)
+    a2 = float(sensor.get("ring2_amplitude", 0.0))
+    if a2:
+        pulse += a2 * amps[:, None] * np.exp(-u / float(sensor["ring2_decay"])) * np.sin(
+            2.0 * math.pi * float(sensor["ring2_frequency"]) * u)
     keep = idx < n
     np.add.at(x, idx[keep], pulse[keep])
     x += rng.normal(0.0, sensor["noise_rms"], n)
