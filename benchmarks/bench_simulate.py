@@ -4,7 +4,8 @@
     uv run python benchmarks/bench_simulate.py --quick    # 10x fewer periods
 
 Reports, for each benchmark point of issue 2 (nu_c = 0, 10^6 plate periods): collisions per
-second and plate periods per second on one core; then the scaling of simulate_many over 1 and 2
+second and plate periods per second on one core; the cost per bead-bead renewal at
+nu_c / nu = 30, 300 and 1000 (and how many renewals one plate collision costs); then the scaling of simulate_many over 1 and 2
 threads; then the peak resident memory of a run at 10^5 and 10^7 periods (each in a fresh
 process), which must not grow with n_periods since averages are streamed.
 """
@@ -61,6 +62,19 @@ def main():
         dt, r = best_of(lambda g=gamma, e=eps: bb.simulate(g, e, n_periods=n_periods, seed=1), 3)
         print(f"{gamma:6.2f} {eps:5.2f} {r.n_collisions:11d} {dt:8.3f} "
               f"{r.n_collisions / dt / 1e6:8.2f} {(n_periods + 1000) / dt / 1e6:10.2f}")
+
+    # bead-bead renewals: at large nu_c nearly every event is a renewal (a phase and velocity
+    # draw, then the exact first contact of the new flight), so their cost sets the limit sweep's
+    print(f"\none core, bead-bead renewals (eps 0.88, gamma 1.5), 2e6 renewals (best of 3)")
+    print(f"{'nu_c/nu':>8} {'renewals':>10} {'collisions':>11} {'seconds':>8} {'ns/renewal':>11} "
+          f"{'renewals/collision':>19}")
+    for nu_c in (30.0, 300.0, 1000.0):
+        periods = int(2e6 / nu_c) // (10 if args.quick else 1)
+        dt, r = best_of(lambda n=nu_c, p=periods: bb.simulate(
+            1.5, 0.88, nu_c=n, n_periods=p, n_transient=0, seed=1, release_noise=1e-3), 3)
+        print(f"{nu_c:8g} {r.n_bead_events:10d} {r.n_collisions:11d} {dt:8.3f} "
+              f"{1e9 * dt / (r.n_bead_events + r.n_collisions):11.0f} "
+              f"{r.n_bead_events / max(r.n_collisions, 1):19.0f}")
 
     n_points = 16
     table = pd.DataFrame({

@@ -4,8 +4,9 @@
 
 Every number of the README's Results and Sticking-cycles sections comes from here: the
 constants beside the paper's, the sensitivity table, the convergence study of the regularised
-release, the deterministic release beside the regularised one, and the precision reached by
-the Fig. 1 points. Reads only; writes nothing.
+release, the deterministic release beside the regularised one, the precision reached by
+the Fig. 1 points, the tests of the paper's nu_c claims and the Fig. 3 thresholds against the
+orbit bounds. Reads only; writes nothing.
 """
 
 from __future__ import annotations
@@ -95,6 +96,70 @@ def precision(tables, config):
     return "\n".join(out)
 
 
+def claims(tables):
+    c = pd.read_csv(tables / "claims.csv")
+    lines = ["| the paper says | our test | what we find | verdict |", "|---|---|---|---|"]
+    lines += [f"| {r.claim} | {r.test} | {r.value} | {r.verdict} |" for r in c.itertuples()]
+    b = pd.read_csv(tables / "b_nu_c.csv")
+    lines += ["", "| nu_c / nu | b (95 % interval) | a | Gamma_s | a with b = b0 | "
+              "z of b vs nu_c = 0 | max residual of Eq. (3) |", "|---|---|---|---|---|---|---|"]
+    for r in b.itertuples():
+        lines.append(f"| {r.nu_c:g} | {r.b:.2f} [{r.b_ci_low:.2f}, {r.b_ci_high:.2f}] | "
+                     f"{r.a:.3f} [{r.a_ci_low:.3f}, {r.a_ci_high:.3f}] | {r.gamma_s:.3f} | "
+                     f"{r.a_b0:.3f} | {r.z_b_vs_nu_c0:.1f} | {100 * r.max_rel_residual:.1f} % |")
+    cl = pd.read_csv(tables / "limit_constants.csv")
+    lines += ["", "| quantity | nu_c -> oo (Markov chain) | simulation, largest nu_c | "
+              "random-phase estimate | paper |", "|---|---|---|---|---|"]
+    for r in cl.itertuples():
+        sim = (f"{r.simulation:.3f} [{r.sim_ci_low:.3f}, {r.sim_ci_high:.3f}]"
+               if r.simulation == r.simulation else "-")
+        rp = f"{r.random_phase:.3f}" if r.random_phase == r.random_phase else "-"
+        lines.append(f"| {r.quantity} | {r.limit:.3f} | {sim} | {rp} | "
+                     f"{r.paper_value:g} +- {r.paper_error:g} |")
+    lines.append(f"\nEq. (3) fits the limit to {100 * cl['limit_max_rel_residual'].iloc[0]:.1f} "
+                 f"% (largest residual); b0 = {cl['b0'].iloc[0]:.3f}.")
+    comp = pd.read_csv(tables / "limit_comparison.csv")
+    plat = pd.read_csv(tables / "limit_plateau.csv")
+    nus = sorted(comp["nu_c"].unique())
+    lines += ["", "| eps | plateau from nu_c / nu = | " + " | ".join(
+        f"nu_c = {n:g}: <H_b> / limit - 1, chi2 p" for n in nus) + " |",
+        "|---" * (len(nus) + 2) + "|"]
+    for eps, g in comp.groupby("eps"):
+        cells = []
+        for n in nus:
+            q = g[g["nu_c"] == n]
+            w = 1 / (q["sem_H"] / q["limit_H"]) ** 2
+            rel = (w * q["rel_diff"]).sum() / w.sum()
+            err = w.sum() ** -0.5
+            p = plat[(plat["eps"] == eps) & (plat["nu_c"] == n)]["p_value"].iloc[0]
+            cells.append(f"{100 * rel:+.1f} +- {100 * err:.1f} %, {p:.2g}")
+        start = plat[plat["eps"] == eps]["plateau_nu_c"].iloc[0]
+        lines.append(f"| {eps:g} | {start:g} | " + " | ".join(cells) + " |")
+    lines += ["", "| nu_c / nu | plate collisions per period: simulation / limit - 1 "
+              "(mean, max abs over the points) |", "|---|---|"]
+    for n in nus:
+        q = comp[comp["nu_c"] == n]["rate_rel_diff"]
+        lines.append(f"| {n:g} | {100 * q.mean():+.1f} %, {100 * q.abs().max():.1f} % |")
+    return "\n".join(lines)
+
+
+def thresholds(tables):
+    t = pd.read_csv(tables / "orbit_thresholds.csv")
+    r0 = t.iloc[0]
+    lines = [f"| threshold | paper's Gamma | orbit bound | eps it implies | bound at eps = "
+             f"{r0.eps_config:g} | bound at eps = {r0.eps_best:g} |", "|---|---|---|---|---|---|"]
+    for r in t.itertuples():
+        mark = lambda ok: " (reproduced)" if ok else ""  # noqa: E731
+        lines.append(f"| {r.threshold} ({r.direction}) | {r.paper_gamma:g} | k = {r.k}, "
+                     f"{r.bound} | {r.implied_eps:.3f} | {r.bound_at_eps_config:.3f}"
+                     f"{mark(r.reproduced_at_eps_config)} | {r.bound_at_eps_best:.3f}"
+                     f"{mark(r.reproduced_at_eps_best)} |")
+    lines.append(f"\nWithin {r0.tolerance:g} in Gamma: {int(t['reproduced_at_eps_config'].sum())}"
+                 f" of 4 at eps = {r0.eps_config:g}, {r0.n_reproduced_at_eps_best} of 4 at "
+                 f"eps = {r0.eps_best:g} (the most any eps reproduces).")
+    return "\n".join(lines)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("results", nargs="?", default="results", type=Path)
@@ -105,7 +170,9 @@ def main(argv=None):
     for title, text in (("Constants", constants(tables)), ("Sensitivity", sensitivity(tables)),
                         ("Convergence", convergence(tables)),
                         ("Deterministic release", deterministic(tables)),
-                        ("Precision", precision(tables, prov["config"]))):
+                        ("Precision", precision(tables, prov["config"])),
+                        ("nu_c claims", claims(tables)),
+                        ("Fig. 3 thresholds", thresholds(tables))):
         print(f"## {title}\n\n{text}\n")
 
 

@@ -91,6 +91,17 @@ def test_bead_bead_event_count_is_poisson():
     assert 1e-4 < stats.chi2.cdf(d, n_runs - 1) < 1 - 1e-4
 
 
+def test_renewals_do_not_make_sticks():
+    # The sticking cutoff is on the time between two bounces. A renewal is not a bounce: if it
+    # restarted that clock, every collision within the cutoff of a renewal would stick, a
+    # share 1 - exp(-nu_c cutoff / 2 pi) of them (80 % here, with an exaggerated cutoff). In
+    # the limit of frequent renewals sticking needs a chatter of bounces, which renewals break.
+    r = bb.simulate(1.5, 0.8, nu_c=1000.0, cutoff=1e-2, n_periods=500, n_transient=50, seed=3,
+                    release_noise=1e-3)
+    assert r.n_collisions > 100
+    assert r.n_sticks < 0.01 * r.n_collisions
+
+
 def test_mean_and_batch_sem_agree_with_a_replay_of_the_collisions():
     """Second method for the time average: integrate H_b piecewise from the recorded collisions
     (numpy, outside the kernel) and form the batch means by hand."""

@@ -12,7 +12,7 @@ import pytest
 import yaml
 
 import bouncing_bead as bb
-from bouncing_bead import pipeline
+from bouncing_bead import paper, pipeline
 from bouncing_bead.analysis import fit
 from tests.support import CI_CONFIG, ROOT, copy_project, snakemake
 
@@ -85,7 +85,8 @@ def test_constants_table_compares_every_constant_with_the_paper(ci_run):
 
 
 def test_figures_and_report_page_are_written(ci_run):
-    for name in ("fig1", "fig4", "fig5", "gamma_s_nu_c", "nu_c_star", "gamma_s_eps"):
+    for name in ("fig1", "fig4", "fig5", "gamma_s_nu_c", "nu_c_star", "gamma_s_eps", "b_nu_c",
+                 "renewal_limit"):
         png = ci_run / f"results/figures/{name}.png"
         head = png.read_bytes()[:24]
         assert head[:8] == b"\x89PNG\r\n\x1a\n"
@@ -94,6 +95,23 @@ def test_figures_and_report_page_are_written(ci_run):
         assert (ci_run / f"results/figures/{name}.pdf").read_bytes()[:4] == b"%PDF"
     html = (ci_run / "results/report/comparison.html").read_text()
     assert "Provenance" in html and "config_hash" in html
+
+
+def test_claims_cover_every_point_and_rate_of_the_collision_sweeps(ci_run):
+    tables = ci_run / "results/tables"
+    limit = pd.read_csv(tables / "renewal_limit.csv")
+    sweeps = [CI_CONFIG["sweeps"][s] for s in ("collisions", "limit")]
+    wanted = {(round(e, 9), round(g, 9)) for s in sweeps for e in s["eps"]
+              for g in pipeline.gamma_grid(s["gamma"])}
+    assert set(zip(limit["eps"].round(9), limit["gamma"].round(9), strict=True)) == wanted
+    assert (limit["se_H"] < 1e-3 * limit["mean_H"]).all() and (limit["mean_H"] > 0).all()
+    b = pd.read_csv(tables / "b_nu_c.csv")
+    assert sorted(b["nu_c"]) == sorted({n for s in sweeps for n in s["nu_c"]})
+    assert (b["b_ci_low"] <= b["b"]).all() and (b["b"] <= b["b_ci_high"]).all()
+    claims = pd.read_csv(tables / "claims.csv")
+    assert len(claims) == 4 and claims["verdict"].notna().all()
+    th = pd.read_csv(tables / "orbit_thresholds.csv")
+    assert list(th["threshold"]) == list(paper.THRESHOLDS)
 
 
 def test_second_run_has_nothing_to_do(ci_run):
@@ -161,6 +179,7 @@ def broken_config(tmp_path, edit):
         (lambda c: c["sweeps"]["free"]["gamma"].update(step="fine"), "step"),
         (lambda c: c["fit"].update(gamma_range=[2.0, 1.0]), "fit.gamma_range"),
         (lambda c: c["figures"].update(fig4_eps=0.33), "figures.fig4_eps"),
+        (lambda c: c["claims"].update(alpha=2.0), "alpha"),
     ],
 )
 def test_bad_config_stops_before_any_job_naming_the_key(project, tmp_path, edit, key):

@@ -653,8 +653,11 @@ def run_point(p, out, rec, control):
         else:
             h = h + (v - 0.5 * s / gamma) * s
             v = v_in
-        # flight time before this step's cut (window boundaries only: an event starts anew)
-        cut = cut + s if (kind < 0 and not stuck and not by_event) else 0.0
+        # flight time since the bead left the plate (by a bounce or a release), which the sticking
+        # cutoff is on: window boundaries and bead-bead renewals cut a flight without ending it
+        # (a renewal is not a bounce; resetting here made every collision within the cutoff of
+        # a renewal a stick, ~1.6 % of them at nu_c = 1000)
+        cut = cut + s if (kind < 0 and not stuck) else 0.0
         if kind >= 0:
             n_kind += 1
             if t >= t_w:
