@@ -5,9 +5,10 @@
 
 Reports, for each benchmark point of issue 2 (nu_c = 0, 10^6 plate periods): collisions per
 second and plate periods per second on one core; the cost per bead-bead renewal at
-nu_c / nu = 30, 300 and 1000 (and how many renewals one plate collision costs); then the scaling of simulate_many over 1 and 2
-threads; then the peak resident memory of a run at 10^5 and 10^7 periods (each in a fresh
-process), which must not grow with n_periods since averages are streamed.
+nu_c / nu = 30, 300 and 1000 (and how many renewals one plate collision costs); then the
+scaling of simulate_many over 1 and 2 threads; then the peak resident memory of a run at 10^5
+and 10^7 periods (each in a fresh process), which must not grow with n_periods since averages
+are streamed.
 """
 
 import argparse
@@ -65,7 +66,7 @@ def main():
 
     # bead-bead renewals: at large nu_c nearly every event is a renewal (a phase and velocity
     # draw, then the exact first contact of the new flight), so their cost sets the limit sweep's
-    print(f"\none core, bead-bead renewals (eps 0.88, gamma 1.5), 2e6 renewals (best of 3)")
+    print("\none core, bead-bead renewals (eps 0.88, gamma 1.5), 2e6 renewals (best of 3)")
     print(f"{'nu_c/nu':>8} {'renewals':>10} {'collisions':>11} {'seconds':>8} {'ns/renewal':>11} "
           f"{'renewals/collision':>19}")
     for nu_c in (30.0, 300.0, 1000.0):

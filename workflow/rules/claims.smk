@@ -17,11 +17,11 @@ rule renewal_limit:
         "results/logs/renewal_limit.log",
     benchmark:
         "results/benchmarks/renewal_limit.tsv"
+    conda:
+        CONDA_ENV
     resources:
         mem_mb=2000,
         runtime=30,
-    conda:
-        CONDA_ENV
     params:
         points=pipeline.limit_points(config),
     script:
@@ -48,11 +48,11 @@ rule claims:
         "results/logs/claims.log",
     benchmark:
         "results/benchmarks/claims.tsv"
+    conda:
+        CONDA_ENV
     resources:
         mem_mb=2000,
         runtime=30,
-    conda:
-        CONDA_ENV
     params:
         fit=config["fit"],
         claims=config["claims"],

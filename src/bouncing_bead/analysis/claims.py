@@ -27,8 +27,9 @@ CLAIM_SWEEPS = ("collisions", "limit")
 """The sweeps whose nu_c values enter b(nu_c), in this order of preference."""
 
 B_COLUMNS = ["nu_c", "sweep", "n_points", "b", "b_ci_low", "b_ci_high", "b_se", "a", "a_ci_low",
-             "a_ci_high", "gamma_s", "gamma_s_ci_low", "gamma_s_ci_high", "a_b0", "a_b0_ci_low",
-             "a_b0_ci_high", "gamma_s_b0", "z_b_vs_nu_c0", "max_rel_residual"]
+             "a_ci_high", "a_se", "gamma_s", "gamma_s_ci_low", "gamma_s_ci_high", "a_b0", "a_b0_ci_low",
+             "a_b0_ci_high", "gamma_s_b0", "z_b_vs_nu_c0", "max_rel_residual", "z_a_vs_limit",
+             "z_b_vs_limit"]
 
 
 def _ensembles(runs, choices, sweeps=CLAIM_SWEEPS):
@@ -114,9 +115,9 @@ def b_nu_c_table(runs, choices, n_boot, seed, confidence=0.95, b0=None, sweeps=C
             row[f"{k}_ci_low"], row[f"{k}_ci_high"] = (
                 (float(np.quantile(arr, q)), float(np.quantile(arr, 1 - q))) if ok
                 else (math.nan, math.nan))
-            if k == "b":  # robust: half the central 68 % (a resample can be degenerate)
-                row["b_se"] = (float(np.diff(np.quantile(arr, [0.15865, 0.84135]))[0] / 2)
-                               if ok else math.nan)
+            if k in ("a", "b"):  # robust: half the central 68 % (a resample can be degenerate)
+                row[f"{k}_se"] = (float(np.diff(np.quantile(arr, [0.15865, 0.84135]))[0] / 2)
+                                  if ok else math.nan)
         rows.append(row)
     table = pd.DataFrame(rows)
     zero = table.loc[table["nu_c"] == 0.0].iloc[0]
@@ -263,7 +264,19 @@ def limit_constants(limit, b_table, b0, a_star_fitted, choices):
     return t
 
 
-def claims_table(verdict_b, comparison, plateau, constants_limit, alpha, paper_sigmas=2.0):
+def constants_plateau(b_table, sigmas=3.0):
+    """The smallest nu_c from which on a and b (fitted with b free) are both within ``sigmas``
+    bootstrap errors of the limit's (columns z_a_vs_limit, z_b_vs_limit); NaN if none."""
+    t = b_table.sort_values("nu_c")
+    ok = ((t["z_a_vs_limit"].abs() <= sigmas) & (t["z_b_vs_limit"].abs() <= sigmas)).to_numpy()
+    for i in range(len(ok)):
+        if ok[i:].all():
+            return float(t["nu_c"].iloc[i])
+    return math.nan
+
+
+def claims_table(verdict_b, comparison, plateau, constants_limit, alpha, paper_sigmas=2.0,
+                 b_table=None):
     """The verdicts, one row per claim: claim, test, value, verdict."""
     rows = [{"claim": "b remains unchanged with nu_c (text below Eq. 7)",
              "test": f"chi^2 of b(nu_c) about its weighted mean, level {alpha:g}",
@@ -307,6 +320,15 @@ def claims_table(verdict_b, comparison, plateau, constants_limit, alpha, paper_s
                    f"{100 * at_top['rate_rel_diff'].abs().max():.1f} % in the plate "
                    "collision rate",
         "verdict": "limit reached" if np.isfinite(last.to_numpy()).all() else "not reached"})
+    if b_table is not None:
+        start = constants_plateau(b_table)
+        rows.append({
+            "claim": "a and b of Eq. (3) reach their nu_c >> nu_c* values",
+            "test": "a, b (fitted with b free) within 3 bootstrap errors of the limit's, from "
+                    "some nu_c on",
+            "value": (f"from nu_c = {start:g}" if math.isfinite(start) else "at no nu_c")
+                     + f" (limit: a = {a_free:.3f}, b = {b_free:.3f})",
+            "verdict": "limit reached" if math.isfinite(start) else "not reached"})
     return pd.DataFrame(rows)
 
 
@@ -325,8 +347,11 @@ def write_tables(runs, limit, constants, fit_cfg, claims_cfg, seed, b_nu_c, comp
     comp = limit_comparison(runs_df, lim, choices)
     plat = plateau_table(comp, alpha)
     cl = limit_constants(lim, b_table, float(const["b"]), float(const["a_star"]), choices)
+    limits = cl.set_index("quantity")["limit"]
+    b_table["z_a_vs_limit"] = (b_table["a"] - limits["a (b free)"]) / b_table["a_se"]
+    b_table["z_b_vs_limit"] = (b_table["b"] - limits["b (free)"]) / b_table["b_se"]
     verdict = claims_table(b_verdict(b_table, alpha), comp, plat, cl, alpha,
-                           float(fit_cfg["agreement_sigmas"]))
+                           float(fit_cfg["agreement_sigmas"]), b_table)
     for df, path in ((b_table, b_nu_c), (comp, comparison), (plat, plateau),
                      (cl, constants_limit), (verdict, claims)):
         write_csv(df, path)

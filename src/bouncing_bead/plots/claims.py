@@ -51,15 +51,17 @@ def b_nu_c(b_nu_c, constants_limit, **_):
 
 
 def renewal_limit(comparison, limit, **_):
-    """Left: <H_b> (1 - eps) / Gamma of the simulations at large nu_c (symbols) and of the
-    nu_c -> oo limit (lines), per eps. Right: the relative difference simulation / limit - 1
-    against nu_c, per eps, averaged over Gamma (inverse-variance), with its error."""
+    """Left: <H_b> (1 - eps) / Gamma of the simulations at the three largest nu_c (symbols,
+    shifted apart in Gamma) and of the nu_c -> oo limit (lines), per eps. Right: the relative
+    difference simulation / limit - 1 against nu_c, per eps, averaged over Gamma
+    (inverse-variance), with its error."""
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(11.5, 4.5))
     eps_values = sorted(limit["eps"].unique())
     colors = plt.cm.viridis(np.linspace(0.0, 0.9, max(len(eps_values), 1)))
     nu_values = sorted(comparison["nu_c"].unique())
     markers = "os^vDP*X"
-    top = [n for n in nu_values if n >= 10.0] or nu_values
+    top = ([n for n in nu_values if n >= 10.0] or nu_values)[-3:]  # the three largest nu_c
+    dodge = dict(zip(top, 0.025 * (np.arange(len(top)) - (len(top) - 1) / 2), strict=True))
     for color, e in zip(colors, eps_values, strict=True):
         lim = limit[limit["eps"] == e].sort_values("gamma")
         ax.plot(lim["gamma"], lim["mean_H"] * (1 - e) / lim["gamma"], "-", color=color, lw=1.2,
@@ -67,7 +69,7 @@ def renewal_limit(comparison, limit, **_):
         c = comparison[comparison["eps"] == e]
         for m, nu in zip(markers, top, strict=False):
             p = c[c["nu_c"] == nu]
-            ax.errorbar(p["gamma"], p["mean_H"] * (1 - e) / p["gamma"],
+            ax.errorbar(p["gamma"] + dodge[nu], p["mean_H"] * (1 - e) / p["gamma"],
                         yerr=p["sem_H"] * (1 - e) / p["gamma"], fmt=m, ms=3.5, color=color,
                         mfc="none", capsize=1.5, lw=0.8)
         rel, err = [], []
