@@ -97,3 +97,68 @@ def test_template_length_ignores_a_rate_a_rounding_error_off():
     assert dt.template_length(1.0 / np.median(np.diff(np.arange(30000) / FS)), 1.5e-4, 6.0) == 54
     assert dt.template_length(61000.0, 1.5e-4, 6.0) == 55
     assert dt.template_length(1000.0, 1.5e-4, 6.0) == 4
+
+
+# ------------------------------------------------------------------------------------------
+# Real baselines (issue 13): drift, harmonics found from the data, both polarities
+# ------------------------------------------------------------------------------------------
+def _random_train(seed, duration=1.0, lo=0.05, hi=3.0):
+    rng = np.random.default_rng(seed)
+    times = np.sort(0.01 + np.cumsum(rng.uniform(0.004, 0.03, int(40 * duration))))
+    times = times[times < duration - 0.02]
+    return times, rng.uniform(lo, hi, len(times))
+
+
+def test_a_slow_drift_raises_neither_the_noise_nor_the_threshold():
+    # 10 mV at 0.3 Hz (a charge amplifier's drift) on 2 mV noise: the matched filter's sigma
+    # stays that of the white noise (its output for white noise of rms sigma has rms sigma)
+    times, amps = _random_train(5, lo=0.02, hi=0.5)
+    t, x = pulse_train(times, amps, seed=5)
+    drift = 0.010 * np.sin(2 * math.pi * 0.3 * t + 0.7)
+    ev0, info0 = dt.detect_collisions(t, x, NU, FS, DETECT)
+    ev, info = dt.detect_collisions(t, x + drift, NU, FS, DETECT)
+    assert info["sigma"] == pytest.approx(NOISE, rel=0.08)
+    assert info["sigma"] == pytest.approx(info0["sigma"], rel=0.02)
+    assert len(ev) == len(ev0) == len(times)
+    np.testing.assert_allclose(ev["time_s"], times, atol=0.5 / FS)  # weak ones: noise jitter
+    np.testing.assert_allclose(ev["time_s"], ev0["time_s"], atol=0.05 / FS)
+
+
+def test_harmonics_are_found_from_the_data_and_periodic_pulses_are_not_one():
+    # a pickup with a 5th harmonic of 2 % (and the 2nd of the helper), with strong pulses
+    # exactly one period apart for most of the recording: the pulses are periodic like the
+    # pickup, but the harmonics are chosen on the samples away from them
+    times = 0.05 + np.arange(40) / NU
+    t, x = pulse_train(times, np.full(len(times), 1.0), duration=0.8, seed=2)
+    x += 0.01 * np.cos(10 * math.pi * NU * t + 0.2)
+    ev, info = dt.detect_collisions(t, x, NU, FS, dict(DETECT, n_harmonics="auto"))
+    assert {1, 2, 5} <= set(info["harmonics"]) and len(info["harmonics"]) <= 6
+    np.testing.assert_allclose(ev["time_s"], times, atol=0.1 / FS)  # no ghost of the pulses
+    with pytest.raises(ValueError, match="n_harmonics"):
+        dt.detect_collisions(t, x, NU, FS, dict(DETECT, n_harmonics="many"))
+
+
+@pytest.mark.parametrize("sign", [1, -1])
+def test_both_pulse_polarities_give_the_same_onsets(sign):
+    times, amps = _random_train(7)
+    t, x = pulse_train(times, amps, seed=7)
+    ev, info = dt.detect_collisions(t, sign * x, NU, FS, dict(DETECT, pulse_polarity="auto"))
+    assert info["polarity"] == sign
+    np.testing.assert_allclose(ev["time_s"], times, atol=0.1 / FS)
+    np.testing.assert_allclose(ev["amplitude"], amps, rtol=0.05, atol=3 * NOISE)
+
+
+def test_the_wrong_sign_count_estimates_the_false_detections():
+    # at 3 sigma the noise crosses the threshold often: the detections that match no pulse
+    # and the noise maxima of the other sign are two Poisson counts of the same mean
+    times, amps = _random_train(11, duration=3.0, lo=0.1, hi=1.0)
+    t, x = pulse_train(times, amps, duration=3.0, seed=11)
+    ev, info = dt.detect_collisions(t, x, NU, FS, dict(DETECT, threshold_sigma=3.0))
+    d = ev["time_s"].to_numpy()
+    false = int(np.sum(np.min(np.abs(d[:, None] - times[None, :]), axis=1) > 2e-4))
+    wrong = info["n_wrong_sign"]
+    assert false > 20  # many, so that the comparison says something
+    assert abs(false - wrong) < 4 * math.sqrt(false + wrong)
+    assert info["false_rate"] == pytest.approx(wrong / len(ev))
+    _, strict = dt.detect_collisions(t, x, NU, FS, DETECT)  # at 6 sigma: none
+    assert strict["n_wrong_sign"] == 0

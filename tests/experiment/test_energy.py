@@ -49,3 +49,58 @@ def test_plate_phase_from_the_pickup():
     _, coef = dt.remove_pickup(x, dt.pickup_design(t, NU, 3))
     z = en.plate_position(t[:100], NU, 1.0, coef[1], coef[2], polarity=1.0)
     np.testing.assert_allclose(z, np.cos(2 * math.pi * NU * t[:100] + 1.1), atol=1e-3)
+
+
+# ------------------------------------------------------------------------------------------
+# Lost collisions: the generator's true collisions with some taken out
+# ------------------------------------------------------------------------------------------
+def _true_collisions(gamma, duration=8.0, seed=11):
+    import math
+
+    from bouncing_bead.experiment import generate as gen
+    from bouncing_bead.sim import State
+    from bouncing_bead.units import amplitude, bead_mass
+
+    mass = bead_mass(0.01, 7800.0)
+    state = State(phase=0.0, h=0.005 / amplitude(gamma, 60.0, 9.81), v=0.0)
+    state = gen.run_unrecorded(gamma, 0.88, 180, state, 0.0, 7)
+    phase0 = state.phase
+    coll, _, _ = gen.simulate_setting(gamma, 0.88, 60.0, duration, state, mass, 9.81, seed=seed)
+    coll = coll[coll["event"] == "collision"]
+    # the plate of the generator: A cos(omega t + phase0) = A (cos phase0 cos - sin phase0 sin)
+    return coll, amplitude(gamma, 60.0, 9.81), math.cos(phase0), -math.sin(phase0)
+
+
+def test_every_true_flight_passes_the_impact_law():
+    from bouncing_bead.experiment.energy import lost_impacts
+
+    coll, amp, pa, pb = _true_collisions(2.0)
+    flagged, n_ins, new = lost_impacts(coll["time_s"].to_numpy(), 60.0, amp, pa, pb, 0.88)
+    assert len(coll) > 200 and not flagged.any() and n_ins == 0
+
+
+def test_missed_collisions_are_found_and_put_back_where_they_were():
+    from bouncing_bead.experiment.energy import lost_impacts
+
+    coll, amp, pa, pb = _true_collisions(2.0)
+    t = coll["time_s"].to_numpy()
+    gap = np.diff(t)
+    # take out 10 collisions after a flight of at least 5 ms (not a chattering bounce)
+    cand = np.flatnonzero((gap[:-1] > 5e-3) & (gap[1:] > 5e-3)) + 1
+    out = cand[np.linspace(5, len(cand) - 5, 10).astype(int)]
+    kept = np.delete(t, out)
+    flagged, n_ins, new = lost_impacts(kept, 60.0, amp, pa, pb, 0.88)
+    assert n_ins == 10
+    # each missed collision is back to 1 us (the impact law is the generator's)
+    np.testing.assert_allclose(np.sort(new), t, atol=1e-6)
+    assert flagged.sum() == 10
+
+
+def test_a_locked_mode_flight_of_two_periods_is_split():
+    from bouncing_bead.experiment.energy import lost_impacts
+
+    t = 0.01 + np.arange(30) / 60.0
+    kept = np.delete(t, [10, 20, 21])
+    flagged, n_ins, new = lost_impacts(kept, 60.0, 1e-4, 1.0, 0.0, 0.88, locked_k=1)
+    assert n_ins == 3 and flagged.sum() == 2
+    np.testing.assert_allclose(new, t, atol=1e-12)

@@ -132,3 +132,16 @@ def test_make_figures_writes_the_three_figures(tmp_path):
         for png, pdf in out.values():
             assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
             assert pdf.read_bytes()[:4] == b"%PDF"
+
+
+def test_fig3_crosses_the_settings_whose_quality_is_not_ok():
+    s = settings().assign(quality=["ok", "warn: lost fraction 3.0 % > 1 %", "ok",
+                                   "warn: false rate 2.0 % > 1 %"])
+    (ax,) = plots.fig3(s, constants(), EPS).axes
+    (warn,) = [ln for ln in ax.get_lines() if ln.get_label().startswith("quality: warn")]
+    assert warn.get_label() == "quality: warn (2 of 4)"
+    g, y = xy(warn)
+    np.testing.assert_allclose(g, [0.9, 2.0])
+    np.testing.assert_allclose(y, [6.0, 31.0])
+    (ax,) = plots.fig3(s.assign(quality="ok"), constants(), EPS).axes
+    assert not [ln for ln in ax.get_lines() if ln.get_label().startswith("quality")]

@@ -120,7 +120,7 @@ def _plate(nu, amplitude_m, phase_a, phase_b):
 
 
 def lost_impacts(times, nu, amplitude_m, phase_a, phase_b, eps, g=G, *, locked_k=0,
-                 lock_tolerance=0.02, rel_tol=0.25, abs_tol=0.02):
+                 lock_tolerance=0.02, rel_tol=0.1, abs_tol=0.02):
     """Flights that hide missed collisions, and the flights with those collisions put back.
 
     ``times`` (s, the detected collisions, on the clock of the plate z(t) = A (phase_a

@@ -54,7 +54,9 @@ def score_detection(events, settings, truth_collisions, truth_settings, params, 
     A detection matches a true collision within ``params['match_tolerance']`` (s). Missed
     collisions are split into ``missed_close`` (less than ``params['dead_time']`` after the
     previous true collision: chattering micro-bounces inside the ringing), ``missed_weak``
-    (pulse amplitude gain x impulse below the detection threshold) and ``missed_other``.
+    (pulse amplitude gain x impulse below the amplitude at the detection threshold,
+    ``threshold_amplitude``; a sensor with ``contact_time`` weakens slow impacts further, so
+    some of its weak ones count as other) and ``missed_other``.
     Adds the true <E>, the energy of Eq. (5) from the *true* collision times (what a perfect
     detector would give), and the relative biases. Returns (events, settings).
     """
@@ -76,7 +78,9 @@ def score_detection(events, settings, truth_collisions, truth_settings, params, 
         missed[i_t] = False
         gap = np.diff(tt, prepend=-np.inf)
         close = missed & (gap < dead)
-        weak = missed & ~close & (gain * tc["impulse_Ns"].to_numpy() < s["threshold"])
+        # the amplitude at the threshold (analysis tables before issue 13: the threshold)
+        a_thr = s.get("threshold_amplitude", s["threshold"])
+        weak = missed & ~close & (gain * tc["impulse_Ns"].to_numpy() < a_thr)
         err = ev["timing_error_s"].to_numpy()[i_d]
         tr = tset.loc[step]
         e_true = float(tr["true_mean_E"])

@@ -75,9 +75,10 @@ def fig2(events, settings, choices, max_delta_tau=0.1, bin_width=5e-4):
 
 def fig3(energy, constants, eps, gamma_max=3.0, k_max=3):
     """<E> (units m g^2/omega^2) vs Gamma from the analysed recordings, down- and up-sweeps
-    with distinct symbols; the true <E> of the simulation (small dots, when known); E_k of
-    Eq. (6) dashed; Gamma_k as vertical dashes; Eq. (3) with the workflow's fitted constants
-    (solid) and the paper's (dotted)."""
+    with distinct symbols; the settings whose quality verdict is not 'ok' crossed (red x,
+    when the table has a ``quality`` column); the true <E> of the simulation (small dots,
+    when known); E_k of Eq. (6) dashed; Gamma_k as vertical dashes; Eq. (3) with the
+    workflow's fitted constants (solid) and the paper's (dotted)."""
     fig, ax = plt.subplots(figsize=(6, 4.5))
     g = np.linspace(0.0, gamma_max, 400)
     for k in range(1, k_max + 1):
@@ -105,6 +106,11 @@ def fig3(energy, constants, eps, gamma_max=3.0, k_max=3):
     rest = energy[~energy["direction"].isin(list(marks))]
     if len(rest):
         ax.plot(rest["gamma"], rest["mean_E_eq5_u"], "D", mfc="none", label="Eq. (5)")
+    if "quality" in energy:  # the settings whose analysis warns (efficiency, false rate, lost)
+        bad = energy[energy["quality"].astype(str) != "ok"]
+        if len(bad):
+            ax.plot(bad["gamma"], bad["mean_E_eq5_u"], "x", color="C3", ms=7, mew=1.2,
+                    label=f"quality: warn ({len(bad)} of {len(energy)})")
     if "true_mean_E_u" in energy:
         ax.plot(energy["gamma"], energy["true_mean_E_u"], ".", color="0.3", ms=3,
                 label="true $\\langle E\\rangle$ (simulation)")
