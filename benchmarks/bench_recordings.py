@@ -9,7 +9,19 @@ and prints the file size, the wall time and the subprocess's peak resident memor
 comparison, the 50 MB one read whole into memory (``read_recording`` + ``detect_collisions``).
 The files are deleted afterwards. Asserts nothing.
 
+``--stages``: the cost of each stage of the analysis of one recording of the full config (8 s
+at 60 kHz, a collision every 17 ms): the calibration of the ringing, the detection and the
+inject-and-recover of ``inject_pulses`` pulses, in this process, best of 3.
+
+``--issue13``: issue 13's table: recordings of Gamma = 2.0, 1.6, 1.0 (eps 0.88, nu 60 Hz, 8 s
+at 60 kHz) by a sensor ringing at 9 kHz with a 0.2 ms decay, a 2nd pickup harmonic of 1.5 %,
+4 mV noise, a gain of 40 V/(N s), without and with a 10 mV drift at 0.3 Hz, analysed with the
+template set to the sensor's (as the issue did) and with the defaults (calibrated); the
+detected fraction and the <E> of Eq. (5) against the generator's truth.
+
     uv run python benchmarks/bench_recordings.py [--sizes-mb 50 500] [--keep DIR]
+    uv run python benchmarks/bench_recordings.py --stages
+    uv run python benchmarks/bench_recordings.py --issue13
 """
 
 from __future__ import annotations
@@ -110,14 +122,121 @@ def import_baseline():
     return int(res.stdout.strip())
 
 
+def stages(repeat=3):
+    """Print the wall time of calibration, detection and injection on one 8 s recording."""
+    from bouncing_bead.cli import DETECT_DEFAULTS
+    from bouncing_bead.experiment import calibrate, detect, efficiency
+
+    rng = np.random.default_rng(0)
+    n = int(8.0 * FS)
+    t = np.arange(n) / FS
+    x = 0.3 * np.cos(2 * math.pi * NU * t) + rng.normal(0.0, NOISE, n)
+    onsets = np.arange(0.01, 7.99, 1.0 / NU) + rng.uniform(0, 2e-3, 479)
+    for t0, a in zip(onsets, rng.uniform(0.05, 0.5, len(onsets)), strict=True):
+        lo, hi = np.searchsorted(t, [t0, t0 + 12 * RING_DECAY])
+        u = t[lo:hi] - t0
+        x[lo:hi] += a * np.exp(-u / RING_DECAY) * np.sin(2 * math.pi * RING_F * u)
+    src = detect.ArraySource(t, x, FS, chunk_rows=1 << 18)
+    params = dict(DETECT_DEFAULTS)
+
+    def best(fn):
+        times, out = [], None
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            out = fn()
+            times.append(time.perf_counter() - t0)
+        return min(times), out
+
+    t_cal, cal = best(lambda: calibrate.calibrate_in_chunks(src, NU, params))
+    p = dict(params, template_frequency=cal["ring_frequency"], template_decay=cal["ring_decay"])
+    t_det, (ev, info) = best(lambda: detect.detect_in_chunks(src, NU, p))
+    p3 = dict(p, n_harmonics=3)
+    t_det3, _ = best(lambda: detect.detect_in_chunks(src, NU, p3))
+    t_inj, inj = best(lambda: efficiency.inject_and_recover(
+        info["detector"], info, ev["amplitude"].to_numpy(), p,
+        efficiency.injection_seed(0, "bench", n)))
+    print(f"one recording of 8 s at 60 kHz, {len(ev)} collisions detected of {len(onsets)}, "
+          f"best of {repeat}:")
+    print(f"  calibration     {t_cal:6.2f} s  ({cal['n_pulses']} pulses: "
+          f"{cal['ring_frequency']:.1f} Hz, {1e3 * cal['ring_decay']:.4f} ms)")
+    print(f"  detection       {t_det:6.2f} s  (n_harmonics auto: {info['harmonics']}; "
+          f"with n_harmonics = 3: {t_det3:.2f} s)")
+    print(f"  inject/recover  {t_inj:6.2f} s  ({len(inj['amplitude'])} pulses)")
+    total = t_cal + t_det + t_inj
+    print(f"  total           {total:6.2f} s per recording; the full config's 61: "
+          f"{61 * total / 60:.1f} min on one core (the analysis is one job)")
+
+
+def issue13_table():
+    """Print issue 13's table (see the module's docstring)."""
+    import pandas as pd
+
+    from bouncing_bead.cli import DETECT_DEFAULTS
+    from bouncing_bead.experiment import generate as gen
+    from bouncing_bead.experiment.analyse import analyse_recording
+    from bouncing_bead.experiment.energy import mean_energy
+    from bouncing_bead.experiment.recordings import write_recording
+    from bouncing_bead.experiment.score import match_times
+    from bouncing_bead.experiment.sensor import sensor_signal
+    from bouncing_bead.sim import State
+    from bouncing_bead.units import amplitude, bead_mass
+
+    eps, g, dur = 0.88, 9.81, 8.0
+    mass = bead_mass(0.01, 7800.0)
+    sensor = dict(sampling_rate=FS, ring_frequency=9000.0, ring_decay=2e-4, gain=40.0,
+                  pickup_per_gamma=0.3, pickup_harmonic2=0.015, noise_rms=0.004, adc_bits=16,
+                  adc_range=10.0, drift_frequency=0.3)
+    configured = dict(DETECT_DEFAULTS, template_frequency=9000.0, template_decay=2e-4)
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for gamma in (2.0, 1.6, 1.0):
+            state = State(phase=0.0, h=0.005 / amplitude(gamma, NU, g), v=0.0)
+            state = gen.run_unrecorded(gamma, eps, int(3 * NU), state, 0.0, 7)
+            coll, truth, _ = gen.simulate_setting(gamma, eps, NU, dur, state, mass, g, seed=11)
+            tt = coll["time_s"].to_numpy()
+            e_tt = mean_energy(np.diff(tt), mass, g)
+            for drift in (0.0, 0.01):
+                t, x = sensor_signal(tt, coll["impulse_Ns"], gamma, NU, state.phase,
+                                     dict(sensor, drift_amplitude=drift), dur,
+                                     np.random.default_rng(123 + int(gamma * 10)))
+                path = Path(tmp) / f"G{gamma}_{drift}.parquet"
+                write_recording(t, x, path)
+                for label, params in (("configured", configured),
+                                      ("calibrated", DETECT_DEFAULTS)):
+                    ev, s = analyse_recording({"file": str(path), "nu": NU, "gamma": gamma,
+                                               "mass": mass}, 0, params, eps, g)
+                    i_d, _ = match_times(ev["time_s"].to_numpy(), tt, 2e-4)
+                    rows.append({
+                        "gamma": gamma, "drift_mV": 1e3 * drift, "template": label,
+                        "detected": len(i_d) / len(tt), "false": len(ev) - len(i_d),
+                        "sigma_mV": 1e3 * s["noise_sigma"],
+                        "E_vs_true": s["mean_E_eq5"] / truth["true_mean_E"] - 1,
+                        "E_vs_true_times": s["mean_E_eq5"] / e_tt - 1,
+                        "E_corr_vs_true_times": s["mean_E_eq5_corrected"] / e_tt - 1,
+                        "efficiency": s["detection_efficiency"], "false_rate": s["false_rate"],
+                        "lost": s["lost_fraction"], "quality": s["quality"]})
+    pd.set_option("display.width", 200)
+    pd.set_option("display.max_colwidth", 40)
+    print(pd.DataFrame(rows).to_string(float_format=lambda v: f"{v:.4g}"))
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--sizes-mb", type=float, nargs="+", default=[50.0, 500.0])
     ap.add_argument("--keep", type=Path, help="write the files here and keep them")
     ap.add_argument("--child", nargs=2, metavar=("PATH", "MODE"), help=argparse.SUPPRESS)
+    ap.add_argument("--stages", action="store_true",
+                    help="time calibration, detection and injection on one 8 s recording")
+    ap.add_argument("--issue13", action="store_true", help="print issue 13's table")
     args = ap.parse_args(argv)
     if args.child:
         child(*args.child)
+        return
+    if args.stages:
+        stages()
+        return
+    if args.issue13:
+        issue13_table()
         return
     t_start = time.perf_counter()
     tmp = args.keep or Path(tempfile.mkdtemp(prefix="bench_recordings_"))

@@ -7,10 +7,15 @@ Rooms, in the order of the workflow (each imports only those above it, and ``uni
 * ``sensor``: the synthetic impact sensor's signal of a setting;
 * ``generate``: the synthetic Gamma ramp (``run_ramp``), simulated with ``bouncing_bead.sim``,
   its recordings, manifest and ground truth;
-* ``detect``: collision times in a recording (pickup removal, matched filter, sub-sample onsets);
-* ``energy``: Eqs. (4)-(5), the plate-corrected energies (cf. Eq. 6) and the locked mode;
-* ``analyse``: a manifest's recordings through ``detect`` and ``energy`` (``run_analysis``),
-  reading no ground truth;
+* ``detect``: collision times in a recording (baseline and pickup removal, matched filter,
+  both polarities, sub-sample onsets, the wrong-sign false-detection count);
+* ``calibrate``: the sensor's ringing (frequency, decay) from the recording's own pulses;
+* ``efficiency``: inject and recover, the detection efficiency measured on the recording;
+* ``energy``: Eqs. (4)-(5), the plate-corrected energies (cf. Eq. 6), the locked mode, and the
+  flights that hide a missed collision (``lost_impacts``);
+* ``analyse``: a manifest's recordings through ``calibrate``, ``detect``, ``efficiency`` and
+  ``energy`` (``run_analysis``), with a quality verdict per recording, reading no ground
+  truth;
 * ``score``: the analysis against the ground truth, the ramp's thresholds (``run_scoring``).
 
 The physical units (bead mass, amplitude A = Gamma g / omega^2, m g^2 / omega^2) are in

@@ -1,7 +1,20 @@
 """The analysis of a set of recordings, as a lab analyses real ones: for each recording of a
-manifest, read and check it (``recordings``), detect the collisions (``detect``), and compute
-the energies of its flights by Eq. (4), their time average by Eq. (5) and the plate-corrected
-variant, the mode it is locked on and that mode's E_k of Eq. (6) (``energy``).
+manifest, read and check it (``recordings``), calibrate the sensor's ringing from it
+(``calibrate``, unless the config sets the template), detect the collisions (``detect``),
+measure the detector's efficiency on it (``efficiency``), and compute the energies of its
+flights by Eq. (4), their time average by Eq. (5) and the plate-corrected variant, the mode it
+is locked on and that mode's E_k of Eq. (6), the flights that hide a missed collision and <E>
+with those put back (``energy``); then say how far the result can be trusted: ``quality`` is
+'ok', or 'warn: <reasons>' when the efficiency at the median detected amplitude is below
+98 %, or the false-detection rate or the fraction of lost collisions above 1 %
+(``quality_verdict``).
+
+The lost fraction is the larger of two estimates: the collisions put back in the flights
+(``energy.lost_impacts``: the impact law, the locked mode), and 1 - n / sum_i 1 / eff(A_i)
+over the detected amplitudes A_i with the measured efficiency curve eff. Collisions far below
+the threshold that change no flight measurably (the last bounces of a chattering bead, inside
+the dead time or too weak to alter the take-off) are in neither: they are also those that
+change <E> least.
 
 Reads no ground truth: the comparison with it is ``score``, which takes these tables.
 """

@@ -11,18 +11,33 @@ with the length of the recording; ``detect_collisions`` is the same on arrays in
 
 Detection method
 ----------------
-1. The pickup of the plate vibration (harmonics of the known drive frequency nu) is removed by
-   linear least squares on [1, cos(h omega t), sin(h omega t)], h = 1..n_harmonics, refitted once
-   with the samples near pulses left out.
-2. A matched filter: the residual is correlated with the sensor's ringing, a damped sine of the
-   calibrated frequency and decay (``template_frequency``, ``template_decay``), normalised so
-   that white noise of rms sigma gives an output of rms sigma. sigma is estimated robustly from
-   the output (1.4826 x median absolute deviation; of every output of a recording of up to
-   ``SIGMA_SAMPLE`` samples, of a regular subsample of a longer one).
-3. Pulses are the local maxima above ``threshold_sigma`` x sigma, at least ``dead_time`` apart
-   (the larger wins); a maximum that the autocorrelation side lobes of a larger neighbour could
-   explain is dropped.
-4. Sub-sample timing: the correlation with the continuous template is evaluated on a grid of
+1. Baseline: the signal less its running mean over ``baseline_periods`` plate periods, taken
+   twice (a triangular window of twice that width; ``Detector.baseline_removed``). A window of
+   whole periods has a zero response at every harmonic of nu, so the baseline holds no pickup;
+   its corner, ~0.3 nu / baseline_periods (19 Hz at 60 Hz), is far below the sensor's ring
+   frequency (kHz), whose pulses it leaves untouched, and far above a drift of charge
+   amplifiers or temperature (<~1 Hz), which it removes (to 1e-4 at 0.3 Hz). A pulse's area
+   spreads over the window as a shallow triangle that the matched filter does not see.
+2. The pickup of the plate vibration (harmonics of the known drive frequency nu) is removed by
+   linear least squares on [1, cos(h omega t), sin(h omega t)]: h = 1..n_harmonics, or with
+   n_harmonics = 'auto' the harmonics of 1..``MAX_HARMONICS`` that the data need, chosen on
+   the samples away from the pulses by a Wald test with the fit's covariance (a harmonic
+   that the pulses' masks leave undetermined, as a pulse train locked on the drive would, is
+   not kept). Refitted once with the samples near pulses left out.
+3. A matched filter: the residual is correlated with the sensor's ringing, a damped sine of the
+   calibrated frequency and decay (``template_frequency``, ``template_decay``; None:
+   calibrated from the recording, ``calibrate``), less its mean (blind to an offset and a slow
+   baseline), normalised so that white noise of rms sigma gives an output of rms sigma. sigma
+   is estimated robustly from the output, where the decision is taken (1.4826 x median
+   absolute deviation; of every output of a recording of up to ``SIGMA_SAMPLE`` samples, of a
+   regular subsample of a longer one): a drift or a harmonic that the filter rejects does not
+   raise it.
+4. Pulses are the local maxima of +c and of -c above ``threshold_sigma`` x sigma, at least
+   ``dead_time`` apart (the larger wins); a maximum that the autocorrelation side lobes of a
+   larger neighbour could explain is dropped. The pulses' sign (``pulse_polarity``, or 'auto')
+   is one; the maxima of the other sign away from every pulse are noise, and their number
+   estimates the false detections (the noise has both signs, the sensor's pulses one).
+5. Sub-sample timing: the correlation with the continuous template is evaluated on a grid of
    sub-sample shifts about each maximum and refined by a parabola; the onset estimate is the
    best shift. A mismatch between template and true ringing shifts every onset by the same
    amount, which cancels in the flight times.
@@ -39,6 +54,10 @@ from scipy.signal import fftconvolve, find_peaks
 MAD_TO_SIGMA = 1.4826
 MAX_HARMONICS = 20
 """Most harmonics of nu searched for in the pickup with n_harmonics = 'auto' (below 0.45 fs)."""
+HARMONIC_STRIDE = 4
+"""With n_harmonics = 'auto', the pickup is refitted on every 4th sample away from the pulses
+(the 2 x 20 + 1 columns cost 4 x less; the fitted amplitudes' errors, sigma sqrt(8 / n), stay
+far below the noise: 8 uV for 2 mV over 8 s at 60 kHz)."""
 HARMONIC_SIGNIFICANCE = 5.0
 """With n_harmonics = 'auto', a harmonic is removed if its fitted (cos, sin) pair is this many
 standard errors from 0 (Wald statistic > 25; white noise alone: once in 270 000 times)."""
@@ -324,19 +343,20 @@ class Detector:
         b = _running_baseline(x, w0, self.n, self.width)
         return x - _running_baseline(b, w0, self.n, self.width)
 
-    def windows(self, with_filter=True, full=False):
+    def windows(self, with_filter=True, times=False):
         """(w0, y, d, r, c, lo, hi) per window: y the signal less its baseline, d the pickup
-        design (``full``: of all the harmonics searched), r the residual y - pickup, c its
-        matched-filter output (None without ``with_filter``), the core [lo, hi)."""
-        cols = pickup_columns(self.harmonics) if full else None
+        design of the harmonics in use (``times``: the sample times instead), r the residual
+        y - pickup, c its matched-filter output (None without ``with_filter``), the core
+        [lo, hi)."""
         for w0, t, x, lo, hi in _windows(self.source.chunks(), self.pad):
             y = self.baseline_removed(w0, x)
-            d = self.design(t, full)
+            d = self.design(t)
             if self.coef is None:
-                yield w0, y, d, None, None, lo, hi
+                yield w0, y, (t if times else d), None, None, lo, hi
                 continue
-            r = y - (d[:, cols] if full else d) @ self.coef
-            yield w0, y, d, r, (_correlate(r, self.tmpl) if with_filter else None), lo, hi
+            r = y - d @ self.coef
+            yield (w0, y, (t if times else d), r,
+                   (_correlate(r, self.tmpl) if with_filter else None), lo, hi)
 
     def fit_pickup(self):
         """Pass 1: the least-squares pickup of the baseline-removed signal, all samples, with
@@ -489,18 +509,25 @@ def detect_in_chunks(source, nu, params, *, sigma_sample=SIGMA_SAMPLE):
     # ringing), choosing the harmonics (n_harmonics = 'auto'), then filter again
     full = det.auto_harmonics
     ne = NormalEquations(2 * det.h_max + 1 if full else n_coef)
-    n_near, yy = 0, 0.0
-    for _, y, d, _, c, lo, hi in det.windows(full=full):
+    n_near, n_used, yy = 0, 0, 0.0
+    for w0, y, d, _, c, lo, hi in det.windows(times=full):
         above = np.concatenate([[0], np.cumsum(np.abs(c) > thr_sigma * sigma)])
         i = np.arange(lo, hi)
         near = above[np.minimum(i + length + 1, len(c))] > \
             above[np.maximum(i - length - det.dead, 0)]
         n_near += int(near.sum())
-        ne.add(d[lo:hi][~near], y[lo:hi][~near])
-        yy += float(y[lo:hi][~near] @ y[lo:hi][~near])
+        use = ~near
+        if full:  # all the searched harmonics, on every HARMONIC_STRIDE-th sample
+            use &= (w0 + i) % HARMONIC_STRIDE == 0
+            dd = det.design(d[lo:hi][use], full=True)
+        else:
+            dd = d[lo:hi][use]
+        ne.add(dd, y[lo:hi][use])
+        yy += float(y[lo:hi][use] @ y[lo:hi][use])
+        n_used += int(use.sum())
     refit = n_near < 0.5 * source.n
     if refit:
-        det.select_harmonics(ne, yy, source.n - n_near)
+        det.select_harmonics(ne, yy, n_used)
     # 4. the sigma of the refit, and the maxima above half the threshold of pass 2 (all that
     # the threshold of the refit can keep unless the refit more than halves sigma)
     low = 0.5 * thr_sigma * sigma if refit else thr_sigma * max(sigma, 1e-12)
