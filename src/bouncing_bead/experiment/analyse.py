@@ -81,12 +81,12 @@ def quality_verdict(efficiency, false_rate, lost_fraction, limits=QUALITY_LIMITS
     rate or lost fraction above theirs; a NaN is no reason)."""
     why = []
     if efficiency < limits["efficiency"]:
-        why.append(f"efficiency at the median amplitude {100 * efficiency:.1f} % < "
+        why.append(f"efficiency at the median amplitude {100 * efficiency:.2f} % < "
                    f"{100 * limits['efficiency']:g} %")
     if false_rate > limits["false_rate"]:
-        why.append(f"false rate {100 * false_rate:.1f} % > {100 * limits['false_rate']:g} %")
+        why.append(f"false rate {100 * false_rate:.2f} % > {100 * limits['false_rate']:g} %")
     if lost_fraction > limits["lost_fraction"]:
-        why.append(f"lost fraction {100 * lost_fraction:.1f} % > "
+        why.append(f"lost fraction {100 * lost_fraction:.2f} % > "
                    f"{100 * limits['lost_fraction']:g} %")
     return "warn: " + "; ".join(why) if why else "ok"
 
