@@ -4,6 +4,7 @@ efficiency follows the analytic detection probability of a pulse in white noise.
 import math
 
 import numpy as np
+import pytest
 from scipy.stats import norm
 
 from bouncing_bead.experiment import detect as dt
@@ -78,4 +79,7 @@ def test_no_injections_when_switched_off():
     res = ef.inject_and_recover(info["detector"], info, ev["amplitude"],
                                 dict(PARAMS, inject_pulses=0), ef.injection_seed(0, "a", 1))
     assert all(len(v) == 0 for v in res.values())
+    with pytest.raises(ValueError, match="inject_pulses must be a whole number >= 0"):
+        ef.inject_and_recover(info["detector"], info, ev["amplitude"],
+                              dict(PARAMS, inject_pulses=-5), ef.injection_seed(0, "a", 1))
     assert NOISE > 0

@@ -105,7 +105,10 @@ def inject_and_recover(det, info, detected_amps, params, seed_sequence):
 
     Returns a dict of arrays, one entry per injection: onset (s from the first sample),
     amplitude (V), group, recovered (bool), timing_error (s; NaN if not recovered)."""
-    k = int(params.get("inject_pulses", 0))
+    k = params.get("inject_pulses", 0)
+    if isinstance(k, bool) or not float(k).is_integer() or k < 0:
+        raise ValueError(f"inject_pulses must be a whole number >= 0, got {k!r}")
+    k = int(k)
     empty = {"onset_s": np.empty(0), "amplitude": np.empty(0), "group": np.empty(0, str),
              "recovered": np.empty(0, bool), "timing_error_s": np.empty(0)}
     if k <= 0:
