@@ -121,25 +121,25 @@ def claims(tables):
     comp = pd.read_csv(tables / "limit_comparison.csv")
     plat = pd.read_csv(tables / "limit_plateau.csv")
     nus = sorted(comp["nu_c"].unique())
-    lines += ["", "| eps | plateau from nu_c / nu = | " + " | ".join(
-        f"nu_c = {n:g}: <H_b> / limit - 1, chi2 p" for n in nus) + " |",
+    lines += ["", "Per eps and nu_c: <H_b> / limit - 1, inverse-variance mean over Gamma, and "
+              "the smaller p-value of the two tests (chi^2 and mean shift).", "",
+              "| eps | plateau from nu_c / nu = | " + " | ".join(
+        f"nu_c = {n:g}" for n in nus) + " |",
         "|---" * (len(nus) + 2) + "|"]
-    for eps, g in comp.groupby("eps"):
+    for eps in sorted(comp["eps"].unique()):
         cells = []
         for n in nus:
-            q = g[g["nu_c"] == n]
-            w = 1 / (q["sem_H"] / q["limit_H"]) ** 2
-            rel = (w * q["rel_diff"]).sum() / w.sum()
-            err = w.sum() ** -0.5
-            p = plat[(plat["eps"] == eps) & (plat["nu_c"] == n)]["p_value"].iloc[0]
-            cells.append(f"{100 * rel:+.1f} +- {100 * err:.1f} %, {p:.2g}")
+            q = plat[(plat["eps"] == eps) & (plat["nu_c"] == n)].iloc[0]
+            cells.append(f"{100 * q.mean_rel_diff:+.1f} +- {100 * q.se_mean_rel_diff:.1f} %, "
+                         f"{min(q.p_value, q.p_mean):.2g}")
         start = plat[plat["eps"] == eps]["plateau_nu_c"].iloc[0]
         lines.append(f"| {eps:g} | {start:g} | " + " | ".join(cells) + " |")
-    lines += ["", "| nu_c / nu | plate collisions per period: simulation / limit - 1 "
-              "(mean, max abs over the points) |", "|---|---|"]
+    lines += ["", "| nu_c / nu | plate collisions per period: simulation / limit - 1, mean | "
+              "max abs over the points | mean x nu_c / nu |", "|---|---|---|---|"]
     for n in nus:
         q = comp[comp["nu_c"] == n]["rate_rel_diff"]
-        lines.append(f"| {n:g} | {100 * q.mean():+.1f} %, {100 * q.abs().max():.1f} % |")
+        lines.append(f"| {n:g} | {100 * q.mean():+.1f} % | {100 * q.abs().max():.1f} % | "
+                     f"{q.mean() * n:.3g} |")
     return "\n".join(lines)
 
 

@@ -102,7 +102,7 @@ def test_discretisation_is_second_order():
 def test_limit_matches_the_event_driven_simulation_at_large_nu_c():
     # nu_c = 1000 bead-bead collisions per period: the chain's <H_b> and its plate collision
     # rate against the exact simulator (8 independent runs; the finite-nu_c shift of the
-    # rate is ~1 % at this nu_c, see README)
+    # rate, which falls as 1 / nu_c, is +2 to +3 % at this nu_c: README)
     eps, gamma, nu_c = 0.7, 1.0, 1000.0
     r = rl.mean_height(eps, gamma)
     runs = [bb.simulate(gamma, eps, nu_c=nu_c, n_periods=3000, n_transient=200, seed=s,
@@ -111,7 +111,7 @@ def test_limit_matches_the_event_driven_simulation_at_large_nu_c():
     rate = np.array([x.n_collisions / x.periods_averaged for x in runs])
     assert abs(h.mean() - r["mean_H"]) < 4 * h.std(ddof=1) / math.sqrt(len(h))
     assert abs(rate.mean() / r["collisions_per_period"] - 1) < (
-        4 * rate.std(ddof=1) / math.sqrt(len(h)) / rate.mean() + 0.03)
+        4 * rate.std(ddof=1) / math.sqrt(len(h)) / rate.mean() + 0.05)
 
 
 def test_bad_parameters_name_what_is_allowed():

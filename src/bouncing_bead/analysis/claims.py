@@ -27,8 +27,8 @@ CLAIM_SWEEPS = ("collisions", "limit")
 """The sweeps whose nu_c values enter b(nu_c), in this order of preference."""
 
 B_COLUMNS = ["nu_c", "sweep", "n_points", "b", "b_ci_low", "b_ci_high", "b_se", "a", "a_ci_low",
-             "a_ci_high", "a_se", "gamma_s", "gamma_s_ci_low", "gamma_s_ci_high", "a_b0", "a_b0_ci_low",
-             "a_b0_ci_high", "gamma_s_b0", "z_b_vs_nu_c0", "max_rel_residual", "z_a_vs_limit",
+             "a_ci_high", "a_se", "gamma_s", "gamma_s_ci_low", "gamma_s_ci_high", "a_b0",
+             "a_b0_ci_low", "a_b0_ci_high", "gamma_s_b0", "z_b_vs_nu_c0", "max_rel_residual", "z_a_vs_limit",
              "z_b_vs_limit"]
 
 
@@ -193,23 +193,33 @@ def limit_comparison(runs, limit, choices, sweeps=CLAIM_SWEEPS):
 
 def plateau_table(comparison, alpha=0.05):
     """Per eps and nu_c: chi^2 of the simulated <H_b> against the limit over the Gamma values
-    (sum of z^2, one degree of freedom per point) and its p-value; per eps, the plateau: the
-    smallest nu_c from which on every nu_c is consistent with the limit, each at the level
-    alpha / (number of nu_c of that eps) so that the whole family is tested at alpha
+    (sum of z^2, one degree of freedom per point) and its p-value; the inverse-variance mean
+    of the relative differences, its error and p-value (p_mean); per eps, the plateau: the
+    smallest nu_c from which on every nu_c is consistent with the limit by both tests, each at
+    the level alpha / (number of nu_c of that eps) so that the family is tested at alpha
     (Bonferroni); NaN if no nu_c is."""
     rows = []
     for (eps, nu_c), g in comparison.groupby(["eps", "nu_c"]):
         z = g["z"].to_numpy()
         z = z[np.isfinite(z)]
         chi2 = float(np.sum(z**2))
+        # a finite-nu_c correction shifts every Gamma the same way: the inverse-variance mean
+        # of the relative differences tests for it with more power than chi^2
+        rel_se = (g["sem_H"] / g["limit_H"]).to_numpy()
+        w = 1.0 / rel_se**2
+        mean = float(np.sum(w * g["rel_diff"]) / np.sum(w))
+        se = float(1.0 / math.sqrt(np.sum(w)))
         rows.append({"eps": eps, "nu_c": nu_c, "n_gamma": len(z), "chi2": chi2,
                      "p_value": float(stats.chi2.sf(chi2, len(z))) if len(z) else math.nan,
+                     "mean_rel_diff": mean, "se_mean_rel_diff": se,
+                     "p_mean": float(2 * stats.norm.sf(abs(mean) / se)),
                      "max_abs_rel_diff": float(np.max(np.abs(g["rel_diff"])))})
     t = pd.DataFrame(rows)
     plateau = {}
     for eps, g in t.groupby("eps"):
         g = g.sort_values("nu_c")
-        ok = (g["p_value"] >= alpha / len(g)).to_numpy()
+        level = alpha / len(g)
+        ok = ((g["p_value"] >= level) & (g["p_mean"] >= level)).to_numpy()
         start = math.nan
         for i in range(len(ok)):
             if ok[i:].all():
