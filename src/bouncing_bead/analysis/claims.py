@@ -28,8 +28,8 @@ CLAIM_SWEEPS = ("collisions", "limit")
 
 B_COLUMNS = ["nu_c", "sweep", "n_points", "b", "b_ci_low", "b_ci_high", "b_se", "a", "a_ci_low",
              "a_ci_high", "a_se", "gamma_s", "gamma_s_ci_low", "gamma_s_ci_high", "a_b0",
-             "a_b0_ci_low", "a_b0_ci_high", "gamma_s_b0", "z_b_vs_nu_c0", "max_rel_residual", "z_a_vs_limit",
-             "z_b_vs_limit"]
+             "a_b0_ci_low", "a_b0_ci_high", "gamma_s_b0", "z_b_vs_nu_c0", "max_rel_residual",
+             "z_a_vs_limit", "z_b_vs_limit"]
 
 
 def _ensembles(runs, choices, sweeps=CLAIM_SWEEPS):
