@@ -33,9 +33,9 @@ wildcard_constraints:
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/fit.smk"
 include: "workflow/rules/cycles.smk"
-include: "workflow/rules/claims.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/experiment.smk"
+include: "workflow/rules/claims.smk"
 include: "workflow/rules/report.smk"
 
 

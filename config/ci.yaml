@@ -72,6 +72,7 @@ sensitivity:
 claims:
   alpha: 0.05
   threshold_tolerance: 0.05
+  threshold_variant: true
 
 figures:
   fig4_eps: 0.80

@@ -118,6 +118,8 @@ claims:
   alpha: 0.05               # level of the chi^2 tests (b constant over nu_c; a nu_c at the limit)
   threshold_tolerance: 0.05 # a threshold is reproduced by an orbit bound within 0.05 in Gamma
                             # (half the ramp's step)
+  threshold_variant: true   # and Fig. 3 of the synthetic experiment at the eps that reproduces
+                            # the most of them (results/figures/fig3_threshold_eps.png)
 
 # Figures (they read only the tables).
 figures:

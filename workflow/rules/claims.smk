@@ -2,6 +2,7 @@
 # computed without event-driven simulation (a Markov chain of the energy from one plate
 # collision to the next), b(nu_c) with a, b, Gamma_s free, the approach of the simulations to
 # the limit, and the Fig. 3 thresholds against the exact bounds of the periodic orbits.
+from bouncing_bead.analysis import thresholds
 
 
 rule renewal_limit:
@@ -79,3 +80,38 @@ rule orbit_thresholds:
         tolerance=config["claims"]["threshold_tolerance"],
     script:
         "../scripts/orbit_thresholds.py"
+
+
+if THRESHOLD_VARIANT:
+
+    rule experiment_threshold_variant:
+        # the whole synthetic chain in one job (experiment.run_variant), at the eps of the
+        # orbit_thresholds table's best_eps; its files under results/experiment/ of its own
+        input:
+            EXP_SOURCES,
+            sources("analysis", "plots", "paper.py"),
+            constants="results/tables/constants.csv",
+        output:
+            **VARIANT_TABLES,
+            fig3=VARIANT_FIGURES,
+        log:
+            "results/logs/experiment/threshold_variant.log",
+        benchmark:
+            "results/benchmarks/experiment/threshold_variant.tsv"
+        conda:
+            CONDA_ENV
+        threads: 1
+        resources:
+            mem_mb=4000,
+            runtime=60,
+        params:
+            experiment={
+                **config["experiment"],
+                "eps": thresholds.best_eps(
+                    tolerance=config["claims"]["threshold_tolerance"]
+                )[0],
+            },
+            directory="results/experiment/variant_threshold_eps",
+            release_noise=config["simulation"]["release_noise"],
+        script:
+            "../scripts/experiment_variant.py"

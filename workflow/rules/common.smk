@@ -135,6 +135,26 @@ CLAIM_FIGURE_INPUTS = dict(
     **{k: CLAIM_TABLES[k] for k in ("b_nu_c", "comparison", "constants_limit")},
 )
 THRESHOLD_TABLE = "results/tables/orbit_thresholds.csv"
+# The synthetic experiment again at the eps that reproduces the most Fig. 3 thresholds
+# (claims.threshold_variant; rule experiment_threshold_variant).
+THRESHOLD_VARIANT = (
+    config["claims"]["threshold_variant"]
+    and config["experiment"]["source"] == "synthetic"
+)
+VARIANT_TABLES = (
+    dict(
+        events="results/tables/variant_threshold_eps/experiment_events.parquet",
+        energy="results/tables/variant_threshold_eps/experiment_energy.parquet",
+        thresholds="results/tables/variant_threshold_eps/experiment_thresholds.csv",
+    )
+    if THRESHOLD_VARIANT
+    else {}
+)
+VARIANT_FIGURES = (
+    ["results/figures/fig3_threshold_eps.png", "results/figures/fig3_threshold_eps.pdf"]
+    if THRESHOLD_VARIANT
+    else []
+)
 # What the two fit rules write: the figures' tables but the runs, and the sensitivity table.
 FIT_TABLES = [
     path
@@ -173,6 +193,7 @@ ALL_TABLES = (
     + list(CLAIM_TABLES.values())
     + [THRESHOLD_TABLE]
     + EXPERIMENT_TABLES
+    + list(VARIANT_TABLES.values())
 )
 
 
@@ -183,6 +204,7 @@ def final_outputs():
         + ["results/tables/provenance.json"]
         + FIGURES
         + EXP_FIGURES
+        + VARIANT_FIGURES
         + ["results/report/comparison.html"]
     )
 
@@ -201,13 +223,6 @@ def experiment_recordings():
     """Recording files: the synthetic ramp's, or the user's from the config."""
     if config["experiment"]["source"] != "synthetic":
         return [r["file"] for r in config["experiment"]["recordings"]]
-    from bouncing_bead.experiment import gamma_ramp, recording_name
+    from bouncing_bead.experiment import recording_paths
 
-    r = config["experiment"]["ramp"]
-    ext = config["experiment"]["sensor"]["format"]
-    return [
-        f"{EXP_DIR}/recordings/{recording_name(s.step, s.direction, s.gamma)}.{ext}"
-        for s in gamma_ramp(
-            r["gamma_max"], r["gamma_min"], r["step"], r["gamma_floor"]
-        ).itertuples()
-    ]
+    return recording_paths(config["experiment"], EXP_DIR)

@@ -201,7 +201,7 @@ properties:
     type: object
     additionalProperties: false
     description: tests of the paper's statements about nu_c > 0 and of the Fig. 3 thresholds
-    default: {alpha: 0.05, threshold_tolerance: 0.05}
+    default: {alpha: 0.05, threshold_tolerance: 0.05, threshold_variant: true}
     properties:
       alpha:
         type: number
@@ -218,6 +218,12 @@ properties:
         description: >
           a Fig. 3 threshold is reproduced by an orbit bound within this much Gamma (default:
           half the ramp's step of 0.1)
+      threshold_variant:
+        type: boolean
+        default: true
+        description: >
+          also run the synthetic experiment at the eps whose orbit bounds reproduce the most
+          Fig. 3 thresholds (results/figures/fig3_threshold_eps.png); synthetic source only
   figures:
     type: object
     additionalProperties: false

@@ -16,23 +16,28 @@ Rooms, in the order of the workflow (each imports only those above it, and ``uni
 * ``analyse``: a manifest's recordings through ``calibrate``, ``detect``, ``efficiency`` and
   ``energy`` (``run_analysis``), with a quality verdict per recording, reading no ground
   truth;
-* ``score``: the analysis against the ground truth, the ramp's thresholds (``run_scoring``).
+* ``score``: the analysis against the ground truth, the ramp's thresholds (``run_scoring``);
+* ``variant``: the whole synthetic chain at once, for a variant of the config
+  (``run_variant``: Fig. 3 at the eps that the Fig. 3 thresholds imply).
 
 The physical units (bead mass, amplitude A = Gamma g / omega^2, m g^2 / omega^2) are in
 ``bouncing_bead.units``.
 """
 
 from .analyse import run_analysis
-from .generate import gamma_ramp, recording_name, run_ramp
+from .generate import gamma_ramp, recording_name, recording_paths, run_ramp
 from .recordings import read_recording, write_manifest
 from .score import run_scoring
+from .variant import run_variant
 
 __all__ = [
     "gamma_ramp",
     "read_recording",
     "recording_name",
+    "recording_paths",
     "run_analysis",
     "run_ramp",
     "run_scoring",
+    "run_variant",
     "write_manifest",
 ]

@@ -66,6 +66,16 @@ def recording_name(step, direction, gamma):
     return RECORDING_NAME.format(step=step, direction=direction, gamma=gamma)
 
 
+def recording_paths(config, directory):
+    """The synthetic ramp's recording files under ``directory``/recordings, in ramp order, for
+    the ``experiment`` config section ``config``."""
+    r = config["ramp"]
+    ext = config["sensor"]["format"]
+    return [f"{directory}/recordings/{recording_name(s.step, s.direction, s.gamma)}.{ext}"
+            for s in gamma_ramp(r["gamma_max"], r["gamma_min"], r["step"],
+                                r["gamma_floor"]).itertuples()]
+
+
 def setting_seed(base, step, gamma):
     """Seed of a setting's sensor noise: SeedSequence over (base, step, round(1e6 Gamma))."""
     ss = np.random.SeedSequence([int(base), int(step), int(round(gamma * 1e6))])

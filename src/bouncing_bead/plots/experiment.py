@@ -186,5 +186,15 @@ def make_figures(events, energy, constants, truth, eps, figures, fig2_out, fig3_
     _save(fig, detection_out)
 
 
+def variant_fig3(energy, constants, eps, outputs):
+    """Fig. 3 of a variant of the synthetic experiment (experiment_threshold_variant rule):
+    the energy table at ``energy`` and the fit rule's ``constants`` (paths), drawn at ``eps``
+    and saved to every path of ``outputs``."""
+    fig = fig3(pd.read_parquet(energy), pd.read_csv(constants), eps)
+    fig.axes[0].set_title(f"variant: $\\epsilon$ = {eps:g}, the eps that reproduces the most "
+                          "Fig. 3 thresholds (E_k, Gamma_k and Eq. (3) at this eps)", fontsize=8)
+    _save(fig, outputs)
+
+
 def _save(fig, paths):
     save(fig, paths, dpi=150, bbox_inches="tight")
