@@ -55,3 +55,24 @@ def test_write_comparison_shows_only_the_provenance_fields(tmp_path):
     for k in PROVENANCE_FIELDS:
         assert f"<li><b>{k}</b>: value-of-{k}</li>" in html
     assert "secret.csv" not in html
+
+
+def test_page_shows_the_claims_and_the_settings_that_warn(tmp_path):
+    paths = write_tables(tmp_path)
+    claims = tmp_path / "claims.csv"
+    pd.DataFrame(dict(claim=["b unchanged"], test=["chi^2"], value=["p = 0.3"],
+                      verdict=["unchanged"])).to_csv(claims, index=False)
+    energy = tmp_path / "energy.parquet"
+    pd.DataFrame(dict(step=[0, 1, 2], direction="down", gamma=[2.0, 1.5, 1.0],
+                      quality=["ok", "warn: lost fraction 1.41 % > 1 %", "ok"],
+                      detection_efficiency=1.0, false_rate=0.0,
+                      lost_fraction=[0.0, 0.0141, 0.0], ring_frequency=6000.0,
+                      ring_decay=1.5e-4)).to_parquet(energy)
+    html = report.comparison_html(paths["constants"], paths["sensitivity"], paths["per_eps"],
+                                  {"git_commit": "abc123"}, claims, energy)
+    shown = cells(html)
+    assert "unchanged" in shown and "p = 0.3" in shown
+    assert any(c.startswith("warn: lost fraction 1.41 %") for c in shown)
+    quality = html[html.index("how far each recording"):]
+    assert "<td>ok</td>" not in quality and quality.count("<td>warn") == 1  # only those that warn
+    assert "2 of 3 settings are ok" in html

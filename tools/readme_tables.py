@@ -160,6 +160,29 @@ def thresholds(tables):
     return "\n".join(lines)
 
 
+def ramp_thresholds(tables):
+    default = pd.read_csv(tables / "experiment_thresholds.csv", comment="#")
+    path = tables / "experiment_thresholds_threshold_eps.csv"
+    if not path.exists():
+        return "(no threshold variant in this run)"
+    variant = pd.read_csv(path, comment="#").set_index("transition")
+    orbit = pd.read_csv(tables / "orbit_thresholds.csv").set_index("threshold")
+    e0, e1 = orbit["eps_config"].iloc[0], orbit["eps_best"].iloc[0]
+    lines = [f"| threshold | paper | ramp at eps = {e0:g} | orbit bound at {e0:g} | "
+             f"ramp at eps = {e1:g} | orbit bound at {e1:g} |", "|---|---|---|---|---|---|"]
+
+    def cell(x):
+        return "never" if x != x else f"{x:g}"
+
+    for r in default.itertuples():
+        o = orbit.loc[r.transition]
+        lines.append(f"| {r.transition} ({r.direction}) | {r.paper_gamma:g} | "
+                     f"{cell(r.observed_gamma)} | {o.bound_at_eps_config:.3f} | "
+                     f"{cell(variant.loc[r.transition, 'observed_gamma'])} | "
+                     f"{o.bound_at_eps_best:.3f} |")
+    return "\n".join(lines)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("results", nargs="?", default="results", type=Path)
@@ -172,7 +195,8 @@ def main(argv=None):
                         ("Deterministic release", deterministic(tables)),
                         ("Precision", precision(tables, prov["config"])),
                         ("nu_c claims", claims(tables)),
-                        ("Fig. 3 thresholds", thresholds(tables))):
+                        ("Fig. 3 thresholds", thresholds(tables)),
+                        ("Ramp thresholds, default and variant", ramp_thresholds(tables))):
         print(f"## {title}\n\n{text}\n")
 
 

@@ -23,6 +23,7 @@ import yaml
 
 import bouncing_bead as bb
 from bouncing_bead import io, pipeline
+from bouncing_bead.analysis import thresholds
 from tests.support import CI_CONFIG, LOCAL_ENV, ROOT, copy_project
 
 SMALL = "config/small.yaml"
@@ -36,6 +37,7 @@ def small_config():
     cfg["sweeps"]["free"].update(eps=[0.8, 0.9], gamma=grid, n_periods=1000, n_seeds=2)
     cfg["sweeps"]["collisions"].update(eps=[0.8], nu_c=[0.0, 1.0], gamma=grid,
                                        n_periods=1000, n_seeds=2)
+    cfg["sweeps"].pop("limit")  # one eps with collisions: the claims are "undetermined"
     cfg["fit"]["n_bootstrap"] = 5
     cfg["sensitivity"] = cfg["sensitivity"][:1]
     cfg["figures"].update(fig4_eps=0.8, fig5_eps=[0.8], fig5_nu_c=[0.0, 1.0])
@@ -340,12 +342,19 @@ def test_every_table_records_its_provenance(reference):
     assert io.config_hash(doc["config"]) == expected["config_hash"]
     names = sorted(p.name for p in tables.iterdir() if p.name != "provenance.json")
     assert sorted(doc["tables"]) == names
+    # the threshold variant's tables were made from the config with its own eps
+    variant_cfg = used_config()
+    variant_cfg["experiment"]["eps"] = thresholds.best_eps(
+        tolerance=variant_cfg["claims"]["threshold_tolerance"])[0]
+    expected_variant = {**expected, "config_hash": io.config_hash(variant_cfg)}
+    assert any("threshold_eps" in name for name in names)
     for name in names:
         entry = doc["tables"][name]
         assert entry["sha256"] == io.file_sha256(tables / name), name
         if name.endswith(".parquet"):
-            assert io.read_metadata(tables / name) | expected == io.read_metadata(tables / name)
-            assert entry["embedded"] == expected, name
+            want = expected_variant if "threshold_eps" in name else expected
+            assert io.read_metadata(tables / name) | want == io.read_metadata(tables / name)
+            assert entry["embedded"] == want, name
         else:
             pd.read_csv(tables / name)  # CSV readers need nothing special
     html = (reference / "results/report/comparison.html").read_text()

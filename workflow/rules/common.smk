@@ -143,9 +143,9 @@ THRESHOLD_VARIANT = (
 )
 VARIANT_TABLES = (
     dict(
-        events="results/tables/variant_threshold_eps/experiment_events.parquet",
-        energy="results/tables/variant_threshold_eps/experiment_energy.parquet",
-        thresholds="results/tables/variant_threshold_eps/experiment_thresholds.csv",
+        events="results/tables/experiment_events_threshold_eps.parquet",
+        energy="results/tables/experiment_energy_threshold_eps.parquet",
+        thresholds="results/tables/experiment_thresholds_threshold_eps.csv",
     )
     if THRESHOLD_VARIANT
     else {}

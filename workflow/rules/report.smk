@@ -1,5 +1,5 @@
 # The comparison page of the HTML report: our constants beside the paper's, the sensitivity
-# table and the provenance of the run.
+# table, the verdicts on the nu_c claims, the experiment's settings that warn, the provenance.
 
 
 rule provenance:
@@ -26,6 +26,8 @@ rule comparison:
         constants="results/tables/constants.csv",
         sensitivity="results/tables/sensitivity.csv",
         per_eps="results/tables/nu_c_star.csv",
+        claims=CLAIM_TABLES["claims"],
+        energy="results/tables/experiment_energy.parquet",
         provenance=rules.provenance.output[0],
     output:
         report(

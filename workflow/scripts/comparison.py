@@ -8,7 +8,8 @@ def main(smk):
     with log_to(smk.log[0]):
         write_comparison(constants=smk.input.constants, sensitivity=smk.input.sensitivity,
                          per_eps=smk.input.per_eps, provenance=smk.input.provenance,
-                         output=smk.output[0])
+                         output=smk.output[0], claims=smk.input.claims,
+                         energy=smk.input.energy)
 
 
 if __name__ == "__main__":

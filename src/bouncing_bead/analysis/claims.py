@@ -64,11 +64,25 @@ def fit_eq3_b_fixed(eps, gamma, height, gamma_range, b, weights="relative"):
     return float(sol.x[0]), float(sol.x[1])
 
 
+def _eq3_or_nan(eps, gamma, height, choices):
+    """fit.fit_eq3, or NaNs where the points cannot determine it (fewer than 2 eps, ...)."""
+    try:
+        return fit.fit_eq3(eps, gamma, height, choices.gamma_range, choices.weights)
+    except ValueError as err:
+        print(f"Eq. (3) not fitted: {err}")
+        return (math.nan,) * 3
+
+
 def _fits(ens, choices, b0, index=None):
     h = ens.statistic(choices.ensemble, index)
-    a, b, gs = fit.fit_eq3(ens.eps, ens.gamma, h, choices.gamma_range, choices.weights)
-    a_b0, gs_b0 = (fit_eq3_b_fixed(ens.eps, ens.gamma, h, choices.gamma_range, b0,
-                                   choices.weights) if b0 is not None else (math.nan,) * 2)
+    a, b, gs = _eq3_or_nan(ens.eps, ens.gamma, h, choices)
+    a_b0, gs_b0 = (math.nan,) * 2
+    if b0 is not None and math.isfinite(b0):
+        try:
+            a_b0, gs_b0 = fit_eq3_b_fixed(ens.eps, ens.gamma, h, choices.gamma_range, b0,
+                                          choices.weights)
+        except ValueError:
+            pass
     return {"a": a, "b": b, "gamma_s": gs, "a_b0": a_b0, "gamma_s_b0": gs_b0}, h
 
 
@@ -94,7 +108,7 @@ def b_nu_c_table(runs, choices, n_boot, seed, confidence=0.95, b0=None, sweeps=C
         values, h = _fits(e, choices, b0)
         rng = np.random.default_rng(_boot_seed(seed, nu_c))
         boot = {k: [] for k in values}
-        for _ in range(n_boot):
+        for _ in range(n_boot if math.isfinite(values["b"]) else 0):
             idx = rng.integers(0, e.mean_H.shape[1], size=e.mean_H.shape)
             try:
                 v, _ = _fits(e, choices, b0, idx)
@@ -107,7 +121,8 @@ def b_nu_c_table(runs, choices, n_boot, seed, confidence=0.95, b0=None, sweeps=C
         inside = (e.gamma >= lo - 1e-9) & (e.gamma <= hi + 1e-9) & np.isfinite(h)
         row["n_points"] = int(inside.sum())
         model = fit.eq3_height(e.gamma, e.eps, values["a"], values["b"], values["gamma_s"])
-        row["max_rel_residual"] = float(np.max(np.abs(model[inside] / h[inside] - 1.0)))
+        row["max_rel_residual"] = (float(np.max(np.abs(model[inside] / h[inside] - 1.0)))
+                                   if inside.any() else math.nan)
         for k in ("a", "b", "gamma_s", "a_b0"):
             arr = np.asarray(boot[k], dtype=float)
             arr = arr[np.isfinite(arr)]
@@ -134,15 +149,27 @@ def b_verdict(table, alpha=0.05):
     t = table[np.isfinite(table["b"]) & np.isfinite(table["b_se"]) & (table["b_se"] > 0)]
     w = 1.0 / t["b_se"].to_numpy() ** 2
     b = t["b"].to_numpy()
+    dof = len(b) - 1
+    if dof < 1:
+        return {"claim": "b unchanged with nu_c", "n_nu_c": len(b), "weighted_mean_b": math.nan,
+                "chi2": math.nan, "dof": dof, "p_value": math.nan, "alpha": alpha,
+                "b_min": math.nan, "b_max": math.nan, "max_abs_z_vs_nu_c0": math.nan,
+                "verdict": "undetermined (b fitted at fewer than 2 nu_c)"}
     mean = float(np.sum(w * b) / np.sum(w))
     chi2 = float(np.sum(w * (b - mean) ** 2))
-    dof = len(b) - 1
-    p = float(stats.chi2.sf(chi2, dof)) if dof > 0 else math.nan
+    p = float(stats.chi2.sf(chi2, dof))
     return {"claim": "b unchanged with nu_c", "n_nu_c": len(b), "weighted_mean_b": mean,
             "chi2": chi2, "dof": dof, "p_value": p, "alpha": alpha,
             "b_min": float(b.min()), "b_max": float(b.max()),
             "max_abs_z_vs_nu_c0": float(np.nanmax(np.abs(t["z_b_vs_nu_c0"]))),
-            "verdict": "unchanged" if (math.isfinite(p) and p >= alpha) else "changes"}
+            "verdict": "unchanged" if p >= alpha else "changes"}
+
+
+COMPARISON_COLUMNS = ["sweep", "eps", "nu_c", "gamma", "mean_H", "sem_H", "n_seeds",
+                      "collisions_per_period", "sem_rate", "limit_H", "limit_se", "limit_rate",
+                      "rel_diff", "t", "z", "rate_rel_diff", "z_rate"]
+PLATEAU_COLUMNS = ["eps", "nu_c", "n_gamma", "chi2", "p_value", "mean_rel_diff",
+                   "se_mean_rel_diff", "p_mean", "max_abs_rel_diff", "plateau_nu_c"]
 
 
 def _normal_deviate(t, dof):
@@ -165,8 +192,8 @@ def limit_comparison(runs, limit, choices, sweeps=CLAIM_SWEEPS):
         pts = pd.DataFrame({"sweep": sweep, "eps": e.eps, "nu_c": e.nu_c, "gamma": e.gamma,
                             "mean_H": e.statistic("mean"), "sem_H": sem, "n_seeds": n})
         rows.append(pts)
-    if not rows:
-        raise ValueError("no runs at nu_c > 0 to compare with the renewal limit")
+    if not rows:  # no bead-bead runs: nothing to compare
+        return pd.DataFrame(columns=COMPARISON_COLUMNS)
     pts = pd.concat(rows, ignore_index=True)
     sel = runs[runs["sweep"].isin(list(sweeps)) & (runs["nu_c"] > 0)].copy()
     sel["rate"] = sel["n_collisions"] / sel["periods_averaged"]
@@ -188,7 +215,8 @@ def limit_comparison(runs, limit, choices, sweeps=CLAIM_SWEEPS):
     out["rate_rel_diff"] = out["collisions_per_period"] / out["limit_rate"] - 1.0
     out["z_rate"] = _normal_deviate((out["collisions_per_period"] - out["limit_rate"])
                                     / out["sem_rate"], out["n_seeds"] - 1)
-    return out.sort_values(["eps", "nu_c", "gamma"]).reset_index(drop=True)
+    return (out.sort_values(["eps", "nu_c", "gamma"]).reset_index(drop=True)
+            .reindex(columns=COMPARISON_COLUMNS))
 
 
 def plateau_table(comparison, alpha=0.05):
@@ -214,7 +242,7 @@ def plateau_table(comparison, alpha=0.05):
                      "mean_rel_diff": mean, "se_mean_rel_diff": se,
                      "p_mean": float(2 * stats.norm.sf(abs(mean) / se)),
                      "max_abs_rel_diff": float(np.max(np.abs(g["rel_diff"])))})
-    t = pd.DataFrame(rows)
+    t = pd.DataFrame(rows, columns=PLATEAU_COLUMNS[:-1])
     plateau = {}
     for eps, g in t.groupby("eps"):
         g = g.sort_values("nu_c")
@@ -226,8 +254,15 @@ def plateau_table(comparison, alpha=0.05):
                 start = float(g["nu_c"].iloc[i])
                 break
         plateau[eps] = start
-    t["plateau_nu_c"] = t["eps"].map(plateau)
+    t["plateau_nu_c"] = t["eps"].map(plateau).astype(float)
     return t
+
+
+def _b_fixed_or_nan(eps, gamma, height, b0, choices):
+    try:
+        return fit_eq3_b_fixed(eps, gamma, height, choices.gamma_range, b0, choices.weights)
+    except ValueError:
+        return math.nan, math.nan
 
 
 def limit_constants(limit, b_table, b0, a_star_fitted, choices):
@@ -236,12 +271,13 @@ def limit_constants(limit, b_table, b0, a_star_fitted, choices):
     at the largest nu_c, random_phase, paper_value, paper_error. Also a with b held at b0 per
     eps (the a that Eq. (8) tends to) and over all eps."""
     e, g, h = (limit[k].to_numpy(float) for k in ("eps", "gamma", "mean_H"))
-    a, b, gs = fit.fit_eq3(e, g, h, choices.gamma_range, choices.weights)
+    a, b, gs = _eq3_or_nan(e, g, h, choices)
     lo, hi = choices.gamma_range
     inside = (g >= lo - 1e-9) & (g <= hi + 1e-9)
-    resid = float(np.max(np.abs(fit.eq3_height(g, e, a, b, gs)[inside] / h[inside] - 1.0)))
+    resid = (float(np.max(np.abs(fit.eq3_height(g, e, a, b, gs)[inside] / h[inside] - 1.0)))
+             if inside.any() else math.nan)
     rp = random_phase(e, g)
-    a_rp, b_rp, gs_rp = fit.fit_eq3(e, g, rp, choices.gamma_range, choices.weights)
+    a_rp, b_rp, gs_rp = _eq3_or_nan(e, g, rp, choices)
     top = b_table.loc[b_table["nu_c"].idxmax()]
     a_star = paper.CONSTANTS["a_star"]
     rows = [
@@ -258,14 +294,14 @@ def limit_constants(limit, b_table, b0, a_star_fitted, choices):
          "random_phase": 0.0, "random_phase_fit": gs_rp,
          "paper_value": 0.0, "paper_error": 0.0},
     ]
-    a_b0, gs_b0 = fit_eq3_b_fixed(e, g, h, choices.gamma_range, b0, choices.weights)
+    a_b0, gs_b0 = _b_fixed_or_nan(e, g, h, b0, choices)
     rows.append({"quantity": "a (b = b0)", "limit": a_b0, "simulation": top["a_b0"],
                  "sim_ci_low": top["a_b0_ci_low"], "sim_ci_high": top["a_b0_ci_high"],
                  "a_star_eq8": a_star_fitted,
                  "paper_value": a_star.value, "paper_error": a_star.error})
     for eps in np.unique(e):
         s = e == eps
-        a_e, _ = fit_eq3_b_fixed(e[s], g[s], h[s], choices.gamma_range, b0, choices.weights)
+        a_e, _ = _b_fixed_or_nan(e[s], g[s], h[s], b0, choices)
         rows.append({"quantity": f"a (b = b0), eps = {eps:g}", "limit": a_e,
                      "paper_value": a_star.value, "paper_error": a_star.error})
     t = pd.DataFrame(rows)
@@ -304,7 +340,8 @@ def claims_table(verdict_b, comparison, plateau, constants_limit, alpha, paper_s
         "value": f"a(b = b0) from {per_eps.min():.2f} to {per_eps.max():.2f} across eps; "
                  f"with b free one a* = {a_free:.3f}, b = {b_free:.3f} (max residual "
                  f"{100 * resid:.1f} %)",
-        "verdict": ("holds with b = b0" if per_eps.max() - per_eps.min() <= 0.1 * a_free
+        "verdict": ("undetermined" if not (math.isfinite(a_free) and per_eps.notna().any())
+                    else "holds with b = b0" if per_eps.max() - per_eps.min() <= 0.1 * a_free
                     else "holds only if b changes")})
     pv, pe = c.loc["a (b free)", ["paper_value", "paper_error"]]
     a_b0 = c.loc["a (b = b0)", "limit"]
@@ -315,21 +352,25 @@ def claims_table(verdict_b, comparison, plateau, constants_limit, alpha, paper_s
                          "and with b = b0",
                  "value": f"a* = {a_free:.3f} with b free ({n_free:.1f} sigma), "
                           f"{a_b0:.3f} with b = b0 ({n_b0:.1f} sigma)",
-                 "verdict": ("agrees with " + " and ".join(agree)) if agree else "disagrees"})
+                 "verdict": ("agrees with " + " and ".join(agree) if agree
+                             else "undetermined" if not (math.isfinite(n_free)
+                                                         or math.isfinite(n_b0))
+                             else "disagrees")})
     last = plateau.groupby("eps")["plateau_nu_c"].first()
-    top = comparison["nu_c"].max()
+    top = comparison["nu_c"].max() if len(comparison) else math.nan
     at_top = comparison[comparison["nu_c"] == top]
     rows.append({
         "claim": "nu_c >> nu_c*: the random phase approximation holds (Langevin regime)",
-        "test": f"simulated <H_b> vs the nu_c -> oo Markov chain, chi^2 over Gamma at level "
-                f"{alpha:g}, per eps",
+        "test": f"simulated <H_b> vs the nu_c -> oo Markov chain per eps: chi^2 and mean "
+                f"shift over Gamma, each nu_c at level {alpha:g} / (number of nu_c)",
         "value": "; ".join(f"eps {e:g}: from nu_c = {v:g}" if math.isfinite(v)
                            else f"eps {e:g}: not reached" for e, v in last.items())
                  + f"; at nu_c = {top:g}: |rel. diff.| <= "
                    f"{100 * at_top['rel_diff'].abs().max():.1f} % in <H_b>, <= "
                    f"{100 * at_top['rate_rel_diff'].abs().max():.1f} % in the plate "
                    "collision rate",
-        "verdict": "limit reached" if np.isfinite(last.to_numpy()).all() else "not reached"})
+        "verdict": ("undetermined" if last.empty else "limit reached"
+                    if np.isfinite(last.to_numpy()).all() else "not reached")})
     if b_table is not None:
         start = constants_plateau(b_table)
         rows.append({
@@ -338,7 +379,8 @@ def claims_table(verdict_b, comparison, plateau, constants_limit, alpha, paper_s
                     "some nu_c on",
             "value": (f"from nu_c = {start:g}" if math.isfinite(start) else "at no nu_c")
                      + f" (limit: a = {a_free:.3f}, b = {b_free:.3f})",
-            "verdict": "limit reached" if math.isfinite(start) else "not reached"})
+            "verdict": ("undetermined" if not math.isfinite(a_free) else "limit reached"
+                        if math.isfinite(start) else "not reached")})
     return pd.DataFrame(rows)
 
 
