@@ -183,6 +183,38 @@ def ramp_thresholds(tables):
     return "\n".join(lines)
 
 
+def experiment(tables):
+    e = pd.read_parquet(tables / "experiment_energy.parquet")
+    out = [f"{int(e['n_matched'].sum()):,} of {int(e['n_true'].sum()):,} true collisions "
+           f"detected, {int(e['n_false'].sum())} false; misses: "
+           f"{int(e['missed_close'].sum())} closer than the dead time, "
+           f"{int(e['missed_weak'].sum())} below the threshold, "
+           f"{int(e['missed_other'].sum())} other; timing jitter (rms over settings) "
+           f"{1e6 * (e['timing_error_std_s'] ** 2).mean() ** 0.5:.2f} us."]
+    for g in (3.0, 2.0, 1.5, 1.2, 1.0, 0.3):
+        r = e[(e["gamma"].round(6) == g) & (e["direction"] == "down")]
+        if len(r):
+            r = r.iloc[0]
+            out.append(f"- Gamma {g:g} (down, {r.true_attractor}): bias of Eq. (5) "
+                       f"{100 * r.bias_eq5:+.2f} %, with the plate position "
+                       f"{100 * r.bias_plate:+.2f} %")
+    q = e["quality"].value_counts()
+    out.append(f"- quality: {q.get('ok', 0)} of {len(e)} ok; warnings: "
+               + "; ".join(f"Gamma {r.gamma:g} {r.direction}: {r.quality}"
+                           for r in e[e["quality"] != "ok"].itertuples()))
+    out.append(f"- calibrated ringing {e['ring_frequency'].min():.0f}-"
+               f"{e['ring_frequency'].max():.0f} Hz, {1e3 * e['ring_decay'].min():.4f}-"
+               f"{1e3 * e['ring_decay'].max():.4f} ms; efficiency at the median amplitude "
+               f"min {e['detection_efficiency'].min():.3f}; false rate max "
+               f"{e['false_rate'].max():.3g}")
+    warn = e[e["quality"] != "ok"]
+    if len(warn):
+        dev = (warn["mean_E_eq5_corrected_u"] / warn["mean_E_eq5_true_times_u"] - 1).abs().max()
+        out.append(f"- settings that warn: <E> with the collisions put back within {dev:.1g} "
+                   "(relative) of Eq. (5) on the true times")
+    return "\n".join(out)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("results", nargs="?", default="results", type=Path)
@@ -196,7 +228,8 @@ def main(argv=None):
                         ("Precision", precision(tables, prov["config"])),
                         ("nu_c claims", claims(tables)),
                         ("Fig. 3 thresholds", thresholds(tables)),
-                        ("Ramp thresholds, default and variant", ramp_thresholds(tables))):
+                        ("Ramp thresholds, default and variant", ramp_thresholds(tables)),
+                        ("Experiment", experiment(tables))):
         print(f"## {title}\n\n{text}\n")
 
 
