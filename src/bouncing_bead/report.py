@@ -22,7 +22,7 @@ def _claims_section(claims_csv):
     claims = pd.read_csv(claims_csv)
     return ("<h2>The paper's nu_c claims, tested</h2><p>Each statement of the paper about "
             "bead-bead collisions, our test and what we find (table claims.csv; README, "
-            "\"What the paper's nu_c claims become\").</p>" + claims.to_html(index=False))
+            "\"What the paper's ν_c claims become\").</p>" + claims.to_html(index=False))
 
 
 def _quality_section(energy_parquet, fmt):

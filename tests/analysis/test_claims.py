@@ -79,3 +79,14 @@ def test_comparison_and_plateau_find_where_the_limit_is_reached():
     assert len(comp) == len(EPS) * len(GAMMA) * 3
     plateau = claims.plateau_table(comp, alpha=1e-3)
     assert (plateau["plateau_nu_c"] == 300.0).all()
+
+
+def test_what_the_sweeps_cannot_determine_is_undetermined_not_an_error():
+    one_eps = _runs({0.0: 4.0, 1.0: 2.0})
+    one_eps = one_eps[one_eps["eps"] == 0.8]
+    t = claims.b_nu_c_table(one_eps, CHOICES, 5, 1)  # Eq. (3) needs >= 2 eps
+    assert t["b"].isna().all()
+    assert claims.b_verdict(t)["verdict"].startswith("undetermined")
+    no_zero = _runs({0.1: 3.0, 1.0: 2.0})  # no nu_c = 0 runs: no z against it
+    t = claims.b_nu_c_table(no_zero, CHOICES, 20, 1, b0=4.0)
+    assert t["b"].notna().all() and t["z_b_vs_nu_c0"].isna().all()

@@ -95,13 +95,10 @@ def b_nu_c_table(runs, choices, n_boot, seed, confidence=0.95, b0=None, sweeps=C
     intervals (``confidence``) over the replicates of each point; a_b0, gamma_s_b0: the fit
     with b held at b0 (the fit rule's b, as Eq. (8) holds it; None: this table's b at
     nu_c = 0); z_b_vs_nu_c0: b minus the nu_c = 0 row's b, over their combined bootstrap
-    errors (the replicates at different nu_c are independent)."""
+    errors (the replicates at different nu_c are independent; NaN without nu_c = 0 runs)."""
     ens = _ensembles(runs, choices, sweeps)
-    if 0.0 not in ens:
-        raise ValueError("b(nu_c) needs the nu_c = 0 runs (sweeps.collisions.nu_c must "
-                         "include 0)")
     if b0 is None:
-        b0 = _fits(ens[0.0][1], choices, None)[0]["b"]
+        b0 = _fits(ens[0.0][1], choices, None)[0]["b"] if 0.0 in ens else math.nan
     q = (1.0 - confidence) / 2.0
     rows = []
     for nu_c, (sweep, e) in ens.items():
@@ -135,9 +132,12 @@ def b_nu_c_table(runs, choices, n_boot, seed, confidence=0.95, b0=None, sweeps=C
                                   if ok else math.nan)
         rows.append(row)
     table = pd.DataFrame(rows)
-    zero = table.loc[table["nu_c"] == 0.0].iloc[0]
-    table["z_b_vs_nu_c0"] = ((table["b"] - zero["b"])
-                             / np.sqrt(table["b_se"] ** 2 + zero["b_se"] ** 2))
+    if (table["nu_c"] == 0.0).any():
+        zero = table.loc[table["nu_c"] == 0.0].iloc[0]
+        table["z_b_vs_nu_c0"] = ((table["b"] - zero["b"])
+                                 / np.sqrt(table["b_se"] ** 2 + zero["b_se"] ** 2))
+    else:  # no nu_c = 0 runs in the sweeps: nothing to compare with
+        table["z_b_vs_nu_c0"] = math.nan
     table.loc[table["nu_c"] == 0.0, "z_b_vs_nu_c0"] = 0.0
     return table.reindex(columns=B_COLUMNS)
 
