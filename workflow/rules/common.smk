@@ -132,7 +132,10 @@ CLAIM_TABLES = dict(
 )
 CLAIM_FIGURE_INPUTS = dict(
     limit="results/tables/renewal_limit.csv",
-    **{k: CLAIM_TABLES[k] for k in ("b_nu_c", "comparison", "constants_limit")},
+    **{
+        k: CLAIM_TABLES[k]
+        for k in ("b_nu_c", "comparison", "plateau", "constants_limit")
+    },
 )
 THRESHOLD_TABLE = "results/tables/orbit_thresholds.csv"
 # The synthetic experiment again at the eps that reproduces the most Fig. 3 thresholds

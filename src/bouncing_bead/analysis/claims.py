@@ -73,16 +73,18 @@ def _eq3_or_nan(eps, gamma, height, choices):
         return (math.nan,) * 3
 
 
+def _b_fixed_or_nan(eps, gamma, height, b0, choices):
+    try:
+        return fit_eq3_b_fixed(eps, gamma, height, choices.gamma_range, b0, choices.weights)
+    except ValueError:
+        return math.nan, math.nan
+
+
 def _fits(ens, choices, b0, index=None):
     h = ens.statistic(choices.ensemble, index)
     a, b, gs = _eq3_or_nan(ens.eps, ens.gamma, h, choices)
-    a_b0, gs_b0 = (math.nan,) * 2
-    if b0 is not None and math.isfinite(b0):
-        try:
-            a_b0, gs_b0 = fit_eq3_b_fixed(ens.eps, ens.gamma, h, choices.gamma_range, b0,
-                                          choices.weights)
-        except ValueError:
-            pass
+    a_b0, gs_b0 = (_b_fixed_or_nan(ens.eps, ens.gamma, h, b0, choices)
+                   if b0 is not None and math.isfinite(b0) else (math.nan,) * 2)
     return {"a": a, "b": b, "gamma_s": gs, "a_b0": a_b0, "gamma_s_b0": gs_b0}, h
 
 
@@ -219,6 +221,16 @@ def limit_comparison(runs, limit, choices, sweeps=CLAIM_SWEEPS):
             .reindex(columns=COMPARISON_COLUMNS))
 
 
+def _passing_from(nu_c, ok):
+    """The smallest nu_c from which on (in increasing nu_c) every test ``ok`` passes; NaN if
+    the largest fails."""
+    order = np.argsort(np.asarray(nu_c, dtype=float))
+    nu, passed = np.asarray(nu_c, dtype=float)[order], np.asarray(ok, dtype=bool)[order]
+    failed = np.flatnonzero(~passed)
+    start = failed[-1] + 1 if len(failed) else 0
+    return float(nu[start]) if start < len(nu) else math.nan
+
+
 def plateau_table(comparison, alpha=0.05):
     """Per eps and nu_c: chi^2 of the simulated <H_b> against the limit over the Gamma values
     (sum of z^2, one degree of freedom per point) and its p-value; the inverse-variance mean
@@ -245,24 +257,10 @@ def plateau_table(comparison, alpha=0.05):
     t = pd.DataFrame(rows, columns=PLATEAU_COLUMNS[:-1])
     plateau = {}
     for eps, g in t.groupby("eps"):
-        g = g.sort_values("nu_c")
         level = alpha / len(g)
-        ok = ((g["p_value"] >= level) & (g["p_mean"] >= level)).to_numpy()
-        start = math.nan
-        for i in range(len(ok)):
-            if ok[i:].all():
-                start = float(g["nu_c"].iloc[i])
-                break
-        plateau[eps] = start
+        plateau[eps] = _passing_from(g["nu_c"], (g["p_value"] >= level) & (g["p_mean"] >= level))
     t["plateau_nu_c"] = t["eps"].map(plateau).astype(float)
     return t
-
-
-def _b_fixed_or_nan(eps, gamma, height, b0, choices):
-    try:
-        return fit_eq3_b_fixed(eps, gamma, height, choices.gamma_range, b0, choices.weights)
-    except ValueError:
-        return math.nan, math.nan
 
 
 def limit_constants(limit, b_table, b0, a_star_fitted, choices):
@@ -313,12 +311,8 @@ def limit_constants(limit, b_table, b0, a_star_fitted, choices):
 def constants_plateau(b_table, sigmas=3.0):
     """The smallest nu_c from which on a and b (fitted with b free) are both within ``sigmas``
     bootstrap errors of the limit's (columns z_a_vs_limit, z_b_vs_limit); NaN if none."""
-    t = b_table.sort_values("nu_c")
-    ok = ((t["z_a_vs_limit"].abs() <= sigmas) & (t["z_b_vs_limit"].abs() <= sigmas)).to_numpy()
-    for i in range(len(ok)):
-        if ok[i:].all():
-            return float(t["nu_c"].iloc[i])
-    return math.nan
+    return _passing_from(b_table["nu_c"], (b_table["z_a_vs_limit"].abs() <= sigmas)
+                         & (b_table["z_b_vs_limit"].abs() <= sigmas))
 
 
 def claims_table(verdict_b, comparison, plateau, constants_limit, alpha, paper_sigmas=2.0,

@@ -36,7 +36,7 @@ from scipy.optimize import least_squares
 from scipy.signal import find_peaks
 from scipy.sparse import lil_matrix
 
-from .detect import MAD_TO_SIGMA, Detector, StrideSample, ring_template
+from .detect import Detector, StrideSample, ring_template
 
 N_CANDIDATES = 200
 N_FIT = 32
@@ -128,8 +128,7 @@ def calibrate_in_chunks(source, nu, params):
         cand_snip = np.concatenate([cand_snip, snips])
         order = np.argsort(cand_h)[::-1][:N_CANDIDATES]
         cand_pos, cand_h, cand_snip = cand_pos[order], cand_h[order], cand_snip[order]
-    noise = MAD_TO_SIGMA * float(np.median(np.abs(sample.values - np.median(sample.values)))) \
-        if len(sample.values) else 0.0
+    noise = sample.mad_sigma()
     order = np.argsort(cand_pos)
     pos, h, snip = cand_pos[order], cand_h[order], cand_snip[order]
     isolated = np.ones(len(pos), bool)

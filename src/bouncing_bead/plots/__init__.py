@@ -24,7 +24,7 @@ INPUTS = {
     # the convergence study of the regularised release and the deterministic release beside it
     "cycles": ("convergence", "deterministic"),
     # the tests of the paper's nu_c > 0 statements (claims rule) and the nu_c -> oo limit
-    "claims": ("b_nu_c", "comparison", "limit", "constants_limit"),
+    "claims": ("b_nu_c", "comparison", "plateau", "limit", "constants_limit"),
 }
 SIMULATION_INPUTS = ("free", "collisions", "cycles", "claims")
 

@@ -50,11 +50,11 @@ def b_nu_c(b_nu_c, constants_limit, **_):
     return fig
 
 
-def renewal_limit(comparison, limit, **_):
+def renewal_limit(comparison, limit, plateau, **_):
     """Left: <H_b> (1 - eps) / Gamma of the simulations at the three largest nu_c (symbols,
     shifted apart in Gamma) and of the nu_c -> oo limit (lines), per eps. Right: the relative
     difference simulation / limit - 1 against nu_c, per eps, averaged over Gamma
-    (inverse-variance), with its error."""
+    (inverse-variance, as the plateau table holds it), with its error."""
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(11.5, 4.5))
     eps_values = sorted(limit["eps"].unique())
     colors = plt.cm.viridis(np.linspace(0.0, 0.9, max(len(eps_values), 1)))
@@ -72,15 +72,9 @@ def renewal_limit(comparison, limit, **_):
             ax.errorbar(p["gamma"] + dodge[nu], p["mean_H"] * (1 - e) / p["gamma"],
                         yerr=p["sem_H"] * (1 - e) / p["gamma"], fmt=m, ms=3.5, color=color,
                         mfc="none", capsize=1.5, lw=0.8)
-        rel, err = [], []
-        for nu in nu_values:
-            p = c[c["nu_c"] == nu]
-            s = p["sem_H"] / p["limit_H"]
-            w = 1.0 / s**2
-            rel.append(float(np.sum(w * p["rel_diff"]) / np.sum(w)))
-            err.append(float(1.0 / np.sqrt(np.sum(w))))
-        bx.errorbar(nu_values, 100 * np.array(rel), yerr=100 * np.array(err), fmt="o-",
-                    color=color, ms=4, capsize=2, label=f"$\\epsilon$ = {e:g}")
+        q = plateau[plateau["eps"] == e].sort_values("nu_c")
+        bx.errorbar(q["nu_c"], 100 * q["mean_rel_diff"], yerr=100 * q["se_mean_rel_diff"],
+                    fmt="o-", color=color, ms=4, capsize=2, label=f"$\\epsilon$ = {e:g}")
     for m, nu in zip(markers, top, strict=False):
         ax.plot([], [], m, color="0.3", mfc="none", label=f"simulation, $\\nu_c$ = {nu:g} $\\nu$")
     ax.set_xlabel(r"$\Gamma$")
