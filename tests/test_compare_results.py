@@ -131,3 +131,17 @@ def test_column_order_and_metadata_are_ignored(tmp_path):
     reordered = t.select(list(reversed(t.column_names)))
     assert _run(tmp_path, {"runs.parquet": t}, {"runs.parquet": reordered}) == []
     assert compare_results.main([str(tmp_path / "before"), str(tmp_path / "after")]) == 0
+
+
+def test_write_records_are_left_out_but_a_table_under_a_records_name_is_not(tmp_path):
+    """The write records hold an mtime, which differs between two runs by construction; the
+    tables they describe are compared themselves. Only the .records directory is left out."""
+    t = _table()
+    _run(tmp_path, {"runs.parquet": t}, {"runs.parquet": t})
+    for side, mtime in (("before", 1), ("after", 2)):
+        d = tmp_path / side / "tables" / ".records"
+        d.mkdir()
+        (d / "runs.parquet.json").write_text(f'{{"mtime_ns": {mtime}}}')
+        (tmp_path / side / "tables" / "records.csv").write_text(side)
+    problems = compare_results.compare(tmp_path / "before", tmp_path / "after")
+    assert problems == ["tables/records.csv: bytes differ"]

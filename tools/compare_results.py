@@ -5,7 +5,8 @@
 Parquet tables are compared by content (the same set of columns, each with the same type and
 the same values bit for bit, row by row; column order and the key-value metadata, which holds
 the git commit, are left out); every other file under tables/
-byte for byte, except provenance.json, whose commit and checksums differ by construction.
+byte for byte, except provenance.json, whose commit and checksums differ by construction, and
+the write records under tables/.records/, whose mtimes do.
 Exits 1 and lists the differences if any. A table only in AFTER is new (a refactor may add
 one): it is listed apart and is not a difference; a table only in BEFORE is one.
 
@@ -32,6 +33,9 @@ import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
 SKIPPED = {"provenance.json"}
+RECORDS_DIR = ".records"
+"""The write records of the tables (size, mtime, checksum; see ``bouncing_bead.io``): their
+mtime differs between two runs by construction, and the tables they describe are compared."""
 
 _UINT = {2: np.uint16, 4: np.uint32, 8: np.uint64}
 
@@ -100,12 +104,19 @@ def compare_tables(ta: pa.Table, tb: pa.Table, name="table") -> list[str]:
     return [f"{name}: columns differ: {bad}"] if bad else []
 
 
+def tables(results: Path) -> set[Path]:
+    """The files under ``results``/tables/ (relative to ``results``), the write records left
+    out."""
+    root = results / "tables"
+    return {p.relative_to(results) for p in root.rglob("*")
+            if p.is_file() and RECORDS_DIR not in p.relative_to(root).parts}
+
+
 def compare(before: Path, after: Path) -> list[str]:
     """Every difference between the tables/ of two results/ directories (see the module
     docstring), one line each, naming the file (and for parquet tables the columns)."""
     problems = []
-    names_b = {p.relative_to(before) for p in (before / "tables").rglob("*") if p.is_file()}
-    names_a = {p.relative_to(after) for p in (after / "tables").rglob("*") if p.is_file()}
+    names_b, names_a = tables(before), tables(after)
     for name in sorted(names_b - names_a):
         problems.append(f"{name}: only in before")
     for name in sorted(names_b & names_a):
@@ -121,9 +132,7 @@ def compare(before: Path, after: Path) -> list[str]:
 
 def new_tables(before: Path, after: Path) -> list[str]:
     """The files under AFTER's tables/ that BEFORE does not have."""
-    names_b = {p.relative_to(before) for p in (before / "tables").rglob("*") if p.is_file()}
-    names_a = {p.relative_to(after) for p in (after / "tables").rglob("*") if p.is_file()}
-    return [str(n) for n in sorted(names_a - names_b)]
+    return [str(n) for n in sorted(tables(after) - tables(before))]
 
 
 def main(argv=None):
@@ -134,7 +143,7 @@ def main(argv=None):
     problems = compare(args.before, args.after)
     for p in problems:
         print(p)
-    n = len({p for p in (args.before / "tables").rglob("*") if p.is_file()})
+    n = len(tables(args.before))
     new = new_tables(args.before, args.after)
     if new:
         print(f"new tables, only in after (not compared): {', '.join(new)}")

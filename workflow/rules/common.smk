@@ -11,7 +11,7 @@ from snakemake.utils import validate
 
 import bouncing_bead.pipeline as pipeline
 from bouncing_bead import io, plots
-from bouncing_bead.sim.simulate import request_stop
+from bouncing_bead.sim.runner import request_stop
 
 # --- config --------------------------------------------------------------------------------
 # The file(s) the config came from (config/config.yaml unless --configfile), for every message

@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 
 from ..io import write_csv
-from ..sim.simulate import ATTRACTORS as _CODES
+from ..sim.results import ATTRACTORS as _CODES
 from . import fit
 
 ATTRACTORS = tuple(_CODES.values())

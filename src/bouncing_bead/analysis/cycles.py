@@ -1,7 +1,7 @@
 """Sticking cycles and the regularised release: is the nu_c = 0 limit of the model well defined?
 
 With the paper's deterministic release every stick leads to the same state, so a run that
-sticks ends on one cycle, chosen by round-off (``sim.model.run_point``). Two regularisations
+sticks ends on one cycle, chosen by round-off (``sim.loop.run_point``). Two regularisations
 make the replicates independent: a release delayed by a phase uniform in [0, release_noise]
 and an impact restitution uniform in eps +- eps_noise. If the model has a limit, the averages
 reach a plateau as either noise goes to zero, the same for both forms.

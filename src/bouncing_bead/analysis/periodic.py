@@ -1,6 +1,6 @@
 """Period-k orbits of the general model: any plate series, a constant or a viscoelastic eps.
 
-Units are the kernel's (``sim/model.py``): lengths in units of the fundamental's amplitude A,
+Units are the kernel's (``sim/records.py``): lengths in units of the fundamental's amplitude A,
 times in units of 1/omega, so that gravity is 1/Gamma with Gamma = A omega^2 / g the
 fundamental's peak acceleration (what the paper's inductive sensor measures).
 

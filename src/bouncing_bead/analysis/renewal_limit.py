@@ -3,7 +3,7 @@
 Units are the simulator's: heights in A, time in 1/omega (plate phase theta = time + phase),
 velocities in A omega. The plate is at cos(theta) with velocity -sin(theta); in flight the bead
 decelerates at 1/Gamma, and its energy H = Gamma v^2 / 2 + h is conserved between plate
-collisions. A bead-bead collision (a "renewal", ``sim.model.renew``) keeps H and draws the plate
+collisions. A bead-bead collision (a "renewal", ``sim.renewal.renew``) keeps H and draws the plate
 phase uniform in [0, 2 pi) and v uniform in [-v_max, v_max], v_max = sqrt(2 e / Gamma), with
 e = H (e = H + 1 for H < 0, the kernel's rule), rejecting the draws below the plate.
 

@@ -1,37 +1,31 @@
-"""Public simulation API: input checks, initial conditions, and the calls into the kernels."""
+"""Public simulation API: initial conditions, the runs' parameter records, and the calls into
+the kernels (``loop``). Input checks are in ``checks``, the interrupt runner in ``runner``,
+what a run returns in ``results``."""
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import replace
 
 import numpy as np
 
 from .. import defaults
 from ..seeds import INITIAL_STATE_STREAM
-from . import model
+from . import loop, records
+from .checks import (
+    MAX_PERIODS,
+    SIM,
+    _count,
+    _finite,
+    _seed64,
+    check_options,
+    check_parameters,
+)
+from .flight import wrap_phase
+from .results import EVENTS, STATUSES, SimulationResult, State, decode
+from .runner import STOP, SimulationInterrupted, _call_kernel, _raise_if_stopped
 
-TWO_PI = model.TWO_PI
-ATTRACTORS = {
-    model.ATTRACTOR_CHAOTIC: "chaotic",
-    model.ATTRACTOR_PERIODIC: "periodic",
-    model.ATTRACTOR_STUCK: "stuck",
-    model.ATTRACTOR_STICKING_CYCLE: "sticking_cycle",
-    model.ATTRACTOR_NO_COLLISION: "no_collision",
-}
-STATUSES = {
-    model.STATUS_OK: "ok",
-    model.STATUS_EVENT_BUDGET: "event_budget",
-    model.STATUS_ROOT_BUDGET: "root_budget",
-    model.STATUS_INTERRUPTED: "interrupted",
-}
-EVENTS = {
-    model.KIND_COLLISION: "collision",
-    model.KIND_STICK: "stick",
-    model.KIND_RELEASE: "release",
-}
-SIM = defaults.simulation()
-"""The schema's defaults of the config's ``simulation`` block: the API's defaults too."""
+TWO_PI = records.TWO_PI
 DEFAULT_H0_RANGE = tuple(SIM["h0_range"])
 OPTION_FIELDS = ("release_noise", "eps_noise", "extrapolate_cycles", "target_rel_se",
                  "max_periods")
@@ -41,213 +35,6 @@ columns of every table of runs (target_rel_se and max_periods NaN for a fixed le
 
 class SimulationBudgetError(RuntimeError):
     """A run hit one of its bounds (events per period, steps of a root search) before its end."""
-
-
-class SimulationInterrupted(KeyboardInterrupt):
-    """The runs were asked to stop (Ctrl-C, or ``request_stop`` from another thread). From
-    ``simulate_columns`` and ``simulate_many`` its ``partial`` holds the rows of the runs that
-    had finished (a dict of columns), so that nothing finished is lost."""
-
-    partial = None
-
-
-STOP = np.zeros(1, dtype=np.int64)
-"""The kernels' stop flag: every running kernel looks at it every ~10 ms of work."""
-
-
-def request_stop():
-    """Ask every running simulation of this process to stop (safe from a signal handler)."""
-    STOP[0] = 1
-
-
-def _call_kernel(work, n_runs=1, done=None, progress=None):
-    """Run ``work()`` (which calls a kernel with ``STOP``) so that Ctrl-C stops it.
-
-    In the main thread the kernel runs in a worker thread (the kernels release the GIL) while
-    this one waits, so that KeyboardInterrupt arrives at once; it then sets the stop flag, waits
-    for the kernel to return (within ~10 ms of work) and raises SimulationInterrupted. A
-    progress bar (tqdm) counts finished runs (``done``) when ``progress`` is true, or when it is
-    None and stderr is a terminal and there are several runs. In any other thread (a Snakemake
-    job) the kernel runs directly; ``request_stop`` stops it."""
-    import sys
-    import threading
-
-    if threading.current_thread() is not threading.main_thread():
-        work()
-        return
-    failure = []
-
-    def target():
-        try:
-            work()
-        except BaseException as err:  # re-raised in the calling thread
-            failure.append(err)
-
-    worker = threading.Thread(target=target, daemon=True)
-    if progress is None:
-        progress = n_runs > 1 and done is not None and sys.stderr.isatty()
-    bar = None
-    if progress and done is not None:
-        from tqdm.auto import tqdm
-
-        bar = tqdm(total=n_runs, unit="run", desc="simulate")
-    worker.start()
-    try:
-        while worker.is_alive():
-            worker.join(0.1)
-            if bar is not None:
-                bar.update(int(done.sum()) - bar.n)
-        if bar is not None:  # the runs may all finish before the first look
-            bar.update(int(done.sum()) - bar.n)
-    except KeyboardInterrupt:
-        STOP[0] = 1
-        worker.join()
-        STOP[0] = 0
-        raise SimulationInterrupted("simulation stopped by Ctrl-C") from None
-    finally:
-        if bar is not None:
-            bar.close()
-    if failure:
-        raise failure[0]
-
-
-@dataclass(frozen=True)
-class State:
-    """Dimensionless state of the bead: plate phase t + phi in [0, 2 pi), height h and velocity
-    v (units A and A omega), whether it is stuck on the plate, and the elapsed time (1/omega)
-    since the start of the run that produced it (informative only: a run restarts its clock)."""
-
-    phase: float
-    h: float
-    v: float
-    stuck: bool = False
-    time: float = 0.0
-
-    def energy_at(self, gamma: float) -> float:
-        """H_b = Gamma v^2 / 2 + h."""
-        return 0.5 * gamma * self.v**2 + self.h
-
-
-@dataclass(frozen=True)
-class SimulationResult:
-    """Observables of one run (see ``simulate``).
-
-    The inputs are fields; the observables are the fields of ``model.OBSERVABLES`` (codes
-    decoded to labels), read as attributes (``r.mean_H``) or all at once from ``observables``.
-    """
-
-    gamma: float
-    eps: float
-    nu_c: float
-    seed: int
-    n_periods: int
-    n_transient: int
-    cutoff: float
-    release_noise: float
-    eps_noise: float
-    extrapolate_cycles: bool
-    target_rel_se: float | None
-    max_periods: int | None
-    observables: dict
-    initial_state: State
-    final_state: State
-    events: object = None
-
-    def __repr__(self):
-        o = self.observables
-        how = f"release_noise={self.release_noise:g}"
-        if self.eps_noise:
-            how += f", eps_noise={self.eps_noise:g}"
-        if self.target_rel_se is not None:
-            how += f", target_rel_se={self.target_rel_se:g}, max_periods={self.max_periods}"
-        attractor = o["attractor"]
-        if attractor == "periodic":
-            attractor += f" (period {o['period']:g})"
-        elif attractor == "sticking_cycle":
-            attractor += f" ({o['cycle_events']} events, {o['cycle_periods']:.6g} periods)"
-        return (f"SimulationResult(gamma={self.gamma:g}, eps={self.eps:g}, nu_c={self.nu_c:g}, "
-                f"seed={self.seed}: mean_H={o['mean_H']:.6g} +- {o['sem_H']:.2g} A over "
-                f"{o['periods_averaged']:.6g} periods, {attractor}, status {o['status']}; "
-                f"{how}, cutoff={self.cutoff:g})")
-
-    def __getattr__(self, name):
-        # only called for names that are not fields: the observables
-        try:
-            return self.__dict__["observables"][name]
-        except KeyError:
-            raise AttributeError(f"SimulationResult has no attribute {name!r}") from None
-
-    def __dir__(self):
-        return sorted(set(super().__dir__()) | set(self.observables))
-
-
-LABELS = {"attractor": ATTRACTORS, "status": STATUSES}
-"""Observables stored as codes in the kernels, and their labels."""
-
-TABLE_FIELDS = [f for f in model.OBSERVABLES.names if f not in model.INTERNAL_FIELDS]
-"""The observables that become columns of the tables of runs, in order."""
-
-
-def decode(out):
-    """The observables of an array of OBSERVABLES records as a dict of numpy columns (codes
-    turned into labels, internal fields left out)."""
-    cols = {}
-    for name in TABLE_FIELDS:
-        col = out[name]
-        if name in LABELS:
-            col = np.array([LABELS[name][int(k)] for k in col], dtype=object).astype(str)
-        cols[name] = col.copy()
-    return cols
-
-
-# ------------------------------------------------------------------------------------------
-# Input checks
-# ------------------------------------------------------------------------------------------
-def _finite(name, value):
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a real number, got {value!r}") from None
-    if not math.isfinite(x):
-        raise ValueError(f"{name} must be finite, got {value!r}")
-    return x
-
-
-def _count(name, value, minimum, maximum=None):
-    try:
-        whole = not isinstance(value, bool) and float(value).is_integer()
-    except (TypeError, ValueError, OverflowError):
-        whole = False
-    if not whole:
-        raise ValueError(f"{name} must be a whole number >= {minimum}, got {value!r}")
-    n = int(value)
-    if n < minimum:
-        raise ValueError(f"{name} must be a whole number >= {minimum}, got {n}")
-    if maximum is not None and n > maximum:
-        raise ValueError(f"{name} must be <= {maximum:.0e}, got {n}")
-    return n
-
-
-MAX_PERIODS = 10**13
-"""Longest run (plate periods; 5000 years at 60 Hz): its event budget must fit in 64 bits."""
-
-
-def check_parameters(gamma, eps, nu_c=0.0, cutoff=SIM["cutoff"]):
-    """Validate the physical parameters; return them as floats. Raises ValueError naming the
-    parameter and its allowed range."""
-    gamma = _finite("gamma", gamma)
-    if gamma <= 0.0:
-        raise ValueError(f"gamma must be > 0 (dimensionless peak acceleration), got {gamma!r}")
-    eps = _finite("eps", eps)
-    if not 0.0 <= eps < 1.0:
-        raise ValueError(f"eps must be in [0, 1) (restitution coefficient), got {eps!r}")
-    nu_c = _finite("nu_c", nu_c)
-    if nu_c < 0.0:
-        raise ValueError(f"nu_c must be >= 0 (bead-bead events per plate period), got {nu_c!r}")
-    cutoff = _finite("cutoff", cutoff)
-    if cutoff <= 0.0:
-        raise ValueError(f"cutoff must be > 0 (sticking cutoff, units 1/omega), got {cutoff!r}")
-    return gamma, eps, nu_c, cutoff
 
 
 def initial_state(seed, *, h0=None, v0=None, phase0=None, h0_range=DEFAULT_H0_RANGE):
@@ -271,14 +58,7 @@ def initial_state(seed, *, h0=None, v0=None, phase0=None, h0_range=DEFAULT_H0_RA
             f"h0 = {h!r} is below the plate, which is at cos(phase0) = {math.cos(phase):.6g}; "
             "the bead must start at or above it"
         )
-    return State(phase=float(model.wrap_phase(phase)), h=float(max(h, math.cos(phase))), v=float(v))
-
-
-def _seed64(seed):
-    seed = _count("seed", seed, 0)
-    if seed >= 2**64:
-        raise ValueError(f"seed must be < 2**64, got {seed!r}")
-    return seed
+    return State(phase=float(wrap_phase(phase)), h=float(max(h, math.cos(phase))), v=float(v))
 
 
 def _params_record(gamma, eps, nu_c, cutoff, n_transient, n_periods, state, max_events,
@@ -287,7 +67,7 @@ def _params_record(gamma, eps, nu_c, cutoff, n_transient, n_periods, state, max_
 
     ``regularisation``: (release_noise, eps_noise, extrapolate_cycles), default none.
     ``adaptive``: (target_rel_se, max_periods) for an adaptive length, default fixed."""
-    p = np.zeros(1, dtype=model.PARAMS)
+    p = np.zeros(1, dtype=records.PARAMS)
     r = p[0]
     r["gamma"], r["eps"], r["nu_c"], r["cutoff"] = gamma, eps, nu_c, cutoff
     t_w = TWO_PI * n_transient
@@ -312,32 +92,6 @@ def _params_record(gamma, eps, nu_c, cutoff, n_transient, n_periods, state, max_
 
 def _event_budget(n_transient, n_periods, max_events_per_period):
     return int(max_events_per_period * (n_transient + n_periods)) + 1000
-
-
-def check_options(release_noise=SIM["release_noise"], eps_noise=SIM["eps_noise"],
-                  extrapolate_cycles=SIM["extrapolate_cycles"], target_rel_se=None,
-                  max_periods=None, n_periods=None):
-    """Validate the regularisation and run-length options; return (regularisation, adaptive)
-    as ``_params_record`` takes them. Raises ValueError naming the option."""
-    release_noise = _finite("release_noise", release_noise)
-    if not 0.0 <= release_noise <= 1.0:
-        raise ValueError(f"release_noise must be in [0, 1] (radians of plate phase), got "
-                         f"{release_noise:g}")
-    eps_noise = _finite("eps_noise", eps_noise)
-    if not 0.0 <= eps_noise <= 0.1:
-        raise ValueError(f"eps_noise must be in [0, 0.1], got {eps_noise:g}")
-    regularisation = (release_noise, eps_noise, bool(extrapolate_cycles))
-    if target_rel_se is None:
-        return regularisation, None
-    target = _finite("target_rel_se", target_rel_se)
-    if not 0.0 < target < 1.0:
-        raise ValueError(f"target_rel_se must be in (0, 1), got {target:g}")
-    if max_periods is None:
-        raise ValueError("max_periods is required with target_rel_se (the cap of the run length)")
-    max_periods = _count("max_periods", max_periods, 1, MAX_PERIODS)
-    if n_periods is not None and max_periods < n_periods:
-        raise ValueError(f"max_periods must be >= n_periods = {n_periods}, got {max_periods}")
-    return regularisation, (target, max_periods)
 
 
 def _prepare(gamma, eps, nu_c, cutoff, n_periods, n_transient, seed, h0, v0, phase0, state,
@@ -376,16 +130,6 @@ def _result(params, seed, state, out):
     return SimulationResult(gamma=gamma, eps=eps, nu_c=nu_c, seed=seed, n_periods=n_periods,
                             n_transient=n_transient, cutoff=cutoff, **how,
                             observables=observables, initial_state=state, final_state=final)
-
-
-def _raise_if_stopped(out):
-    import threading
-
-    if np.any(out["status"] == model.STATUS_INTERRUPTED):
-        if threading.current_thread() is threading.main_thread():
-            STOP[0] = 0  # the caller has its answer; in a worker thread (a Snakemake job) the
-            # flag stays set, for the other jobs of the stopping process
-        raise SimulationInterrupted("simulation stopped on request (request_stop)")
 
 
 def _budget_message(status, gamma, eps, nu_c, budget_note):
@@ -444,7 +188,7 @@ def simulate(
     nu_c : float
         Rate of the non-dissipative bead-bead collisions, in events per plate period (nu_c/nu
         of the paper), >= 0. Each keeps H_b and draws the phase and velocity anew (see
-        ``model.renew`` for what is done when a draw puts the bead below the plate).
+        ``renewal.renew`` for what is done when a draw puts the bead below the plate).
     seed : int
         Fixes the initial draw and the bead-bead events; same arguments, same bits.
     cutoff : float
@@ -491,7 +235,7 @@ def simulate(
         ``period`` plate periods and ``n_bounces`` bounces per period, 'sticking_cycle' with
         ``cycle_events`` and ``cycle_periods``, or 'chaotic' when no period of up to 512 events
         repeats), ``n_sticks``, ``periods_averaged`` and ``periods_extrapolated``, ``status``
-        and the ``final_state``. Every field of ``model.OBSERVABLES`` is an attribute.
+        and the ``final_state``. Every field of ``records.OBSERVABLES`` is an attribute.
     """
     options = dict(release_noise=release_noise, eps_noise=eps_noise,
                    extrapolate_cycles=extrapolate_cycles, target_rel_se=target_rel_se,
@@ -501,9 +245,9 @@ def simulate(
         n_batches, max_events_per_period, h0_range, options,
     )
     n_rec = _count("record_events", record_events, 0)
-    out = np.zeros(1, dtype=model.OBSERVABLES)
-    events = np.zeros(n_rec + 1 if n_rec else 0, dtype=model.EVENT)
-    _call_kernel(lambda: model.run_recorded(rec, out, events, STOP))
+    out = np.zeros(1, dtype=records.OBSERVABLES)
+    events = np.zeros(n_rec + 1 if n_rec else 0, dtype=records.EVENT)
+    _call_kernel(lambda: loop.run_recorded(rec, out, events, STOP))
     _raise_if_stopped(out)
     result = _result(params, seed, state, out)
     if n_rec:
@@ -559,7 +303,7 @@ def simulate_columns(columns, *, threads=None, h0_range=DEFAULT_H0_RANGE,
     for key, value in TABLE_DEFAULTS.items():
         if key not in cols:
             cols[key] = np.full(n, value)
-    params = np.zeros(n, dtype=model.PARAMS)
+    params = np.zeros(n, dtype=records.PARAMS)
     states = []
     try:
         regularisation, adaptive = check_options(**options)
@@ -585,14 +329,14 @@ def simulate_columns(columns, *, threads=None, h0_range=DEFAULT_H0_RANGE,
             raise ValueError(f"simulate_many: row {i}: {err}") from None
         params[i] = rec[0]
         states.append(state)
-    out = np.zeros(n, dtype=model.OBSERVABLES)
+    out = np.zeros(n, dtype=records.OBSERVABLES)
     done = np.zeros(n, dtype=np.uint8)
     if threads is not None:
         threads = _count("threads", threads, 1)
 
     def work():
         if n and (threads == 1 or n == 1):
-            model.run_rows(params, out, STOP, done)
+            loop.run_rows(params, out, STOP, done)
         elif n:
             import numba
 
@@ -600,7 +344,7 @@ def simulate_columns(columns, *, threads=None, h0_range=DEFAULT_H0_RANGE,
             numba.set_num_threads(min(threads or old, numba.config.NUMBA_NUM_THREADS))
             chunk = numba.set_parallel_chunksize(1)  # points differ in cost: one at a time
             try:
-                model.run_many(params, out, STOP, done)
+                loop.run_many(params, out, STOP, done)
             finally:
                 numba.set_parallel_chunksize(chunk)
                 numba.set_num_threads(old)
@@ -694,7 +438,7 @@ def trajectory(gamma, eps, *, h0, v0, phase0, n_collisions, cutoff=SIM["cutoff"]
         raise ValueError(f"t_max must be > 0, got {t_max!r}")
     phase0 = _finite("phase0", phase0)
     if stuck:
-        state = State(phase=float(model.wrap_phase(phase0)), h=math.cos(phase0),
+        state = State(phase=float(wrap_phase(phase0)), h=math.cos(phase0),
                       v=-math.sin(phase0), stuck=True)
     else:
         state = initial_state(0, h0=h0, v0=v0, phase0=phase0)
@@ -702,11 +446,11 @@ def trajectory(gamma, eps, *, h0, v0, phase0, n_collisions, cutoff=SIM["cutoff"]
                          regularisation)
     rec[0]["t_end"] = t_max
     rec[0]["record_stop"] = n_collisions
-    events = np.zeros(2 * n_collisions + 2, dtype=model.EVENT)
-    out = np.zeros(1, dtype=model.OBSERVABLES)
-    _call_kernel(lambda: model.run_recorded(rec, out, events, STOP))
+    events = np.zeros(2 * n_collisions + 2, dtype=records.EVENT)
+    out = np.zeros(1, dtype=records.OBSERVABLES)
+    _call_kernel(lambda: loop.run_recorded(rec, out, events, STOP))
     _raise_if_stopped(out)
-    if out[0]["status"] != model.STATUS_OK:
+    if out[0]["status"] != records.STATUS_OK:
         raise SimulationBudgetError(
             f"trajectory at gamma={gamma!r}, eps={eps!r} stopped early: "
             f"{STATUSES[int(out[0]['status'])]}"
@@ -728,6 +472,6 @@ def _events_frame(ev):
             "v_after": ev["v_after"],
             "event": pd.Categorical([EVENTS[int(k)] for k in kinds],
                                     categories=list(EVENTS.values())),
-            "stuck": kinds == model.KIND_STICK,
+            "stuck": kinds == records.KIND_STICK,
         }
     )

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy import integrate, stats
 
-from bouncing_bead.sim import model
+from bouncing_bead.sim import averages, flight, renewal, rng
 from tests.support import brute_first_root, gap
 
 
@@ -24,7 +24,7 @@ def test_first_contact_matches_brute_force_on_random_flights():
     checked = 0
     for gamma, h, v, theta in random_flights(150, seed=1):
         s_max = 30.0
-        root, _ = model.first_contact(gamma, h, v, theta, model.flight_start(gamma, h, v, theta),
+        root, _ = flight.first_contact(gamma, h, v, theta, flight.flight_start(gamma, h, v, theta),
                                       s_max)
         ref = brute_first_root(gamma, h, v, theta, 0.0, s_max)
         if ref < 0:
@@ -57,8 +57,8 @@ def test_grazing_contacts_are_never_missed(gamma, theta_g, offset):
     theta0 = theta_g - tau
     v0 = v_g + tau / gamma
     h0 = math.cos(theta0)  # on the plate, moving away from it
-    start = model.flight_start(gamma, h0, v0, theta0)
-    root, _ = model.first_contact(gamma, h0, v0, theta0, start, tau + 3.0)
+    start = flight.flight_start(gamma, h0, v0, theta0)
+    root, _ = flight.first_contact(gamma, h0, v0, theta0, start, tau + 3.0)
     if offset < -1e-12:
         width = math.sqrt(2 * -offset / f2)
         assert tau - 1.5 * width <= root <= tau + 1e-12
@@ -70,16 +70,16 @@ def test_grazing_contacts_are_never_missed(gamma, theta_g, offset):
 def test_flight_starting_on_the_plate_does_not_report_its_own_takeoff():
     gamma, theta = 2.0, 1.0
     h, v = math.cos(theta), -math.sin(theta) + 0.5  # moving away from the plate
-    start = model.flight_start(gamma, h, v, theta)
+    start = flight.flight_start(gamma, h, v, theta)
     assert start > 0
-    root, _ = model.first_contact(gamma, h, v, theta, start, 50.0)
+    root, _ = flight.first_contact(gamma, h, v, theta, start, 50.0)
     assert root == pytest.approx(brute_first_root(gamma, h, v, theta, 1e-3, 50.0), abs=1e-7)
 
 
 def test_release_happens_where_gamma_cos_equals_one_with_cos_increasing():
     for gamma in (1.01, 1.5, 2.0, 4.0):
         for theta in np.linspace(0, 2 * np.pi, 13)[:-1]:
-            d = model.release_delay(gamma, theta)
+            d = flight.release_delay(gamma, theta)
             th = theta + d
             if math.cos(theta) >= 1 / gamma:
                 assert d == 0.0
@@ -87,8 +87,8 @@ def test_release_happens_where_gamma_cos_equals_one_with_cos_increasing():
                 assert gamma * math.cos(th) == pytest.approx(1.0, abs=1e-12)
                 assert math.sin(th) < 0  # d cos / dt = -sin > 0
                 assert 0 <= d < 2 * np.pi
-    assert model.release_delay(1.0, 3.0) == math.inf
-    assert model.release_delay(0.7, 0.0) == math.inf
+    assert flight.release_delay(1.0, 3.0) == math.inf
+    assert flight.release_delay(0.7, 0.0) == math.inf
 
 
 @pytest.mark.parametrize("gamma,theta,s", [(0.8, 0.0, 2 * np.pi), (2.0, 1.3, 0.7), (3.0, 5.0, 9.1)])
@@ -97,28 +97,28 @@ def test_stuck_integral_matches_quadrature(gamma, theta, s):
         lambda u: 0.5 * gamma * math.sin(theta + u) ** 2 + math.cos(theta + u), 0, s,
         epsabs=1e-13, limit=200,
     )
-    assert model.stuck_integral(gamma, theta, s) == pytest.approx(ref, abs=1e-11)
+    assert flight.stuck_integral(gamma, theta, s) == pytest.approx(ref, abs=1e-11)
 
 
 def test_accumulate_splits_an_interval_exactly_over_batches():
     gamma, batch_len, t_w = 1.7, 0.9, 2.0
     batch = np.zeros(5)
     # stuck interval starting before the window and ending inside batch 3
-    model.accumulate(batch, 1.0, 4.0, 0.0, True, 0.4, gamma, t_w, batch_len)
-    whole = model.stuck_integral(gamma, 0.4 + (t_w - 1.0), 3.0)
+    averages.accumulate(batch, 1.0, 4.0, 0.0, True, 0.4, gamma, t_w, batch_len)
+    whole = flight.stuck_integral(gamma, 0.4 + (t_w - 1.0), 3.0)
     assert batch.sum() == pytest.approx(whole, abs=1e-12)
     assert batch[4] == 0.0 and batch[3] != 0.0
     batch[:] = 0
-    model.accumulate(batch, 0.0, 100.0, 2.5, False, 0.0, gamma, t_w, batch_len)
+    averages.accumulate(batch, 0.0, 100.0, 2.5, False, 0.0, gamma, t_w, batch_len)
     np.testing.assert_allclose(batch, 2.5 * batch_len, rtol=1e-13)
 
 
 def test_rng_is_uniform_and_fixed_by_the_seed():
     state = np.empty(4, dtype=np.uint64)
-    model.rng_init(12345, state)
-    x = np.array([model.rng_uniform(state) for _ in range(20000)])
-    model.rng_init(12345, state)
-    y = np.array([model.rng_uniform(state) for _ in range(5)])
+    rng.rng_init(12345, state)
+    x = np.array([rng.rng_uniform(state) for _ in range(20000)])
+    rng.rng_init(12345, state)
+    y = np.array([rng.rng_uniform(state) for _ in range(5)])
     assert np.array_equal(x[:5], y)
     assert stats.kstest(x, "uniform").pvalue > 1e-3
     assert 0.0 <= x.min() and x.max() < 1.0
@@ -139,10 +139,10 @@ def accepted_velocity_cdf(big_h, gamma, v):
 @pytest.mark.parametrize("big_h,gamma", [(20.0, 2.0), (1.5, 1.2), (0.2, 0.9), (-0.5, 0.8)])
 def test_renewal_keeps_the_energy_and_follows_the_papers_distribution(big_h, gamma):
     state = np.empty(4, dtype=np.uint64)
-    model.rng_init(7, state)
+    rng.rng_init(7, state)
     vs = []
     for _ in range(4000):
-        th, h, v, ok = model.renew(big_h, gamma, 0.0, math.nan, math.nan, state)
+        th, h, v, ok = renewal.renew(big_h, gamma, 0.0, math.nan, math.nan, state)
         assert ok
         assert 0.5 * gamma * v * v + h == pytest.approx(big_h, rel=1e-14, abs=1e-14)
         assert h > math.cos(th)

@@ -1,0 +1,88 @@
+"""Input checks of the public API: each raises ValueError naming the input and what is allowed."""
+
+import math
+
+from .. import defaults
+
+SIM = defaults.simulation()
+
+
+# ------------------------------------------------------------------------------------------
+def _finite(name, value):
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a real number, got {value!r}") from None
+    if not math.isfinite(x):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    return x
+
+
+def _count(name, value, minimum, maximum=None):
+    try:
+        whole = not isinstance(value, bool) and float(value).is_integer()
+    except (TypeError, ValueError, OverflowError):
+        whole = False
+    if not whole:
+        raise ValueError(f"{name} must be a whole number >= {minimum}, got {value!r}")
+    n = int(value)
+    if n < minimum:
+        raise ValueError(f"{name} must be a whole number >= {minimum}, got {n}")
+    if maximum is not None and n > maximum:
+        raise ValueError(f"{name} must be <= {maximum:.0e}, got {n}")
+    return n
+
+
+MAX_PERIODS = 10**13
+"""Longest run (plate periods; 5000 years at 60 Hz): its event budget must fit in 64 bits."""
+
+
+def check_parameters(gamma, eps, nu_c=0.0, cutoff=SIM["cutoff"]):
+    """Validate the physical parameters; return them as floats. Raises ValueError naming the
+    parameter and its allowed range."""
+    gamma = _finite("gamma", gamma)
+    if gamma <= 0.0:
+        raise ValueError(f"gamma must be > 0 (dimensionless peak acceleration), got {gamma!r}")
+    eps = _finite("eps", eps)
+    if not 0.0 <= eps < 1.0:
+        raise ValueError(f"eps must be in [0, 1) (restitution coefficient), got {eps!r}")
+    nu_c = _finite("nu_c", nu_c)
+    if nu_c < 0.0:
+        raise ValueError(f"nu_c must be >= 0 (bead-bead events per plate period), got {nu_c!r}")
+    cutoff = _finite("cutoff", cutoff)
+    if cutoff <= 0.0:
+        raise ValueError(f"cutoff must be > 0 (sticking cutoff, units 1/omega), got {cutoff!r}")
+    return gamma, eps, nu_c, cutoff
+
+
+def _seed64(seed):
+    seed = _count("seed", seed, 0)
+    if seed >= 2**64:
+        raise ValueError(f"seed must be < 2**64, got {seed!r}")
+    return seed
+
+
+def check_options(release_noise=SIM["release_noise"], eps_noise=SIM["eps_noise"],
+                  extrapolate_cycles=SIM["extrapolate_cycles"], target_rel_se=None,
+                  max_periods=None, n_periods=None):
+    """Validate the regularisation and run-length options; return (regularisation, adaptive)
+    as ``_params_record`` takes them. Raises ValueError naming the option."""
+    release_noise = _finite("release_noise", release_noise)
+    if not 0.0 <= release_noise <= 1.0:
+        raise ValueError(f"release_noise must be in [0, 1] (radians of plate phase), got "
+                         f"{release_noise:g}")
+    eps_noise = _finite("eps_noise", eps_noise)
+    if not 0.0 <= eps_noise <= 0.1:
+        raise ValueError(f"eps_noise must be in [0, 0.1], got {eps_noise:g}")
+    regularisation = (release_noise, eps_noise, bool(extrapolate_cycles))
+    if target_rel_se is None:
+        return regularisation, None
+    target = _finite("target_rel_se", target_rel_se)
+    if not 0.0 < target < 1.0:
+        raise ValueError(f"target_rel_se must be in (0, 1), got {target:g}")
+    if max_periods is None:
+        raise ValueError("max_periods is required with target_rel_se (the cap of the run length)")
+    max_periods = _count("max_periods", max_periods, 1, MAX_PERIODS)
+    if n_periods is not None and max_periods < n_periods:
+        raise ValueError(f"max_periods must be >= n_periods = {n_periods}, got {max_periods}")
+    return regularisation, (target, max_periods)
