@@ -46,6 +46,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import optimize
 
+from ..sim.restitution import VISCO_C2_OVER_C1_SQ, VISCO_X_MAX
+
 TWO_PI = 2.0 * math.pi
 
 FLIGHT_TOL = 1e-14
@@ -61,8 +63,6 @@ MAX_CONTACT_STEPS = 1_000_000
 GRAZE_TOL = 1e-9
 """A first contact earlier than (1 - GRAZE_TOL) T is a graze (the bead meets the plate between
 two impacts of the orbit)."""
-VISCO_C2_OVER_C1_SQ = 3.0 / 5.0
-"""gamma_2 / gamma_1^2 of the viscoelastic law (Ramirez et al. 1999, C_2 = (3/5) C_1^2)."""
 
 
 class PeriodicOrbitError(RuntimeError):
@@ -278,7 +278,7 @@ class ViscoelasticRestitution:
 
     def _x(self, w):
         x = self.b * w**0.2
-        if x >= 5.0 / 6.0:
+        if x >= VISCO_X_MAX:
             raise ValueError(f"viscoelastic law: impact speed w={w!r} (units of g/omega) is "
                              "beyond the range of the second-order series (b w^{1/5} < 5/6)")
         return x

@@ -1,0 +1,289 @@
+"""Jitted kernels of a plate that moves as a Fourier series, for the event-driven simulation.
+
+Units are the kernel's (``model``): lengths in units of the fundamental's amplitude A, times in
+units of 1/omega, gravity 1/Gamma. The plate is the series of ``analysis.periodic.PlateMotion``,
+    z(theta) = cos theta + sum_k a_k cos(k theta + phi_k)                        (P1)
+handed to the kernels as ``harm``, a float64 array of shape (m, 3) with rows (k, a_k, phi_k), of
+which the first ``n`` are used (n = 0: the sinusoid of ``model``). The bead flies on
+h(u) = h + v u - u^2 / (2 Gamma); the gap is f(u) = h(u) - z(theta + u).
+
+The searches below are the ones of ``model`` with the sinusoid's constants replaced by bounds of
+the series (``plate_bounds``, once per run): z <= crest = 1 + sum a_k and
+|z^(j)| <= m_j = 1 + sum k^j a_k. With n = 0 they return the numbers of ``model`` to rounding.
+"""
+
+import math
+
+from .._jit import jit
+from .model import MAX_ROOT_ITER, TWO_PI
+
+GAP_TOL = 1e-12
+"""Gap (units of A) within which the bead touches the plate: a contact of
+``series_first_contact`` and a bead on the plate in ``series_flight_start`` (model's rule)."""
+GAP_TOL_REL = 1e-15
+"""Relative part of the contact tolerance, times the size of the terms of the parabola."""
+SPEED_TOL = 1e-13
+"""Relative velocity (units of A omega) below which a bead on the plate moves with it."""
+CURVATURE_TOL = 1e-12
+"""Relative tolerance of -Gamma z'' >= 1 for a bead on the plate to leave it with the gap
+curving upward (``series_flight_start``, just after a release)."""
+REFINE_LEVEL = 1e-9
+"""Value of |z'' + 1/Gamma| below which the curvature search stops its safe steps and brackets
+the crossing (only a switch: the crossing is then found to full precision)."""
+TANGENT_STEP = 1e-15
+"""Step (radians) past a point where z'' + 1/Gamma and z''' both vanish to rounding, where the
+bound gives no step (an exact tangency, which is not a crossing)."""
+MAX_BISECT = 200
+"""Bound on the bisection steps of one bracketed crossing (~55 reach adjacent doubles)."""
+
+
+@jit
+def _cos_derivative(c, s, order):
+    """d^order/dx^order of cos x, from c = cos x and s = sin x."""
+    r = order % 4
+    if r == 0:
+        return c
+    if r == 1:
+        return -s
+    if r == 2:
+        return -c
+    return s
+
+
+@jit
+def plate_pair(harm, n, x, order):
+    """(z^(order)(x), z^(order + 1)(x)): one cos and one sin per term of the series."""
+    c = math.cos(x)
+    s = math.sin(x)
+    d0 = _cos_derivative(c, s, order)
+    d1 = _cos_derivative(c, s, order + 1)
+    for i in range(n):
+        k = harm[i, 0]
+        y = k * x + harm[i, 2]
+        c = math.cos(y)
+        s = math.sin(y)
+        ak = harm[i, 1] * k**order
+        d0 += ak * _cos_derivative(c, s, order)
+        d1 += ak * k * _cos_derivative(c, s, order + 1)
+    return d0, d1
+
+
+@jit
+def plate_derivative(harm, n, theta, order):
+    """d^order z / d theta^order at theta, Eq. (P1), fundamental included (order 0..4)."""
+    return plate_pair(harm, n, theta, order)[0]
+
+
+@jit
+def plate_bounds(harm, n):
+    """(crest, m2, m3, m4): z <= crest = 1 + sum a_k and |z^(j)| <= m_j = 1 + sum k^j a_k."""
+    crest = 1.0
+    m2 = 1.0
+    m3 = 1.0
+    m4 = 1.0
+    for i in range(n):
+        k = harm[i, 0]
+        a = abs(harm[i, 1])
+        crest += a
+        m2 += k * k * a
+        m3 += k**3 * a
+        m4 += k**4 * a
+    return crest, m2, m3, m4
+
+
+@jit
+def _safe_step(g, gp, m):
+    """Positive root d of g + gp d - m d^2 / 2 = 0 (g >= 0): g stays >= 0 over the step when
+    |g''| <= m. Written without cancellation on either sign of gp."""
+    root = math.sqrt(gp * gp + 2.0 * m * g)
+    if gp > 0.0:
+        return (gp + root) / m
+    if root - gp > 0.0:
+        return 2.0 * g / (root - gp)
+    return 0.0
+
+
+@jit
+def series_first_contact(gamma, harm, n, crest, m2, h, v, theta, s, s_max):
+    """First root in [s, s_max] of the gap f(u) = h + v u - u^2/(2 Gamma) - z(theta + u).
+
+    ``model.first_contact`` for the series: the caller guarantees f > 0 on (0, s)
+    (``series_flight_start``). While the parabola is above the crest (h(u) > crest >= z) the
+    search jumps to where it comes down through it (a quadratic, solved exactly); elsewhere it
+    steps by the positive root d of f + f' d - M d^2 / 2 = 0 with M = 1/Gamma + m2 >= |f''|,
+    over which f stays positive: no root is skipped. A root is reported where
+    f <= GAP_TOL + GAP_TOL_REL (|h| + |v u| + u^2 / (2 Gamma)).
+
+    Returns (root, n_steps): root in [s, s_max], -1.0 if f > 0 on all of [s, s_max], -2.0 if
+    the step bound MAX_ROOT_ITER was hit.
+    """
+    inv_g = 1.0 / gamma
+    m = inv_g + m2
+    disc = v * v + 2.0 * (h - crest) * inv_g
+    s_lo = math.inf
+    s_hi = -math.inf
+    if disc > 0.0:
+        r = math.sqrt(disc)
+        s_lo = gamma * (v - r)
+        s_hi = gamma * (v + r)
+    for it in range(MAX_ROOT_ITER):
+        if s > s_lo and s < s_hi:
+            s = s_hi
+        if s > s_max:
+            return -1.0, it
+        z, dz = plate_pair(harm, n, theta + s, 0)
+        f = h + v * s - 0.5 * s * s * inv_g - z
+        tol = GAP_TOL + GAP_TOL_REL * (abs(h) + abs(v * s) + 0.5 * s * s * inv_g)
+        if f <= tol:
+            return s, it
+        s += _safe_step(f, v - s * inv_g - dz, m)
+    return -2.0, MAX_ROOT_ITER
+
+
+@jit
+def _curvature_gap(harm, n, x, inv_g, sign):
+    """g = sign (z''(x) + 1/Gamma) and g' = sign z'''(x)."""
+    z2, z3 = plate_pair(harm, n, x, 2)
+    return sign * (z2 + inv_g), sign * z3
+
+
+@jit
+def _bisect(harm, n, theta, inv_g, sign, lo, hi):
+    """Shrink [lo, hi] (g(lo) >= 0 > g(hi), g monotone) until the plate phases theta + lo and
+    theta + hi are adjacent doubles."""
+    for _ in range(MAX_BISECT):
+        mid = 0.5 * (lo + hi)
+        x = theta + mid
+        if mid <= lo or mid >= hi or x == theta + lo or x == theta + hi:
+            break
+        if _curvature_gap(harm, n, x, inv_g, sign)[0] < 0.0:
+            hi = mid
+        else:
+            lo = mid
+    return lo, hi
+
+
+@jit
+def _curvature_crossing(harm, n, theta, inv_g, sign, m3, m4, s_max):
+    """First downward zero in [0, s_max] of g(s) = sign (z''(theta + s) + 1/Gamma).
+
+    Safe steps: |g'| <= m3 and |g''| <= m4 give g >= 0 over the larger of g / m3 and the
+    positive root of g + g' d - m4 d^2 / 2. Near the zero (g <= REFINE_LEVEL, g' < 0) the
+    upper bound g + g' d + m4 d^2 / 2 is negative past its first root d_neg and g is monotone
+    up to -g' / m4: a bracket with a unique zero, shrunk by bisection.
+
+    Returns (lo, hi): g >= 0 on [0, lo] (by the bound, to the rounding of g; as evaluated at
+    lo), g(hi) <= 0 (< 0 but where g rounds to 0 exactly), theta + lo and theta + hi adjacent
+    doubles (lo = hi = 0 if g(0) <= 0 and g'(0) <= 0); (s, inf) with s > s_max if g has no zero there;
+    (s, -2.0) if MAX_ROOT_ITER was hit, g >= 0 on [0, s].
+    """
+    s = 0.0
+    prev = 0.0  # the last point with g > 0
+    for _ in range(MAX_ROOT_ITER):
+        if s > s_max:
+            return s, math.inf
+        g, gp = _curvature_gap(harm, n, theta + s, inv_g, sign)
+        if gp <= 0.0 and g <= REFINE_LEVEL and gp * gp > 2.0 * m4 * g:
+            if g <= 0.0:  # at 0, or a step that converged onto the zero to rounding
+                return _bisect(harm, n, theta, inv_g, sign, prev, s) if s > 0.0 else (s, s)
+            d_safe = _safe_step(g, gp, m4)
+            d_neg = 2.0 * g / (math.sqrt(gp * gp - 2.0 * m4 * g) - gp)
+            d_mid = -gp / m4
+            tight = s + min(2.0 * d_neg - d_safe, d_mid)
+            if _curvature_gap(harm, n, theta + tight, inv_g, sign)[0] < 0.0:
+                lo = s + d_safe
+                if _curvature_gap(harm, n, theta + lo, inv_g, sign)[0] < 0.0:
+                    lo = s  # rounding: start from the point evaluated
+                return _bisect(harm, n, theta, inv_g, sign, lo, tight)
+            wide = s + d_mid  # rounding defeated the tight bracket: g >= 0 up to ``tight``
+            if _curvature_gap(harm, n, theta + wide, inv_g, sign)[0] < 0.0:
+                return _bisect(harm, n, theta, inv_g, sign, tight, wide)
+            s = wide
+            continue
+        gc = max(g, 0.0)
+        if g > 0.0:
+            prev = s
+        d = max(_safe_step(gc, gp, m4), gc / m3)
+        s += d if d > TANGENT_STEP else TANGENT_STEP
+    return s, -2.0
+
+
+@jit
+def series_flight_start(gamma, harm, n, m2, m3, h, v, theta):
+    """First safe time of a flight that starts at u = 0 in state (h, v), plate phase theta
+    (``model.flight_start`` for the series; the search of the gap may start there).
+
+    * Bead above the plate (f(0) > GAP_TOL): 0.
+    * Bead on the plate moving away from it (f'(0) > SPEED_TOL, just after a bounce): f > 0 on
+      (0, 2 f'(0) / M), M = 1/Gamma + m2.
+    * Bead on the plate moving with it (just released, f = f' = 0, -Gamma z''(theta) >=
+      1 - CURVATURE_TOL): f'' = -1/Gamma - z''(theta + u) >= 0 until z'' rises back to
+      -1/Gamma; that time, from below (f'' >= 0 up to it), by a search that cannot skip it.
+    * Bead on the plate moving into it: 0, the search reports a contact at once.
+
+    ``m3`` (and m4, computed here in the third case only) are the bounds of ``plate_bounds``.
+    """
+    z0, z1 = plate_pair(harm, n, theta, 0)
+    if h - z0 > GAP_TOL:
+        return 0.0
+    fp0 = v - z1
+    if fp0 > SPEED_TOL:
+        return 2.0 * fp0 / (1.0 / gamma + m2)
+    if fp0 >= -SPEED_TOL and -gamma * plate_derivative(harm, n, theta, 2) >= 1.0 - CURVATURE_TOL:
+        m4 = plate_bounds(harm, n)[3]
+        lo, _ = _curvature_crossing(harm, n, theta, 1.0 / gamma, -1.0, m3, m4, TWO_PI)
+        return lo
+    return 0.0
+
+
+@jit
+def series_release_delay(gamma, harm, n, m3, m4, theta):
+    """Time a bead stuck at phase theta stays on the plate: the first s >= 0 at which
+    z''(theta + s) < -1/Gamma (the plate's downward acceleration exceeds g).
+
+    0 if z''(theta) <= -1/Gamma already (``model.release_delay``'s rule), +inf if
+    z'' >= -1/Gamma over a whole period. The crossing is found by safe steps that cannot skip
+    it and a bisection to adjacent doubles of the phase; the result is the first phase past it
+    (z'' < -1/Gamma there). -2.0 if the step bound MAX_ROOT_ITER was hit (never in practice).
+    """
+    inv_g = 1.0 / gamma
+    if plate_derivative(harm, n, theta, 2) + inv_g <= 0.0:
+        return 0.0
+    _, hi = _curvature_crossing(harm, n, theta, inv_g, 1.0, m3, m4, TWO_PI)
+    return hi
+
+
+@jit
+def _cos_integral(k, c, theta, s):
+    """Integral of cos(k phi + c) over [theta, theta + s], without cancellation for small s."""
+    if k == 0.0:
+        return s * math.cos(c)
+    half = 0.5 * k * s
+    return 2.0 * math.cos(k * theta + c + half) * math.sin(half) / k
+
+
+@jit
+def _term(harm, j):
+    """(k, a, phi) of term j of the series: j = 0 the fundamental, j >= 1 row j - 1."""
+    if j == 0:
+        return 1.0, 1.0, 0.0
+    return harm[j - 1, 0], harm[j - 1, 1], harm[j - 1, 2]
+
+
+@jit
+def series_stuck_integral(gamma, harm, n, theta, s):
+    """Exact integral of H_b = Gamma z'^2 / 2 + z over the plate phase from theta to theta + s
+    (a stuck bead moves with the plate), from the product of the two series:
+    z' = -sum_i A_i k_i sin(alpha_i) and sin a sin b = (cos(a - b) - cos(a + b)) / 2.
+    O(n^2) terms."""
+    int_z = 0.0
+    int_v2 = 0.0
+    for i in range(n + 1):
+        ki, ai, pi_ = _term(harm, i)
+        int_z += ai * _cos_integral(ki, pi_, theta, s)
+        for j in range(i, n + 1):
+            kj, aj, pj = _term(harm, j)
+            w = ai * aj * ki * kj * (1.0 if i == j else 2.0)
+            int_v2 += 0.5 * w * (_cos_integral(ki - kj, pi_ - pj, theta, s)
+                                 - _cos_integral(ki + kj, pi_ + pj, theta, s))
+    return 0.5 * gamma * int_v2 + int_z
