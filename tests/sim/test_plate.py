@@ -1,5 +1,5 @@
 """Kernels of the Fourier-series plate against independent computations: PlateMotion, finite
-differences, dense grids refined by brentq, quadrature, and the sinusoid kernels of ``model``."""
+differences, dense grids refined by brentq, quadrature, and the sinusoid kernels of ``flight``."""
 
 import math
 
@@ -8,7 +8,7 @@ import pytest
 from scipy import integrate, optimize
 
 from bouncing_bead.analysis.periodic import PlateMotion
-from bouncing_bead.sim import model
+from bouncing_bead.sim import flight
 from bouncing_bead.sim import plate as PL
 
 TWO_PI = 2 * math.pi
@@ -179,7 +179,7 @@ def test_near_grazing_contacts_are_never_missed(offset):
         checked += 1
 
 
-def test_sinusoid_kernels_agree_with_model():
+def test_sinusoid_kernels_agree_with_flight():
     rng = np.random.default_rng(6)
     harm, n = as_harm((), spare=2)
     crest, m2, m3, m4 = PL.plate_bounds(harm, n)
@@ -188,24 +188,30 @@ def test_sinusoid_kernels_agree_with_model():
         theta = rng.uniform(0, TWO_PI)
         h = math.cos(theta) + (rng.exponential(0.5) if rng.random() < 0.5 else 0.0)
         v = rng.uniform(-3, 3)
-        start = model.flight_start(gamma, h, v, theta)
+        start = flight.flight_start(gamma, h, v, theta)
         assert PL.series_flight_start(gamma, harm, n, m2, m3, h, v, theta) == pytest.approx(
             start, abs=1e-12)
-        root, _ = model.first_contact(gamma, h, v, theta, start, 30.0)
+        # the same operations in the same order: the same bits, steps included
         assert PL.series_first_contact(gamma, harm, n, crest, m2, h, v, theta, start,
-                                       30.0)[0] == pytest.approx(root, abs=1e-12)
+                                       30.0) == flight.first_contact(gamma, h, v, theta, start,
+                                                                     30.0)
         assert PL.series_release_delay(gamma, harm, n, m3, m4, theta) == pytest.approx(
-            model.release_delay(gamma, theta), abs=1e-12)
+            flight.release_delay(gamma, theta), abs=1e-12)
         s = rng.uniform(0, 20)
         assert PL.series_stuck_integral(gamma, harm, n, theta, s) == pytest.approx(
-            model.stuck_integral(gamma, theta, s), abs=1e-12)
+            flight.stuck_integral(gamma, theta, s), abs=1e-12)
         # just released (model's release phase): the gap curves upward until cos = 1/Gamma
-        th_r = model.wrap_phase(theta + model.release_delay(gamma, theta))
+        th_r = flight.wrap_phase(theta + flight.release_delay(gamma, theta))
         if th_r != theta:
             hv = (math.cos(th_r), -math.sin(th_r), th_r)
             assert PL.series_flight_start(gamma, harm, n, m2, m3, *hv) == pytest.approx(
-                model.flight_start(gamma, *hv), abs=1e-12)
+                flight.flight_start(gamma, *hv), abs=1e-12)
     assert PL.series_release_delay(0.9, harm, n, m3, m4, 1.0) == math.inf
+
+
+def curvature_gap(terms, theta, gamma, sign):
+    """s -> sign (z''(theta + s) + 1/Gamma), from the numpy series."""
+    return lambda s: sign * (z_numpy(terms, theta + s, 2) + 1 / gamma)
 
 
 def first_crossing(fun, s_max, points=50_001):
@@ -228,7 +234,7 @@ def test_release_delay_matches_grid_and_brentq():
         gamma = rng.uniform(1.2, 4.0)
         theta = rng.uniform(0, TWO_PI)
         delay = PL.series_release_delay(gamma, harm, n, m3, m4, theta)
-        ref = first_crossing(lambda s: z_numpy(terms, theta + s, 2) + 1 / gamma, TWO_PI)
+        ref = first_crossing(curvature_gap(terms, theta, gamma, 1.0), TWO_PI)
         assert delay == pytest.approx(ref, abs=1e-12), (terms, gamma, theta)
         if delay > 0:
             released += 1
@@ -238,7 +244,7 @@ def test_release_delay_matches_grid_and_brentq():
             th_r = theta + delay
             h, v = PL.plate_derivative(harm, n, th_r, 0), PL.plate_derivative(harm, n, th_r, 1)
             start = PL.series_flight_start(gamma, harm, n, m2, m3, h, v, th_r)
-            ref = first_crossing(lambda s: -z_numpy(terms, th_r + s, 2) - 1 / gamma, TWO_PI)
+            ref = first_crossing(curvature_gap(terms, th_r, gamma, -1.0), TWO_PI)
             assert start == pytest.approx(ref, abs=1e-12)
             # from the safe side: the gap's curvature is still >= 0 there
             assert -PL.plate_derivative(harm, n, th_r + start, 2) - 1 / gamma >= 0
@@ -260,8 +266,7 @@ def test_release_near_the_threshold(margin):
         if margin < 0:
             assert delay == math.inf
             continue
-        ref = first_crossing(lambda s: z_numpy(terms, theta + s, 2) + 1 / gamma, TWO_PI,
-                             points=500_001)
+        ref = first_crossing(curvature_gap(terms, theta, gamma, 1.0), TWO_PI, points=500_001)
         assert delay == pytest.approx(ref, abs=1e-9 if margin > 1e-6 else 1e-6)
 
 
@@ -273,8 +278,11 @@ def test_stuck_integral_matches_quadrature(terms):
     for _ in range(6):
         gamma = rng.uniform(0.5, 4.0)
         theta = rng.uniform(-3, 10)
+
+        def energy(x, gamma=gamma):
+            return gamma * float(pm.dz(x)) ** 2 / 2 + float(pm.z(x))
+
         for s in (1e-6, rng.uniform(0, 1), rng.uniform(1, 25)):
-            ref, _ = integrate.quad(lambda x: gamma * float(pm.dz(x)) ** 2 / 2 + float(pm.z(x)),
-                                    theta, theta + s, epsabs=0, epsrel=1e-13, limit=400)
+            ref, _ = integrate.quad(energy, theta, theta + s, epsabs=0, epsrel=1e-13, limit=400)
             assert PL.series_stuck_integral(gamma, harm, n, theta, s) == pytest.approx(
                 ref, rel=1e-10)

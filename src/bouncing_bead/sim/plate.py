@@ -1,32 +1,23 @@
 """Jitted kernels of a plate that moves as a Fourier series, for the event-driven simulation.
 
-Units are the kernel's (``model``): lengths in units of the fundamental's amplitude A, times in
+Units are the kernel's (``records``): lengths in units of the fundamental's amplitude A, times in
 units of 1/omega, gravity 1/Gamma. The plate is the series of ``analysis.periodic.PlateMotion``,
     z(theta) = cos theta + sum_k a_k cos(k theta + phi_k)                        (P1)
 handed to the kernels as ``harm``, a float64 array of shape (m, 3) with rows (k, a_k, phi_k), of
-which the first ``n`` are used (n = 0: the sinusoid of ``model``). The bead flies on
+which the first ``n`` are used (n = 0: the sinusoid of ``flight``). The bead flies on
 h(u) = h + v u - u^2 / (2 Gamma); the gap is f(u) = h(u) - z(theta + u).
 
-The searches below are the ones of ``model`` with the sinusoid's constants replaced by bounds of
-the series (``plate_bounds``, once per run): z <= crest = 1 + sum a_k and
-|z^(j)| <= m_j = 1 + sum k^j a_k. With n = 0 they return the numbers of ``model`` to rounding.
+The searches below are the ones of ``flight`` with the sinusoid's constants replaced by bounds
+of the series (``plate_bounds``, once per run): z <= crest = 1 + sum a_k and
+|z^(j)| <= m_j = 1 + sum k^j a_k. With n = 0 they return the numbers of ``flight`` to rounding.
+The tolerances are the kernel's (``records``), applied by the same rules.
 """
 
 import math
 
 from .._jit import jit
-from .model import MAX_ROOT_ITER, TWO_PI
+from .records import GAP_REL_TOL, GAP_TOL, MAX_ROOT_ITER, RELEASE_TOL, TAKEOFF_TOL, TWO_PI
 
-GAP_TOL = 1e-12
-"""Gap (units of A) within which the bead touches the plate: a contact of
-``series_first_contact`` and a bead on the plate in ``series_flight_start`` (model's rule)."""
-GAP_TOL_REL = 1e-15
-"""Relative part of the contact tolerance, times the size of the terms of the parabola."""
-SPEED_TOL = 1e-13
-"""Relative velocity (units of A omega) below which a bead on the plate moves with it."""
-CURVATURE_TOL = 1e-12
-"""Relative tolerance of -Gamma z'' >= 1 for a bead on the plate to leave it with the gap
-curving upward (``series_flight_start``, just after a release)."""
 REFINE_LEVEL = 1e-9
 """Value of |z'' + 1/Gamma| below which the curvature search stops its safe steps and brackets
 the crossing (only a switch: the crossing is then found to full precision)."""
@@ -104,28 +95,34 @@ def _safe_step(g, gp, m):
 
 
 @jit
+def _above(gamma, inv_g, h, v, level):
+    """(s_lo, s_hi): the parabola h + v u - u^2 / (2 Gamma) is above ``level`` on (s_lo, s_hi)
+    (an empty interval, inf and -inf, if it never is); inv_g = 1 / Gamma."""
+    disc = v * v + 2.0 * (h - level) * inv_g
+    if not disc > 0.0:
+        return math.inf, -math.inf
+    r = math.sqrt(disc)
+    return gamma * (v - r), gamma * (v + r)
+
+
+@jit
 def series_first_contact(gamma, harm, n, crest, m2, h, v, theta, s, s_max):
     """First root in [s, s_max] of the gap f(u) = h + v u - u^2/(2 Gamma) - z(theta + u).
 
-    ``model.first_contact`` for the series: the caller guarantees f > 0 on (0, s)
+    ``flight.first_contact`` for the series: the caller guarantees f > 0 on (0, s)
     (``series_flight_start``). While the parabola is above the crest (h(u) > crest >= z) the
     search jumps to where it comes down through it (a quadratic, solved exactly); elsewhere it
     steps by the positive root d of f + f' d - M d^2 / 2 = 0 with M = 1/Gamma + m2 >= |f''|,
     over which f stays positive: no root is skipped. A root is reported where
-    f <= GAP_TOL + GAP_TOL_REL (|h| + |v u| + u^2 / (2 Gamma)).
+    f <= GAP_TOL + GAP_REL_TOL (|h| + |v u| + u^2 / (2 Gamma)). With n = 0 the operations are
+    those of ``flight.first_contact`` in its order: the same bits.
 
     Returns (root, n_steps): root in [s, s_max], -1.0 if f > 0 on all of [s, s_max], -2.0 if
     the step bound MAX_ROOT_ITER was hit.
     """
     inv_g = 1.0 / gamma
     m = inv_g + m2
-    disc = v * v + 2.0 * (h - crest) * inv_g
-    s_lo = math.inf
-    s_hi = -math.inf
-    if disc > 0.0:
-        r = math.sqrt(disc)
-        s_lo = gamma * (v - r)
-        s_hi = gamma * (v + r)
+    s_lo, s_hi = _above(gamma, inv_g, h, v, crest)
     for it in range(MAX_ROOT_ITER):
         if s > s_lo and s < s_hi:
             s = s_hi
@@ -133,7 +130,7 @@ def series_first_contact(gamma, harm, n, crest, m2, h, v, theta, s, s_max):
             return -1.0, it
         z, dz = plate_pair(harm, n, theta + s, 0)
         f = h + v * s - 0.5 * s * s * inv_g - z
-        tol = GAP_TOL + GAP_TOL_REL * (abs(h) + abs(v * s) + 0.5 * s * s * inv_g)
+        tol = GAP_TOL + GAP_REL_TOL * (abs(h) + abs(v * s) + 0.5 * s * s * inv_g)
         if f <= tol:
             return s, it
         s += _safe_step(f, v - s * inv_g - dz, m)
@@ -174,8 +171,8 @@ def _curvature_crossing(harm, n, theta, inv_g, sign, m3, m4, s_max):
 
     Returns (lo, hi): g >= 0 on [0, lo] (by the bound, to the rounding of g; as evaluated at
     lo), g(hi) <= 0 (< 0 but where g rounds to 0 exactly), theta + lo and theta + hi adjacent
-    doubles (lo = hi = 0 if g(0) <= 0 and g'(0) <= 0); (s, inf) with s > s_max if g has no zero there;
-    (s, -2.0) if MAX_ROOT_ITER was hit, g >= 0 on [0, s].
+    doubles (lo = hi = 0 if g(0) <= 0 and g'(0) <= 0); (s, inf) with s > s_max if g has no
+    zero there; (s, -2.0) if MAX_ROOT_ITER was hit, g >= 0 on [0, s].
     """
     s = 0.0
     prev = 0.0  # the last point with g > 0
@@ -211,13 +208,13 @@ def _curvature_crossing(harm, n, theta, inv_g, sign, m3, m4, s_max):
 @jit
 def series_flight_start(gamma, harm, n, m2, m3, h, v, theta):
     """First safe time of a flight that starts at u = 0 in state (h, v), plate phase theta
-    (``model.flight_start`` for the series; the search of the gap may start there).
+    (``flight.flight_start`` for the series; the search of the gap may start there).
 
     * Bead above the plate (f(0) > GAP_TOL): 0.
-    * Bead on the plate moving away from it (f'(0) > SPEED_TOL, just after a bounce): f > 0 on
+    * Bead on the plate moving away from it (f'(0) > TAKEOFF_TOL, just after a bounce): f > 0 on
       (0, 2 f'(0) / M), M = 1/Gamma + m2.
     * Bead on the plate moving with it (just released, f = f' = 0, -Gamma z''(theta) >=
-      1 - CURVATURE_TOL): f'' = -1/Gamma - z''(theta + u) >= 0 until z'' rises back to
+      1 - RELEASE_TOL): f'' = -1/Gamma - z''(theta + u) >= 0 until z'' rises back to
       -1/Gamma; that time, from below (f'' >= 0 up to it), by a search that cannot skip it.
     * Bead on the plate moving into it: 0, the search reports a contact at once.
 
@@ -227,9 +224,9 @@ def series_flight_start(gamma, harm, n, m2, m3, h, v, theta):
     if h - z0 > GAP_TOL:
         return 0.0
     fp0 = v - z1
-    if fp0 > SPEED_TOL:
+    if fp0 > TAKEOFF_TOL:
         return 2.0 * fp0 / (1.0 / gamma + m2)
-    if fp0 >= -SPEED_TOL and -gamma * plate_derivative(harm, n, theta, 2) >= 1.0 - CURVATURE_TOL:
+    if fp0 >= -TAKEOFF_TOL and -gamma * plate_derivative(harm, n, theta, 2) >= 1.0 - RELEASE_TOL:
         m4 = plate_bounds(harm, n)[3]
         lo, _ = _curvature_crossing(harm, n, theta, 1.0 / gamma, -1.0, m3, m4, TWO_PI)
         return lo
@@ -241,7 +238,7 @@ def series_release_delay(gamma, harm, n, m3, m4, theta):
     """Time a bead stuck at phase theta stays on the plate: the first s >= 0 at which
     z''(theta + s) < -1/Gamma (the plate's downward acceleration exceeds g).
 
-    0 if z''(theta) <= -1/Gamma already (``model.release_delay``'s rule), +inf if
+    0 if z''(theta) <= -1/Gamma already (``flight.release_delay``'s rule), +inf if
     z'' >= -1/Gamma over a whole period. The crossing is found by safe steps that cannot skip
     it and a bisection to adjacent doubles of the phase; the result is the first phase past it
     (z'' < -1/Gamma there). -2.0 if the step bound MAX_ROOT_ITER was hit (never in practice).

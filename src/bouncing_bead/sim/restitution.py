@@ -5,19 +5,16 @@ parameter b of the viscoelastic law, Eq. (V1) of ``analysis.periodic``:
     eps(w) = 1 - x + (3/5) x^2,  x = b w^{1/5},  w = Gamma u
 with u = v_plate - v_bead the relative impact speed in the kernel's units (A omega), so that w
 is in units of g / omega. ``law_parameters`` builds (code, b) from a spec, ``impact_eps``
-evaluates the law in the kernel. This module is the home of the law's constants;
-``analysis.periodic`` imports them from here.
+evaluates the law in the kernel. The codes live with the kernel's others in ``records``; this
+module is the home of the law's constants, which ``analysis.periodic`` imports from here.
 """
 
 import math
 from collections.abc import Mapping
 
 from .._jit import jit
+from .records import LAW_CONSTANT, LAW_VISCOELASTIC
 
-LAW_CONSTANT = 0
-"""Code of the constant restitution eps (Eq. 2 of the paper)."""
-LAW_VISCOELASTIC = 1
-"""Code of the viscoelastic law, Eq. (V1)."""
 VISCO_C2_OVER_C1_SQ = 3.0 / 5.0
 """gamma_2 / gamma_1^2 of the viscoelastic law (Ramirez et al. 1999, C_2 = (3/5) C_1^2)."""
 VISCO_X_MAX = 5.0 / 6.0
