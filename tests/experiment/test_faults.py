@@ -13,11 +13,12 @@ from bouncing_bead.cli import DETECT_DEFAULTS
 from bouncing_bead.experiment import consistency, saturation, shape
 from bouncing_bead.experiment import generate as gen
 from bouncing_bead.experiment.analyse import analyse_recording
-from bouncing_bead.experiment.detect import ArraySource, ring_template
 from bouncing_bead.experiment.energy import mean_energy
+from bouncing_bead.experiment.matched import ring_template
 from bouncing_bead.experiment.recordings import write_recording
 from bouncing_bead.experiment.score import match_times
 from bouncing_bead.experiment.sensor import sensor_signal
+from bouncing_bead.experiment.stream import ArraySource
 from bouncing_bead.sim import State
 from bouncing_bead.units import amplitude, bead_mass
 

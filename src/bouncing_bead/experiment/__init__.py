@@ -7,9 +7,12 @@ Rooms, in the order of the workflow (each imports only those above it, and ``uni
 * ``sensor``: the synthetic impact sensor's signal of a setting;
 * ``generate``: the synthetic Gamma ramp (``run_ramp``), simulated with ``bouncing_bead.sim``,
   its recordings, manifest and ground truth;
-* ``detect``: collision times in a recording (baseline and pickup removal, matched filter,
-  both polarities, sub-sample onsets, the wrong-sign false-detection count);
+* ``stream``, ``pickup``, ``matched``, ``detector``: the detector's signal chain, read in
+  chunks (windows and running baseline, the plate's pickup, the matched filter and sub-sample
+  timing, the ``Detector`` of one recording);
 * ``calibrate``: the sensor's ringing (frequency, decay) from the recording's own pulses;
+* ``pulses``, ``detect``: collision times in a recording (threshold, dead time, side-lobe veto,
+  both polarities, the wrong-sign false-detection count; the passes, ``detect_in_chunks``);
 * ``efficiency``: inject and recover, the detection efficiency measured on the recording;
 * ``energy``: Eqs. (4)-(5), the plate-corrected energies (cf. Eq. 6), the locked mode, and the
   flights that hide a missed collision (``lost_impacts``);

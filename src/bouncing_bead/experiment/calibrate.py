@@ -4,7 +4,7 @@ the damped sine a exp(-u / tau) sin(2 pi f u) that the detector's matched filter
 
 Method (``calibrate_in_chunks``, one pickup fit and one pass over the recording, in chunks):
 
-1. the baseline and the pickup are removed as the detector removes them (``detect.Detector``);
+1. the baseline and the pickup are removed as the detector removes them (``detector.Detector``);
 2. the largest excursions of |residual| at least a dead time apart are collected (the
    ``N_CANDIDATES`` largest), with a snippet of the residual about each: from a quarter dead
    time before the excursion to a dead time after it (the ringing must have decayed within the
@@ -36,7 +36,9 @@ from scipy.optimize import least_squares
 from scipy.signal import find_peaks
 from scipy.sparse import lil_matrix
 
-from .detect import Detector, StrideSample, ring_template
+from .detector import Detector
+from .matched import ring_template
+from .stream import StrideSample
 
 N_CANDIDATES = 200
 N_FIT = 32
@@ -111,7 +113,7 @@ def _like_the_others(snips, fs, pre):
 
 def calibrate_in_chunks(source, nu, params, exclude=None):
     """The ringing's frequency and decay from the strongest isolated pulses of a recording
-    (``source``: a ``recordings.Recording`` or a ``detect.ArraySource``; ``params``: the
+    (``source``: a ``recordings.Recording`` or a ``stream.ArraySource``; ``params``: the
     detect section: n_harmonics, dead_time, baseline_periods, threshold_sigma, ...).
 
     Returns a dict (ring_frequency (Hz), ring_decay (s), their standard errors, n_pulses

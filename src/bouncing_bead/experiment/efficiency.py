@@ -6,7 +6,7 @@ their efficiency).
 of known onset and amplitude) at random times, each at least a dead time + 2 template lengths
 from every detected pulse and from the ends of the recording, and runs the detector's
 decision (the same baseline and pickup model, matched filter, noise sigma, threshold, dead
-time, side-lobe veto and sub-sample timing, ``detect.Detector``) on the recording with each
+time, side-lobe veto and sub-sample timing, ``detector.Detector``) on the recording with each
 injected pulse added, one at a time: every injection sees the real recording about it (its
 noise, drift residue, harmonics) and no other injection. Since the injections are far from the
 real pulses and change neither the pickup fit nor the noise sigma of a whole recording by more
@@ -34,7 +34,8 @@ from pathlib import Path
 import numpy as np
 from scipy.signal import fftconvolve, find_peaks
 
-from .detect import _decide, _side_lobe_envelope, ring_template, subsample_onsets
+from .matched import _side_lobe_envelope, ring_template, subsample_onsets
+from .pulses import _decide
 from .shape import check_params as shape_params
 from .shape import shape_fit, shape_passes
 

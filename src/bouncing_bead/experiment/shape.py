@@ -5,7 +5,7 @@ calibrated damped sine times an amplitude, plus noise. An electrical glitch (one
 burst of a few samples, or anything else that the matched filter answers but whose energy lies
 outside the ringing's duration or band does not fit it.
 
-Test (``shape_fit``): over the template's span after the onset (``detect.template_length``
+Test (``shape_fit``): over the template's span after the onset (``matched.template_length``
 samples + 1), the residual is fitted by least squares with the ringing at the detector's
 sub-sample onset, a constant and a slope (a slow baseline, hum or drift residue that the
 matched filter is blind to). With white noise of rms sigma (the detector's sigma: the matched
@@ -39,7 +39,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.stats import chi2 as chi2_law
 
-from .detect import ring_template
+from .matched import ring_template
 
 N_FITTED = 4
 """Degrees of freedom used by the fit: amplitude, constant, slope, and the onset."""
@@ -181,7 +181,7 @@ def refit_onset(rows, onsets, fs, frequency, decay, length, sigma, exclude, n_gr
 def collect_rows(det, onsets, before=2, after=None):
     """The residual about each onset (samples from the recording's first one; sorted): rows
     from floor(onset) - ``before`` over ``before`` + length + 3 samples, read from the
-    detector's chunked pass (``detect.Detector.windows``). Returns (rows, start index of each
+    detector's chunked pass (``detector.Detector.windows``). Returns (rows, start index of each
     row); samples past the recording's ends are 0."""
     onsets = np.asarray(onsets, dtype=float)
     width = before + det.length + 3 if after is None else before + after
