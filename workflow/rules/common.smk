@@ -61,7 +61,8 @@ except ValueError:  # not the main thread of the interpreter: nothing to install
 # --- package sources -------------------------------------------------------------------------
 # Snakemake tracks scripts, not the package they import: the package files each stage runs
 # are inputs of its rules, so a changed kernel reruns the simulations. A stage is a subpackage
-# of src/bouncing_bead (all its modules, by glob) or one top-level module.
+# of src/bouncing_bead (all its modules, its subpackages' too, by recursive glob) or one
+# top-level module.
 SRC = "src/bouncing_bead"
 # Used only with --sdm conda; the default is the uv environment (see the env file).
 CONDA_ENV = "../envs/bouncing_bead.yaml"
@@ -76,7 +77,7 @@ def sources(*stages):
         if stage.endswith(".py"):
             files.append(f"{SRC}/{stage}")
         else:
-            files += sorted(glob.glob(f"{SRC}/{stage}/*.py"))
+            files += sorted(glob.glob(f"{SRC}/{stage}/**/*.py", recursive=True))
     return list(dict.fromkeys(files))
 
 
