@@ -2,6 +2,7 @@
 
     uv run python benchmarks/bench_simulate.py            # full (about a minute on 2 cores)
     uv run python benchmarks/bench_simulate.py --quick    # 10x fewer periods
+    uv run python benchmarks/bench_simulate.py --baseline ../old-checkout   # side by side
 
 Reports, for each benchmark point of issue 2 (nu_c = 0, 10^6 plate periods): collisions per
 second and plate periods per second on one core; the cost per bead-bead renewal at
@@ -9,14 +10,21 @@ nu_c / nu = 30, 300 and 1000 (and how many renewals one plate collision costs); 
 scaling of simulate_many over 1 and 2 threads; then the peak resident memory of a run at 10^5
 and 10^7 periods (each in a fresh process), which must not grow with n_periods since averages
 are streamed.
+
+With ``--baseline DIR`` (another checkout of this repository, e.g. a git worktree of the last
+release) the one-core figures are measured for both codes in turn, each call in a fresh
+process that imports the package from its checkout's ``src/``, alternating baseline and this
+code, and the ratio baseline/this is printed beside them (above 1: this code is faster).
 """
 
 import argparse
+import math
 import os
 import platform
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numba
 import numpy as np
@@ -47,35 +55,86 @@ def best_of(fn, repeat):
     return best, out
 
 
+TIMED_CALL = """
+import sys, time
+import bouncing_bead as bb
+kwargs = eval(sys.argv[1])
+bb.simulate(**{**kwargs, "n_periods": 10})  # load the compiled kernels
+t0 = time.perf_counter()
+r = bb.simulate(**kwargs)
+print(time.perf_counter() - t0, r.n_collisions, r.n_bead_events)
+"""
+
+
+def timed_call(src, kwargs):
+    """(seconds, collisions, bead-bead events) of bb.simulate(**kwargs) in a fresh process that
+    imports the package from ``src``."""
+    env = dict(os.environ, PYTHONPATH=str(src))
+    out = subprocess.run([sys.executable, "-c", TIMED_CALL, repr(kwargs)], check=True,
+                         capture_output=True, text=True, env=env).stdout.split()
+    return float(out[0]), int(out[1]), int(out[2])
+
+
+def one_core(kwargs, sources, repeat=3):
+    """Best time of ``repeat`` calls for each source directory, alternating between them; with
+    one source, the calls run in this process."""
+    if len(sources) == 1:
+        dt, r = best_of(lambda: bb.simulate(**kwargs), repeat)
+        return [dt], r.n_collisions, r.n_bead_events
+    best = [math.inf] * len(sources)
+    for _ in range(repeat):
+        for i, src in enumerate(sources):
+            dt, coll, bead = timed_call(src, kwargs)
+            best[i] = min(best[i], dt)
+    return best, coll, bead
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="10x fewer periods")
+    ap.add_argument("--baseline", type=Path, metavar="DIR",
+                    help="another checkout: time its code beside this one's (one-core figures)")
     args = ap.parse_args()
+    sources = [Path(__file__).resolve().parents[1] / "src"]
+    if args.baseline is not None:
+        if not (args.baseline / "src" / "bouncing_bead").is_dir():
+            ap.error(f"--baseline {args.baseline}: no src/bouncing_bead there (a checkout of "
+                     "this repository is expected)")
+        sources.insert(0, args.baseline.resolve() / "src")
+        print(f"baseline: {args.baseline.resolve()}; ratio = baseline time / this time")
     n_periods = 10**5 if args.quick else 10**6
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
           f"numba {numba.__version__}, python {platform.python_version()}")
     bb.simulate(2.0, 0.88, n_periods=10, seed=0)  # load the compiled kernels
 
+    def columns(times):
+        cols = "".join(f"{t:8.3f}" for t in times)
+        return cols + (f" {times[0] / times[1]:6.3f}" if len(times) == 2 else "")
+
+    head = "".join(f"{'s (' + w + ')':>8}" for w in (["base", "this"] if len(sources) == 2
+                                                      else ["this"]))
+    head += "  ratio" if len(sources) == 2 else ""
     print(f"\none core, nu_c = 0, {n_periods:.0e} periods (best of 3)")
-    print(f"{'gamma':>6} {'eps':>5} {'collisions':>11} {'seconds':>8} {'Mcoll/s':>8} "
-          f"{'Mperiods/s':>10}")
+    print(f"{'gamma':>6} {'eps':>5} {'collisions':>11}{head} {'Mcoll/s':>8} {'Mperiods/s':>10}")
     for gamma, eps in POINTS:
-        dt, r = best_of(lambda g=gamma, e=eps: bb.simulate(g, e, n_periods=n_periods, seed=1), 3)
-        print(f"{gamma:6.2f} {eps:5.2f} {r.n_collisions:11d} {dt:8.3f} "
-              f"{r.n_collisions / dt / 1e6:8.2f} {(n_periods + 1000) / dt / 1e6:10.2f}")
+        kwargs = dict(gamma=gamma, eps=eps, n_periods=n_periods, seed=1)
+        times, coll, _ = one_core(kwargs, sources)
+        dt = times[-1]
+        print(f"{gamma:6.2f} {eps:5.2f} {coll:11d}{columns(times)} {coll / dt / 1e6:8.2f} "
+              f"{(n_periods + 1000) / dt / 1e6:10.2f}")
 
     # bead-bead renewals: at large nu_c nearly every event is a renewal (a phase and velocity
     # draw, then the exact first contact of the new flight), so their cost sets the limit sweep's
     print("\none core, bead-bead renewals (eps 0.88, gamma 1.5), 2e6 renewals (best of 3)")
-    print(f"{'nu_c/nu':>8} {'renewals':>10} {'collisions':>11} {'seconds':>8} {'ns/renewal':>11} "
+    print(f"{'nu_c/nu':>8} {'renewals':>10} {'collisions':>11}{head} {'ns/renewal':>11} "
           f"{'renewals/collision':>19}")
     for nu_c in (30.0, 300.0, 1000.0):
         periods = int(2e6 / nu_c) // (10 if args.quick else 1)
-        dt, r = best_of(lambda n=nu_c, p=periods: bb.simulate(
-            1.5, 0.88, nu_c=n, n_periods=p, n_transient=0, seed=1, release_noise=1e-3), 3)
-        print(f"{nu_c:8g} {r.n_bead_events:10d} {r.n_collisions:11d} {dt:8.3f} "
-              f"{1e9 * dt / (r.n_bead_events + r.n_collisions):11.0f} "
-              f"{r.n_bead_events / max(r.n_collisions, 1):19.0f}")
+        kwargs = dict(gamma=1.5, eps=0.88, nu_c=nu_c, n_periods=periods, n_transient=0, seed=1,
+                      release_noise=1e-3)
+        times, coll, bead = one_core(kwargs, sources)
+        print(f"{nu_c:8g} {bead:10d} {coll:11d}{columns(times)} "
+              f"{1e9 * times[-1] / (bead + coll):11.0f} {bead / max(coll, 1):19.0f}")
 
     n_points = 16
     table = pd.DataFrame({

@@ -17,3 +17,10 @@ jit_parallel = functools.partial(
     numba.njit, cache=True, nogil=True, error_model="numpy", parallel=True
 )
 """Decorator for the kernels that loop over parameter points with ``numba.prange``."""
+
+jit_step = functools.partial(
+    numba.njit, cache=True, nogil=True, error_model="numpy", inline="always"
+)
+"""Decorator for the steps of the event loop (``sim.steps``, ``sim.repeats``): numba inlines
+them into the loop before compiling it, so that the loop runs as one function, as fast as when
+it was written as one (without it the same loop ran ~12 % slower on bench_simulate's points)."""

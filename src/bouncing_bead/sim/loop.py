@@ -15,13 +15,12 @@ from numba import prange
 from .._jit import jit, jit_parallel
 from .attractors import classify, release_pattern
 from .averages import batch_statistics
-from .flight import release_delay, wrap_phase
+from .flight import wrap_phase
 from .records import (
     ATTRACTOR_CHAOTIC,
     ATTRACTOR_NO_COLLISION,
     ATTRACTOR_STICKING_CYCLE,
     ATTRACTOR_STUCK,
-    BEAD,
     CHECK_EVERY,
     CYCLE,
     EVENT,
@@ -35,44 +34,40 @@ from .records import (
     STATUS_ROOT_BUDGET,
     TWO_PI,
     WINDOW,
+    Bead,
 )
 from .repeats import forget, in_window
 from .rng import rng_init, rng_uniform
-from .steps import advance, elapsed, extend_window, land, renewal, take_off
+from .steps import advance, elapsed, extend_window, land, renewal, take_off, time_on_plate
 
 
 @jit
-def start(p, bead, win, ren):
-    """The state at elapsed time 0: the bead's, the window's end, the first bead-bead event,
-    and a stuck bead's first (noisy) release."""
+def start(p, win, ren):
+    """The state at elapsed time 0: the window's end, the first bead-bead event, and the bead
+    (a stuck bead's first noisy release drawn). Returns the bead."""
     rng_init(p.seed, ren.rng)
     adaptive = p.n_batches_max > p.n_batches
     win.t_stop = p.t_window + p.n_batches * p.batch_len if adaptive else p.t_end
     ren.rate = p.nu_c / TWO_PI
-    bead.theta = wrap_phase(p.phase0)
-    bead.h = p.h0
-    bead.v = p.v0
-    bead.stuck = p.stuck0
+    theta = wrap_phase(p.phase0)
     ren.t_event = math.inf if ren.rate <= 0.0 else -math.log(1.0 - rng_uniform(ren.rng)) / ren.rate
-    bead.stuck_left = math.inf
-    if bead.stuck and p.release_noise > 0.0:
-        bead.stuck_left = release_delay(p.gamma, bead.theta) + p.release_noise * rng_uniform(
-            ren.rng
-        )
-    if not bead.stuck:
-        take_off(p, bead)
+    stuck_left = math.inf
+    if p.stuck0:
+        stuck_left = time_on_plate(p, theta, ren)
+    b = Bead(theta, p.h0, p.v0, p.stuck0, 0, 0.0, 0.0, 0.0, stuck_left)
+    return b if p.stuck0 else take_off(p, b)
 
 
 @jit
-def record(rec, win, p, t, bead, v_in, kind):
+def record(rec, win, p, t, b, v_in, kind):
     """Write one event into the record while it has room. Returns whether the run has
     recorded the collisions it was asked for (p.record_stop > 0)."""
     if win.n_rec < rec.shape[0]:
         e = rec[win.n_rec]
         e.time = t
-        e.phase = bead.theta
+        e.phase = b.theta
         e.v_before = v_in
-        e.v_after = bead.v
+        e.v_after = b.v
         e.kind = kind
         win.n_rec += 1
     if kind == KIND_RELEASE:
@@ -82,51 +77,57 @@ def record(rec, win, p, t, bead, v_in, kind):
 
 
 @jit
-def events(p, bead, win, hist, cyc, rel, ren, batch, rec, control):
-    """The event loop: at most p.max_events steps. Returns the run's STATUS_* code."""
+def events(p, b, win, hist, cyc, rel, ren, batch, rec, control):
+    """The event loop: at most p.max_events steps from the bead ``b``. Returns (status, bead):
+    the run's STATUS_* code and the bead at its end."""
     adaptive = p.n_batches_max > p.n_batches
     # without draws between two bead-bead events a repeated state means a repeated future
     deterministic = p.release_noise == 0.0 and p.eps_noise == 0.0
     can_jump = p.extrapolate_cycles and rec.shape[0] == 0 and p.eps_noise == 0.0
     for n_events in range(1, p.max_events + 1):
         if n_events % CHECK_EVERY == 0 and control[0] != 0:
-            return STATUS_INTERRUPTED
+            return STATUS_INTERRUPTED, b
         by_event = ren.t_event < win.t_stop
-        horizon = max((ren.t_event if by_event else win.t_stop) - elapsed(bead), 0.0)
-        s, kind, big_h = advance(p, bead, win, cyc, batch, horizon)
+        horizon = max((ren.t_event if by_event else win.t_stop) - elapsed(b), 0.0)
+        s, kind, big_h, b = advance(p, b, win, cyc, batch, horizon)
         if s == -2.0:
-            return STATUS_ROOT_BUDGET
-        kind, v_in = land(p, bead, ren, s, kind)
+            return STATUS_ROOT_BUDGET, b
+        kind, v_in, b = land(p, b, ren, s, kind)
         if kind >= 0:  # an event of the bead and the plate
-            bead.n_kind += 1
-            t = elapsed(bead)
-            t_next = min(win.t_stop, ren.t_event)
-            if t >= p.t_window and in_window(p, bead, win, hist, cyc, rel, batch, kind, t,
-                                             t_next, deterministic, can_jump):
-                continue
-            if record(rec, win, p, t, bead, v_in, kind):
-                return STATUS_OK
+            hist.n_kind += 1
+            t = elapsed(b)
+            if t >= p.t_window:
+                started, b = in_window(p, b, win, hist, cyc, rel, batch, kind, t,
+                                       min(win.t_stop, ren.t_event), deterministic, can_jump)
+                if started:
+                    continue
+            if record(rec, win, p, t, b, v_in, kind):
+                return STATUS_OK, b
         elif not by_event:  # the end of the window
-            if adaptive and extend_window(p, bead, win, batch):
-                continue
-            return STATUS_OK
-        elif renewal(p, bead, win, ren, big_h):  # a bead-bead event
-            forget(hist, cyc, rel)
-    return STATUS_EVENT_BUDGET
+            if adaptive:
+                extended, b = extend_window(p, b, win, batch)
+                if extended:
+                    continue
+            return STATUS_OK, b
+        else:  # a bead-bead event
+            renewed, b = renewal(p, b, win, ren, big_h)
+            if renewed:
+                forget(hist, cyc, rel)
+    return STATUS_EVENT_BUDGET, b
 
 
 @jit
-def attractor_of(p, bead, win, hist, rel):
+def attractor_of(p, b, win, hist, rel):
     """(attractor, period, bounces, events) of the run's end (see ``attractors.classify``),
     with the sticking cycles that a repeated release found, and the runs with no collision."""
-    attractor, period, bounces, n_ev = classify(bead.stuck, p.gamma, hist.theta, hist.t,
+    attractor, period, bounces, n_ev = classify(b.stuck, p.gamma, hist.theta, hist.t,
                                                 hist.kind, hist.n, p.release_noise, p.eps_noise)
     if rel.cycle_events > 0 and attractor not in (ATTRACTOR_STUCK, ATTRACTOR_STICKING_CYCLE):
         attractor = ATTRACTOR_STICKING_CYCLE
         period = rel.cycle_periods
         n_ev = rel.cycle_events
         bounces = rel.cycle_bounces
-    if attractor == ATTRACTOR_CHAOTIC and win.n_coll == 0 and not bead.stuck:
+    if attractor == ATTRACTOR_CHAOTIC and win.n_coll == 0 and not b.stuck:
         attractor = ATTRACTOR_NO_COLLISION
     if attractor == ATTRACTOR_CHAOTIC:
         pattern_events, pattern_periods = release_pattern(rel.ring_ev, rel.ring_per, rel.n_ring)
@@ -138,13 +139,13 @@ def attractor_of(p, bead, win, hist, rel):
 
 
 @jit
-def finish(p, out, status, bead, win, hist, rel, batch):
+def finish(p, out, status, b, win, hist, rel, batch):
     """Write the run's observables into ``out`` (an OBSERVABLES record)."""
     adaptive = p.n_batches_max > p.n_batches
     window = win.t_stop - p.t_window
     k = int(round(window / p.batch_len)) if adaptive else batch.shape[0]
     mean, sem = batch_statistics(batch[:k], window, p.batch_len)
-    attractor, period, bounces, n_ev = attractor_of(p, bead, win, hist, rel)
+    attractor, period, bounces, n_ev = attractor_of(p, b, win, hist, rel)
     out.mean_H = mean
     out.sem_H = sem
     out.n_collisions = win.n_coll
@@ -161,11 +162,11 @@ def finish(p, out, status, bead, win, hist, rel, batch):
     out.cycle_periods = period if sticking else math.nan
     out.periods_averaged = window / TWO_PI
     out.periods_extrapolated = win.extrapolated
-    out.final_phase = bead.theta
-    out.final_h = bead.h
-    out.final_v = bead.v
-    out.final_stuck = bead.stuck
-    out.final_time = elapsed(bead)
+    out.final_phase = b.theta
+    out.final_h = b.h
+    out.final_v = b.v
+    out.final_stuck = b.stuck
+    out.final_time = elapsed(b)
     out.n_recorded = win.n_rec
 
 
@@ -193,16 +194,15 @@ def run_point(p, out, rec, control):
     """
     # One array of one record each: a record taken from an array is a view that does not keep
     # its array alive, so the arrays are named here and indexed at each call until the last.
-    bead = np.zeros(1, dtype=BEAD)
     win = np.zeros(1, dtype=WINDOW)
     hist = np.zeros(1, dtype=HISTORY)
     cyc = np.zeros(1, dtype=CYCLE)
     rel = np.zeros(1, dtype=RELEASES)
     ren = np.zeros(1, dtype=RENEWALS)
     batch = np.zeros(p.n_batches_max, dtype=np.float64)
-    start(p, bead[0], win[0], ren[0])
-    status = events(p, bead[0], win[0], hist[0], cyc[0], rel[0], ren[0], batch, rec, control)
-    finish(p, out, status, bead[0], win[0], hist[0], rel[0], batch)
+    b = start(p, win[0], ren[0])
+    status, b = events(p, b, win[0], hist[0], cyc[0], rel[0], ren[0], batch, rec, control)
+    finish(p, out, status, b, win[0], hist[0], rel[0], batch)
 
 
 @jit

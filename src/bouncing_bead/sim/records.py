@@ -3,10 +3,10 @@
 Dimensionless units, as in the paper: lengths in units of the vibration amplitude A, times in
 units of 1/omega, gravity 1/Gamma. ``PARAMS``, ``OBSERVABLES`` and ``EVENT`` cross the kernel's
 boundary (a row of the parameter table, a row of the output table, one recorded event). The
-other records are the loop's own state, one record per concern (``loop.new_state`` makes them):
+other records are the loop's own state, one per concern (``loop.run_point`` makes them):
 
 =============  =================================================================================
-``BEAD``       the bead and the clock: plate phase, height, velocity, stuck, the elapsed time
+``Bead``       the bead and the clock: plate phase, height, velocity, stuck, the elapsed time
 ``WINDOW``     the averaging window and what was counted in it
 ``HISTORY``    the last events, to classify the attractor and to find an exact cycle
 ``CYCLE``      the measurement of one exact cycle, whose average may then be extrapolated
@@ -19,6 +19,7 @@ and the tables take it by name.
 """
 
 import math
+from collections import namedtuple
 
 import numpy as np
 
@@ -116,7 +117,8 @@ PARAMS = np.dtype(
         ("law_b", np.float64),  # its parameter: b of the viscoelastic law (restitution)
         ("n_harmonics", np.int64),  # plate harmonics in use (0: the plain sinusoid)
         ("harmonics", np.float64, (MAX_HARMONICS, 3)),  # rows (k, a_k, phi_k), see plate
-    ]
+    ],
+    align=True,
 )
 """One run's parameters (a row of the parameter table)."""
 
@@ -164,22 +166,18 @@ EVENT = np.dtype(
 # --------------------------------------------------------------------------------------------
 # The loop's state
 # --------------------------------------------------------------------------------------------
-BEAD = np.dtype(
-    [
-        ("theta", np.float64),  # plate phase t + phi, reduced to [0, 2 pi)
-        ("h", np.float64),  # height (A)
-        ("v", np.float64),  # velocity (A omega)
-        ("stuck", np.bool_),  # resting on the plate
-        ("n_per", np.int64),  # elapsed time = TWO_PI * n_per + frac
-        ("frac", np.float64),
-        ("start", np.float64),  # the contact search of this flight may start there
-        ("cut", np.float64),  # flight time since the last bounce or release (the cutoff's)
-        ("stuck_left", np.float64),  # time left on the plate (noisy release)
-        ("n_kind", np.int64),  # events (collisions, sticks, releases) so far
-    ]
-)
-"""The bead and the clock. The elapsed time is kept as whole plate periods and a reduced
-remainder, so that neither loses precision over 10**7 periods."""
+Bead = namedtuple("Bead", ["theta", "h", "v", "stuck", "n_per", "frac", "start", "cut",
+                           "stuck_left"])
+"""The bead and the clock, the loop's hot state (a tuple, so that it lives in registers; the
+steps return a new one):
+
+* theta: plate phase t + phi, reduced to [0, 2 pi); h, v: height (A) and velocity (A omega);
+  stuck: resting on the plate;
+* n_per, frac: the elapsed time TWO_PI * n_per + frac, kept as whole plate periods and a reduced
+  remainder so that neither loses precision over 10**7 periods;
+* start: the contact search of this flight may start there (``flight.flight_start``);
+* cut: flight time since the last bounce or release (what the sticking cutoff is on);
+* stuck_left: time left on the plate (a noisy release)."""
 
 WINDOW = np.dtype(
     [
@@ -192,7 +190,8 @@ WINDOW = np.dtype(
         ("extrapolated", np.float64),  # plate periods added from an exact cycle's average
         ("n_rec", np.int64),  # events written into the event record, and collisions among them
         ("n_rec_coll", np.int64),
-    ]
+    ],
+    align=True,
 )
 """The averaging window (its batches are an array of their own) and what was counted in it."""
 
@@ -202,7 +201,9 @@ HISTORY = np.dtype(
         ("t", np.float64, (HIST_LEN,)),
         ("kind", np.int64, (HIST_LEN,)),
         ("n", np.int64),  # events written (the buffer holds the last HIST_LEN)
-    ]
+        ("n_kind", np.int64),  # events (collisions, sticks, releases) so far, in the window or not
+    ],
+    align=True,
 )
 """The last events, from which the attractor is classified and an exact cycle is found."""
 
@@ -217,7 +218,8 @@ CYCLE = np.dtype(
         ("coll", np.int64),
         ("sticks", np.int64),
         ("theta", np.float64),  # plate phase where the measurement started
-    ]
+    ],
+    align=True,
 )
 """One exact cycle being measured, so that its average may then stand for whole cycles."""
 
@@ -234,7 +236,8 @@ RELEASES = np.dtype(
         ("cycle_events", np.int64),  # the sticking cycle a repeated release state found
         ("cycle_periods", np.int64),
         ("cycle_bounces", np.int64),
-    ]
+    ],
+    align=True,
 )
 """Release states and intervals, from which a sticking cycle is recognised."""
 
@@ -243,6 +246,7 @@ RENEWALS = np.dtype(
         ("rng", np.uint64, (4,)),  # xoshiro256** state of the run's stream (see rng)
         ("rate", np.float64),  # bead-bead events per unit time
         ("t_event", np.float64),  # elapsed time of the next one (inf: none)
-    ]
+    ],
+    align=True,
 )
 """The bead-bead events and the run's random stream (which the regularisations draw from)."""

@@ -12,7 +12,7 @@ relative.
 
 import math
 
-from .._jit import jit
+from .._jit import jit_step
 from .attractors import detect_period, seen_release
 from .averages import accumulate
 from .records import (
@@ -23,10 +23,11 @@ from .records import (
     N_PATTERN,
     N_RELEASES,
     TWO_PI,
+    Bead,
 )
 
 
-@jit
+@jit_step
 def start_cycle(cyc, n_events, n_periods, theta):
     """Start measuring one cycle of n_events events over n_periods plate periods."""
     cyc.mode = 1
@@ -40,7 +41,7 @@ def start_cycle(cyc, n_events, n_periods, theta):
     cyc.theta = theta
 
 
-@jit
+@jit_step
 def count(win, cyc, kind):
     """Count a collision or a stick of the window (in the cycle being measured too)."""
     if kind != KIND_RELEASE:
@@ -51,7 +52,7 @@ def count(win, cyc, kind):
         cyc.sticks += 1
 
 
-@jit
+@jit_step
 def remember(bead, hist, rel, kind, t):
     """Write the event into the history, and a release's events and periods into the ring."""
     i = hist.n % HIST_LEN
@@ -61,13 +62,13 @@ def remember(bead, hist, rel, kind, t):
     hist.n += 1
     if kind == KIND_RELEASE:
         j = rel.n_ring % (N_PATTERN + 1)
-        rel.ring_ev[j] = bead.n_kind
+        rel.ring_ev[j] = hist.n_kind
         rel.ring_per[j] = bead.n_per if bead.frac < math.pi else bead.n_per + 1
         rel.n_ring += 1
 
 
-@jit
-def release_repeat(bead, win, cyc, rel, t, can_jump):
+@jit_step
+def release_repeat(bead, win, hist, cyc, rel, t, can_jump):
     """A release under a deterministic release: a sticking cycle if its phase was seen before
     (then noted in ``rel``), else remembered. Returns whether a cycle measurement started."""
     j = seen_release(rel.theta, rel.n, bead.theta)
@@ -75,15 +76,15 @@ def release_repeat(bead, win, cyc, rel, t, can_jump):
         j = rel.n % N_RELEASES
         rel.theta[j] = bead.theta
         rel.t[j] = t
-        rel.ev[j] = bead.n_kind
+        rel.ev[j] = hist.n_kind
         rel.coll[j] = win.n_coll
         rel.n += 1
         return False
-    rel.cycle_events = bead.n_kind - rel.ev[j]
+    rel.cycle_events = hist.n_kind - rel.ev[j]
     rel.cycle_periods = int(round((t - rel.t[j]) / TWO_PI))
     rel.cycle_bounces = win.n_coll - rel.coll[j]
     rel.t[j] = t  # the next repeat then measures one cycle, not several
-    rel.ev[j] = bead.n_kind
+    rel.ev[j] = hist.n_kind
     rel.coll[j] = win.n_coll
     if cyc.mode == 0 and can_jump and rel.cycle_periods > 0:
         start_cycle(cyc, rel.cycle_events, rel.cycle_periods, bead.theta)
@@ -91,7 +92,7 @@ def release_repeat(bead, win, cyc, rel, t, can_jump):
     return False
 
 
-@jit
+@jit_step
 def exact_repeat(bead, hist, cyc):
     """Every HIST_LEN events, look for an exact cycle among them. Returns whether a cycle
     measurement started."""
@@ -104,53 +105,55 @@ def exact_repeat(bead, hist, cyc):
     return False
 
 
-@jit
+@jit_step
 def measure_cycle(p, bead, win, hist, cyc, rel, batch, t, t_next):
     """One more event of the cycle being measured; at its last, add the whole cycles that fit
     before ``t_next`` (the window's end or the next bead-bead event) from its measurement, if
-    the cycle closed to EXACT_TOL."""
+    the cycle closed to EXACT_TOL. Returns the bead, its clock moved on by those cycles."""
     cyc.left -= 1
     if cyc.left != 0:
-        return
+        return bead
     cyc.mode = 2
     d = bead.theta - cyc.theta
     d -= TWO_PI * round(d / TWO_PI)
     cyc_len = TWO_PI * cyc.q
     n_jump = int(math.floor((t_next - t) / cyc_len)) - 1
     if abs(d) > EXACT_TOL or n_jump < 1:
-        return
+        return bead
     span = n_jump * cyc_len
     accumulate(batch, t, span, cyc.integral / cyc_len, False, bead.theta, p.gamma, p.t_window,
                p.batch_len)
     win.stuck_time += n_jump * cyc.stuck
     win.n_coll += n_jump * cyc.coll
     win.n_sticks += n_jump * cyc.sticks
-    bead.n_per += n_jump * cyc.q
     win.extrapolated += n_jump * cyc.q
     for k in range(HIST_LEN):
         hist.t[k] += span
     for k in range(N_RELEASES):
         rel.t[k] += span
         rel.coll[k] += n_jump * cyc.coll
+    return Bead(bead.theta, bead.h, bead.v, bead.stuck, bead.n_per + n_jump * cyc.q, bead.frac,
+                bead.start, bead.cut, bead.stuck_left)
 
 
-@jit
+@jit_step
 def in_window(p, bead, win, hist, cyc, rel, batch, kind, t, t_next, deterministic, can_jump):
-    """An event in the averaging window. Returns whether a cycle measurement started with it
-    (the event is then the measurement's origin, and is not recorded)."""
+    """An event in the averaging window. Returns (started, bead): whether a cycle measurement
+    started with it (the event is then the measurement's origin, and is not recorded), and the
+    bead (its clock moved on if a measured cycle was extrapolated)."""
     count(win, cyc, kind)
     remember(bead, hist, rel, kind, t)
-    if kind == KIND_RELEASE and deterministic and release_repeat(bead, win, cyc, rel, t,
+    if kind == KIND_RELEASE and deterministic and release_repeat(bead, win, hist, cyc, rel, t,
                                                                  can_jump):
-        return True
+        return True, bead
     if cyc.mode == 0 and can_jump and exact_repeat(bead, hist, cyc):
-        return True
+        return True, bead
     if cyc.mode == 1:
-        measure_cycle(p, bead, win, hist, cyc, rel, batch, t, t_next)
-    return False
+        bead = measure_cycle(p, bead, win, hist, cyc, rel, batch, t, t_next)
+    return False, bead
 
 
-@jit
+@jit_step
 def forget(hist, cyc, rel):
     """The orbit so far says nothing about the one after a bead-bead renewal."""
     hist.n = 0
