@@ -11,15 +11,21 @@ import pytest
 import bouncing_bead as bb
 from bouncing_bead.analysis import periodic as P
 from bouncing_bead.sim import orbits
+from bouncing_bead.sim.plate import PlateMotion
+from bouncing_bead.sim.restitution import (
+    ConstantRestitution,
+    ViscoelasticRestitution,
+    restitution_law,
+)
 
-SINE = P.PlateMotion()
+SINE = PlateMotion()
 HARMONICS = [((2, 0.03, 0.7),), ((3, 0.03, 2.0),), ((2, 0.02, 4.0), (3, 0.04, 1.0))]
 
 
 @pytest.mark.parametrize("k", [1, 2, 3])
 @pytest.mark.parametrize("eps", [0.5, 0.8, 0.88, 0.95])
 def test_sinusoid_constant_eps_bounds_are_the_closed_forms(k, eps):
-    b = P.orbit_bounds(SINE, P.ConstantRestitution(eps), k, gamma_max=5.0)
+    b = P.orbit_bounds(SINE, ConstantRestitution(eps), k, gamma_max=5.0)
     assert b.existence == pytest.approx(orbits.gamma_k(k, eps), abs=1e-8)
     assert b.stability == pytest.approx(orbits.stability_bound(k, eps), abs=1e-8)
     assert b.stability_end == "period_doubling" and not b.grazing
@@ -32,7 +38,7 @@ def test_sinusoid_constant_eps_bounds_are_the_closed_forms(k, eps):
 @pytest.mark.parametrize("eps, gamma", [(0.88, 0.6), (0.7, 1.1)])
 def test_newton_finds_the_closed_form_orbit_and_its_stability(eps, gamma):
     theta, _, v = orbits.orbit_state(1, eps, gamma)
-    orb = P.find_orbit(SINE, P.ConstantRestitution(eps), 1, gamma, theta + 0.2, 0.9 * math.pi)
+    orb = P.find_orbit(SINE, ConstantRestitution(eps), 1, gamma, theta + 0.2, 0.9 * math.pi)
     assert orb.theta == pytest.approx(theta, abs=1e-10)
     assert orb.v == pytest.approx(v, rel=1e-10)
     # trace and determinant of the closed-form Jacobian (sim/orbits.py docstring)
@@ -53,10 +59,10 @@ def _fd_jacobian(plate, law, theta, p, gamma, k, h=1e-6):
 
 
 @pytest.mark.parametrize("harmonics", [(), *HARMONICS])
-@pytest.mark.parametrize("law", [P.ConstantRestitution(0.88),
-                                 P.ViscoelasticRestitution.from_anchor(0.88)])
+@pytest.mark.parametrize("law", [ConstantRestitution(0.88),
+                                 ViscoelasticRestitution.from_anchor(0.88)])
 def test_jacobian_agrees_with_finite_differences(harmonics, law):
-    plate = P.PlateMotion(harmonics)
+    plate = PlateMotion(harmonics)
     # off the orbit too: a state that is not a fixed point
     theta, p, gamma = 4.9, 1.1 * math.pi, 1.3
     _, _, J, dG, _, _ = P.return_map(plate, law, theta, p, gamma, 2 * math.pi)
@@ -66,7 +72,7 @@ def test_jacobian_agrees_with_finite_differences(harmonics, law):
 
 @pytest.mark.parametrize("k, eps, gamma", [(1, 0.88, 0.7), (2, 0.8, 0.9), (1, 0.6, 1.2)])
 def test_stable_orbit_is_where_the_simulation_ends(k, eps, gamma):
-    law = P.ConstantRestitution(eps)
+    law = ConstantRestitution(eps)
     orb = P.find_orbit(SINE, law, k, gamma, P.orbit_guess(SINE, law, k, gamma) + 0.05)
     assert orb.stable
     # the simulator, started off the orbit, falls onto it
@@ -98,8 +104,8 @@ def _brute_force_first_contact(plate, theta, v, gamma, t_max, n=2_000_001):
 @pytest.mark.parametrize("harmonics", HARMONICS)
 @pytest.mark.parametrize("k", [1, 2])
 def test_harmonic_orbit_checked_by_brute_force_flight(harmonics, k):
-    plate = P.PlateMotion(harmonics)
-    law = P.ConstantRestitution(0.85)
+    plate = PlateMotion(harmonics)
+    law = ConstantRestitution(0.85)
     b = P.orbit_bounds(plate, law, k, gamma_max=4.0)
     gamma = 0.5 * (b.existence + b.stability)
     orb = P.find_orbit(plate, law, k, gamma, P.orbit_guess(plate, law, k, gamma))
@@ -125,7 +131,7 @@ def test_harmonic_orbit_checked_by_brute_force_flight(harmonics, k):
 
 def test_safe_contact_search_finds_an_early_graze_the_brute_force_sees():
     """A slow take-off from a plate that goes on rising: the plate catches the bead early."""
-    plate = P.PlateMotion(((3, 0.05, 1.0),))
+    plate = PlateMotion(((3, 0.05, 1.0),))
     for theta, v, gamma, early in [(4.9, 1.1, 1.5, True), (4.6, 1.2, 3.0, False),
                                    (5.3, 1.0, 2.0, True), (5.0, 3.0, 1.0, True)]:
         tc = P.first_contact(plate, theta, v, gamma, 20.0)
@@ -133,7 +139,7 @@ def test_safe_contact_search_finds_an_early_graze_the_brute_force_sees():
         assert tc == pytest.approx(bf, abs=1e-8)
         assert (tc < 2 * math.pi) == early  # caught within one period, or not
     # a grazing orbit is reported: same phase, a flight that ends early
-    orb = P.find_orbit(SINE, P.ConstantRestitution(0.88), 1, 0.7, 4.9)
+    orb = P.find_orbit(SINE, ConstantRestitution(0.88), 1, 0.7, 4.9)
     assert not P.grazes(SINE, orb)
     import dataclasses
     slow = dataclasses.replace(orb, p=0.7 * (SINE.dz(orb.theta) + 0.3))
@@ -143,14 +149,14 @@ def test_safe_contact_search_finds_an_early_graze_the_brute_force_sees():
 
 
 def test_viscoelastic_anchor_and_limits():
-    law = P.ViscoelasticRestitution.from_anchor(0.88)
+    law = ViscoelasticRestitution.from_anchor(0.88)
     w1 = 2 * math.pi / 1.88
     assert law(w1) == pytest.approx(0.88, abs=1e-15)
     # the issue's number: anchored at the k = 1 speed, eps at the k = 2 speed is ~0.864
     assert law(2 * math.pi + orbits.gamma_k(2, 0.864)) == pytest.approx(0.864, abs=1e-3)
     # physical units: gamma_1 at nu = 60 Hz, g = 9.81 gives back the same law
     g1 = law.gamma1(60.0, 9.81)
-    assert P.ViscoelasticRestitution.from_gamma1(g1, 60.0, 9.81).b == pytest.approx(law.b)
+    assert ViscoelasticRestitution.from_gamma1(g1, 60.0, 9.81).b == pytest.approx(law.b)
     u_si = w1 * 9.81 / (2 * math.pi * 60.0)
     assert 1 - g1 * u_si**0.2 + 0.6 * g1**2 * u_si**0.4 == pytest.approx(0.88, abs=1e-12)
     # the period-1 fold on the sinusoid solves Gamma = Gamma_1(eps(pi + Gamma)) (Eq. 2 at the
@@ -162,18 +168,18 @@ def test_viscoelastic_anchor_and_limits():
         lo, hi = (lo, mid) if mid > orbits.gamma_k(1, law(math.pi + mid)) else (mid, hi)
     assert b.existence == pytest.approx(lo, abs=1e-9)
     # gamma_1 -> 0: the elastic limit eps = 1, Gamma_k -> 0 and the bound -> 2 (1+1)/4 = 1
-    tiny = P.ViscoelasticRestitution(1e-9)
+    tiny = ViscoelasticRestitution(1e-9)
     b = P.orbit_bounds(SINE, tiny, 1, gamma_max=3.0)
     assert b.existence < 1e-6 and b.stability == pytest.approx(1.0, abs=1e-6)
 
 
 def test_plate_reports_shares_and_true_peak():
-    plate = P.PlateMotion(((3, 0.03, 0.0),))
+    plate = PlateMotion(((3, 0.03, 0.0),))
     assert plate.acceleration_shares() == {3: pytest.approx(0.27)}
     # in phase, the peaks add: |z''| = 1 + 9 a at theta = 0
     assert plate.peak_acceleration_ratio() == pytest.approx(1.27, abs=1e-12)
     th = np.linspace(0, 2 * math.pi, 100001)
-    other = P.PlateMotion(((2, 0.04, 1.3),))
+    other = PlateMotion(((2, 0.04, 1.3),))
     assert other.peak_acceleration_ratio() == pytest.approx(np.abs(other.d2z(th)).max(),
                                                             abs=1e-8)
     assert SINE.peak_acceleration_ratio() == pytest.approx(1.0)
@@ -190,21 +196,21 @@ def test_plate_reports_shares_and_true_peak():
 ])
 def test_bad_plate_harmonics_are_refused(harmonics, match):
     with pytest.raises(ValueError, match=match):
-        P.PlateMotion(harmonics)
+        PlateMotion(harmonics)
 
 
 def test_bad_laws_and_k_are_refused():
     with pytest.raises(ValueError, match="'constant' or 'viscoelastic'"):
-        P.restitution_law({"law": "hertz"})
+        restitution_law({"law": "hertz"})
     with pytest.raises(ValueError, match="eps="):
-        P.ConstantRestitution(1.0)
+        ConstantRestitution(1.0)
     with pytest.raises(ValueError, match="eps_ref"):
-        P.ViscoelasticRestitution.from_anchor(0.5)
+        ViscoelasticRestitution.from_anchor(0.5)
     with pytest.raises(ValueError, match="k=0"):
-        P.find_orbit(SINE, P.ConstantRestitution(0.8), 0, 1.0, 4.9)
+        P.find_orbit(SINE, ConstantRestitution(0.8), 0, 1.0, 4.9)
     with pytest.raises(ValueError, match="gamma_max"):
-        P.orbit_bounds(SINE, P.ConstantRestitution(0.5), 2, gamma_max=1.0)
-    assert isinstance(P.restitution_law({"law": "viscoelastic", "eps_ref": 0.9}),
-                      P.ViscoelasticRestitution)
+        P.orbit_bounds(SINE, ConstantRestitution(0.5), 2, gamma_max=1.0)
+    assert isinstance(restitution_law({"law": "viscoelastic", "eps_ref": 0.9}),
+                      ViscoelasticRestitution)
     with pytest.raises(P.PeriodicOrbitError, match="Newton did not converge"):
-        P.find_orbit(SINE, P.ConstantRestitution(0.88), 1, 0.1, 4.9)  # below Gamma_1
+        P.find_orbit(SINE, ConstantRestitution(0.88), 1, 0.1, 4.9)  # below Gamma_1

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 from scipy import integrate, optimize
 
-from bouncing_bead.analysis.periodic import PlateMotion
 from bouncing_bead.sim import flight
 from bouncing_bead.sim import plate as PL
+from bouncing_bead.sim.plate import PlateMotion
 
 TWO_PI = 2 * math.pi
 NONE = np.zeros((0, 3))

@@ -26,6 +26,8 @@ import pandas as pd
 
 from .. import paper
 from ..io import write_csv
+from ..sim.plate import PlateMotion
+from ..sim.restitution import ViscoelasticRestitution, restitution_law
 from . import periodic
 from .thresholds import BOUNDS
 
@@ -67,8 +69,8 @@ def candidates(cfg):
 def candidate_row(cand, gamma_max, nu, g, tolerance, thresholds=paper.THRESHOLDS):
     """One row of the table: the candidate's parameters, the four bounds, the stability ends,
     grazing, and the thresholds reproduced within ``tolerance``."""
-    plate = periodic.PlateMotion(cand["harmonics"])
-    law = periodic.restitution_law(cand["law"])
+    plate = PlateMotion(cand["harmonics"])
+    law = restitution_law(cand["law"])
     (order, amp, phase), = cand["harmonics"] or ((0, 0.0, 0.0),)
     row = {"family": cand["family"], "law": cand["law"]["law"],
            "eps": cand["law"].get("eps", math.nan),
@@ -76,7 +78,7 @@ def candidate_row(cand, gamma_max, nu, g, tolerance, thresholds=paper.THRESHOLDS
            "harmonic": order, "amplitude": amp, "phase": phase,
            "acceleration_share": order * order * amp,
            "peak_acceleration_ratio": plate.peak_acceleration_ratio()}
-    if isinstance(law, periodic.ViscoelasticRestitution):
+    if isinstance(law, ViscoelasticRestitution):
         row["gamma1_si"] = law.gamma1(nu, g)
         row["eps_at_k2_speed"] = law(law.sinusoid_impact_speed(2))
     else:
