@@ -94,7 +94,7 @@ def test_type_change_and_missing_column_are_differences():
     t = _table()
     assert "type double -> float" in compare_results.compare_tables(
         t, _table(x=pa.array([1.0, np.nan, 3.5, -2.0], type=pa.float32())))[0]
-    assert "columns in one table only: ['s']" in compare_results.compare_tables(
+    assert "columns only in before: ['s']" in compare_results.compare_tables(
         t, t.drop_columns(["s"]))[0]
     assert "4 rows before, 3 after" in compare_results.compare_tables(t, t.slice(1))[0]
 
@@ -145,3 +145,17 @@ def test_write_records_are_left_out_but_a_table_under_a_records_name_is_not(tmp_
         (tmp_path / side / "tables" / "records.csv").write_text(side)
     problems = compare_results.compare(tmp_path / "before", tmp_path / "after")
     assert problems == ["tables/records.csv: bytes differ"]
+
+
+def test_a_new_column_is_listed_apart_and_the_shared_ones_are_still_compared(tmp_path, capsys):
+    t = _table()
+    wider = t.append_column("model", pa.array(["[]"] * t.num_rows))
+    assert compare_results.compare_tables(t, wider) == []
+    assert compare_results.new_columns(t, wider) == ["model"]
+    changed = _table(x=pa.array([1.0, np.nan, 3.5, -2.5])).append_column(
+        "model", pa.array(["[]"] * t.num_rows))
+    assert "x (1 rows)" in compare_results.compare_tables(t, changed)[0]
+    _run(tmp_path, {"runs.parquet": t}, {"runs.parquet": wider})
+    assert compare_results.main([str(tmp_path / "before"), str(tmp_path / "after")]) == 0
+    out = capsys.readouterr().out
+    assert "tables/runs.parquet: new columns ['model'] (not compared)" in out

@@ -8,7 +8,9 @@ the git commit, are left out); every other file under tables/
 byte for byte, except provenance.json, whose commit and checksums differ by construction, and
 the write records under tables/.records/, whose mtimes do.
 Exits 1 and lists the differences if any. A table only in AFTER is new (a refactor may add
-one): it is listed apart and is not a difference; a table only in BEFORE is one.
+one): it is listed apart and is not a difference; a table only in BEFORE is one. Likewise a
+column only in AFTER's table (a new record of how a run was made) is listed apart, and every
+column the two share is compared; a column only in BEFORE's is a difference.
 
 Bit for bit means: nulls are compared by their validity (the same rows are null on both
 sides; what a null slot's buffer holds is not data and is ignored), floating-point values by
@@ -84,13 +86,19 @@ def differing_rows(a: pa.Array, b: pa.Array) -> np.ndarray:
     return bad
 
 
+def new_columns(ta: pa.Table, tb: pa.Table) -> list[str]:
+    """The columns of ``tb`` (after) that ``ta`` (before) does not have."""
+    return sorted(set(tb.column_names) - set(ta.column_names))
+
+
 def compare_tables(ta: pa.Table, tb: pa.Table, name="table") -> list[str]:
-    """The differences between two tables: columns on one side only, a different number of
-    rows, and the columns whose type or values (bit for bit) differ."""
+    """The differences between two tables: columns only in ``ta`` (before), a different number
+    of rows, and the shared columns whose type or values (bit for bit) differ. Columns only in
+    ``tb`` are new, not differences (``new_columns``)."""
     ta, tb = ta.replace_schema_metadata(None), tb.replace_schema_metadata(None)
-    only = set(ta.column_names) ^ set(tb.column_names)
-    if only:
-        return [f"{name}: columns in one table only: {sorted(only)}"]
+    lost = sorted(set(ta.column_names) - set(tb.column_names))
+    if lost:
+        return [f"{name}: columns only in before: {lost}"]
     if ta.num_rows != tb.num_rows:
         return [f"{name}: {ta.num_rows} rows before, {tb.num_rows} after"]
     bad = []
@@ -112,9 +120,10 @@ def tables(results: Path) -> set[Path]:
             if p.is_file() and RECORDS_DIR not in p.relative_to(root).parts}
 
 
-def compare(before: Path, after: Path) -> list[str]:
+def compare(before: Path, after: Path, notes: list | None = None) -> list[str]:
     """Every difference between the tables/ of two results/ directories (see the module
-    docstring), one line each, naming the file (and for parquet tables the columns)."""
+    docstring), one line each, naming the file (and for parquet tables the columns). The new
+    columns of shared tables are appended to ``notes`` if given."""
     problems = []
     names_b, names_a = tables(before), tables(after)
     for name in sorted(names_b - names_a):
@@ -124,7 +133,10 @@ def compare(before: Path, after: Path) -> list[str]:
             continue
         a, b = before / name, after / name
         if name.suffix == ".parquet":
-            problems += compare_tables(pq.read_table(a), pq.read_table(b), str(name))
+            ta, tb = pq.read_table(a), pq.read_table(b)
+            problems += compare_tables(ta, tb, str(name))
+            if notes is not None and new_columns(ta, tb):
+                notes.append(f"{name}: new columns {new_columns(ta, tb)}")
         elif a.read_bytes() != b.read_bytes():
             problems.append(f"{name}: bytes differ")
     return problems
@@ -140,13 +152,16 @@ def main(argv=None):
     ap.add_argument("before", type=Path, help="results/ directory of the reference run")
     ap.add_argument("after", type=Path, help="results/ directory of the run to check")
     args = ap.parse_args(argv)
-    problems = compare(args.before, args.after)
+    notes = []
+    problems = compare(args.before, args.after, notes)
     for p in problems:
         print(p)
     n = len(tables(args.before))
     new = new_tables(args.before, args.after)
     if new:
         print(f"new tables, only in after (not compared): {', '.join(new)}")
+    for note in notes:
+        print(f"{note} (not compared)")
     print(f"{n} tables compared, {len(problems)} differences")
     return 1 if problems else 0
 

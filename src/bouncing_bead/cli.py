@@ -48,7 +48,8 @@ SIMULATE_SHOWN = ("mean_H", "sem_H", "attractor", "period", "n_collisions", "stu
 
 SIMULATE_INPUTS = ("gamma", "eps", "nu_c", "n_periods", "n_transient", "seed", "cutoff",
                    "release_noise", "eps_noise", "extrapolate_cycles", "target_rel_se",
-                   "max_periods", "initial_phase", "initial_h", "initial_v")
+                   "max_periods", "plate_harmonics", "restitution", "restitution_b",
+                   "gamma_peak", "initial_phase", "initial_h", "initial_v")
 """The inputs that ``simulate`` echoes as text before its observables."""
 
 UNITS = {
@@ -59,7 +60,9 @@ UNITS = {
     "initial_phase": "rad", "initial_h": "A", "initial_v": "A omega", "mean_H": "A",
     "sem_H": "A", "n_collisions": "in the window", "stuck_fraction": "of the window",
     "period": "plate periods", "cycle_periods": "plate periods",
-    "periods_averaged": "plate periods",
+    "periods_averaged": "plate periods", "plate_harmonics": "[k, amplitude (A), phase (rad)]",
+    "restitution_b": "b of the viscoelastic law, dimensionless; 0: constant eps",
+    "gamma_peak": "true peak acceleration / g",
 }
 """Units (or what a count counts) of the fields ``simulate`` prints as text."""
 
@@ -80,6 +83,7 @@ SIMULATE_OPTIONS = {
     "v0": "--v0", "phase0": "--phase0", "release_noise": "--release-noise",
     "eps_noise": "--eps-noise", "target_rel_se": "--target-rel-se",
     "max_periods": "--max-periods", "max_events_per_period": "--max-events-per-period",
+    "plate_harmonics": "--harmonic", "restitution": "--restitution", "nu": "--nu", "g": "--g",
 }
 """The option of each ``simulate`` keyword, to name it in the package's error messages."""
 
@@ -87,6 +91,18 @@ SIMULATE_OPTIONS = {
 # ------------------------------------------------------------------------------------------
 # Option types
 # ------------------------------------------------------------------------------------------
+def _harmonic(text):
+    """K,A,PHI of --harmonic: (int, float, float)."""
+    parts = text.split(",")
+    try:
+        if len(parts) != 3:
+            raise ValueError
+        return (int(parts[0]), float(parts[1]), float(parts[2]))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected K,A,PHI (an integer order >= 2, an "
+                                         f"amplitude and a phase), got {text!r}") from None
+
+
 def _whole(minimum):
     def parse(text):
         try:
@@ -211,6 +227,24 @@ def build_parser():
                      help="event budget per simulated period (default: %(default)g)")
     sim.add_argument("--allow-incomplete", action="store_true",
                      help="report a run that hit its event budget instead of failing")
+    model = sim.add_argument_group(
+        "model", "the plate's motion and the impact law (default: the paper's sinusoid and "
+        "constant eps, as the workflow's simulation.plate_harmonics and .restitution)")
+    model.add_argument("--harmonic", type=_harmonic, action="append", default=[],
+                       metavar="K,A,PHI", dest="plate_harmonics",
+                       help="a plate harmonic: order K >= 2, displacement A relative to the "
+                       "fundamental's, phase PHI (rad); repeat for several")
+    model.add_argument("--restitution", choices=["constant", "viscoelastic"],
+                       default=SIM["restitution"]["law"],
+                       help="impact law (default: %(default)s); viscoelastic: eps(u) of "
+                       "viscoelastic spheres, anchored at eps(u_ref) = --eps")
+    model.add_argument("--u-ref", type=_positive, metavar="M_PER_S",
+                       help="reference impact speed (m/s) of the viscoelastic law (default: the "
+                       "period-1 impact speed of the sinusoid)")
+    model.add_argument("--nu", type=_positive, default=SIM["nu"], metavar="HZ",
+                       help="drive frequency (Hz), required with --restitution viscoelastic")
+    model.add_argument("--g", type=_positive, default=SIM["g"], metavar="M_PER_S2",
+                       help="gravity (m/s^2, default: %(default)g)")
     start = sim.add_argument_group(
         "initial state", "missing values are drawn from the seed (phase uniform, height "
         "uniform in [1, 10] A, at rest)")
@@ -364,7 +398,11 @@ def run_simulate(args):
               release_noise=args.release_noise, eps_noise=args.eps_noise,
               extrapolate_cycles=args.extrapolate_cycles, target_rel_se=args.target_rel_se,
               max_periods=args.max_periods, max_events_per_period=args.max_events_per_period,
-              allow_incomplete=args.allow_incomplete)
+              allow_incomplete=args.allow_incomplete, plate_harmonics=args.plate_harmonics,
+              restitution={"law": args.restitution} if args.u_ref is None else
+              {"law": args.restitution, "u_ref": args.u_ref}, nu=args.nu, g=args.g)
+    if args.u_ref is not None and args.restitution != "viscoelastic":
+        raise CommandError("argument --u-ref: only with --restitution viscoelastic", 2)
     try:
         r = simulate(args.gamma, args.eps, **kw)
     except SimulationBudgetError as err:
@@ -378,7 +416,9 @@ def run_simulate(args):
                   n_transient=r.n_transient, seed=r.seed, cutoff=r.cutoff,
                   release_noise=r.release_noise, eps_noise=r.eps_noise,
                   extrapolate_cycles=r.extrapolate_cycles, target_rel_se=r.target_rel_se,
-                  max_periods=r.max_periods, initial_phase=r.initial_state.phase,
+                  max_periods=r.max_periods, plate_harmonics=r.plate_harmonics,
+                  restitution=r.restitution, restitution_b=r.restitution_b,
+                  gamma_peak=r.gamma_peak, initial_phase=r.initial_state.phase,
                   initial_h=r.initial_state.h, initial_v=r.initial_state.v)
     emit({**inputs, **r.observables}, SIMULATE_SHOWN, args.json, units=UNITS,
          sections=[("inputs", SIMULATE_INPUTS), ("observables", SIMULATE_SHOWN)])

@@ -118,6 +118,24 @@ def _short(text, n=200):
     return text if len(text) <= n else text[: n - 3] + "..."
 
 
+def _check_model(config):
+    """The model of ``simulation`` checked as the API checks it, and the parts of the config
+    that assume the paper's model refused with another."""
+    from .sim.checks import check_model
+
+    try:
+        check_model(**model_settings(config["simulation"]))
+    except ValueError as err:
+        raise ValueError(f"config key simulation (plate_harmonics, restitution, nu, g): "
+                         f"{err}") from None
+    if paper_model(config["simulation"]):
+        return
+    for key, why in SINUSOID_ONLY.items():
+        if key.split(".")[1] in config["sweeps"]:
+            raise ValueError(f"config key {key}: {why}; with simulation.plate_harmonics or "
+                             f"simulation.restitution set, leave {key} out")
+
+
 def config_warnings(config):
     """What a config chooses that its results must own up to: the sweeps the constants are
     fitted from (fit.free_sweep and collisions) with the paper's deterministic release, whose
@@ -226,6 +244,7 @@ def check_recordings(config):
 
 def check_config(config):
     """Checks that a JSON schema cannot express; raises ValueError naming the key."""
+    _check_model(config)
     for name in FITTED_SWEEPS:
         n_seeds = config["sweeps"].get(name, {}).get("n_seeds", 2)
         if n_seeds < 2:
@@ -330,9 +349,39 @@ def reuse_source(config, sweep, eps, nu_c):
     return None
 
 
+def model_settings(sim):
+    """The model of a ``simulation`` block as the API takes it: the plate harmonics as
+    [k, amplitude, phase] rows, the impact law's spec, nu and g."""
+    return {
+        "plate_harmonics": [[int(h["k"]), float(h["amplitude"]), float(h["phase"])]
+                            for h in sim.get("plate_harmonics", [])],
+        "restitution": dict(sim.get("restitution", {"law": "constant"})),
+        "nu": None if sim.get("nu") is None else float(sim["nu"]),
+        "g": float(sim.get("g", 9.81)),
+    }
+
+
+def paper_model(sim):
+    """Whether a ``simulation`` block simulates the paper's model: the sinusoid (no harmonic of
+    non-zero amplitude) with a constant eps."""
+    model = model_settings(sim)
+    return (not any(a > 0 for _, a, _ in model["plate_harmonics"])
+            and model["restitution"].get("law", "constant") == "constant")
+
+
+SINUSOID_ONLY = {
+    "sweeps.limit": "the nu_c -> oo limit is compared with the Markov chain of "
+                    "analysis/renewal_limit.py, which is derived for the sinusoid with a "
+                    "constant eps",
+}
+"""Parts of a config that assume the paper's model, and why: with another plate motion or
+impact law they are refused (check_config) rather than compared with the wrong reference."""
+
+
 def _common_settings(config, sim):
     """The settings every simulation job takes from the config's seed and ``simulation``."""
     return {
+        "model": model_settings(sim),
         "base_seed": int(config.get("seed", 0)),
         "n_transient": int(sim["n_transient"]),
         "cutoff": float(sim["cutoff"]),
@@ -417,7 +466,7 @@ def run_sweep_job(job, output, threads=1, log=print, reuse=None):
     t0 = time.perf_counter()
     try:
         fresh = simulate_columns(
-            {k: v[todo] for k, v in cols.items()}, threads=threads,
+            {k: v[todo] for k, v in cols.items()}, threads=threads, **job["model"],
             h0_range=tuple(job["h0_range"]), n_batches=job["n_batches"],
             max_events_per_period=job["max_events_per_period"],
             release_noise=job["release_noise"], eps_noise=job["eps_noise"],
@@ -548,6 +597,7 @@ def run_convergence_job(job, output, threads=1, log=print):
         }
         noise = {"release_noise": 0.0, "eps_noise": 0.0, job["form"]: level}
         res = simulate_columns(cols, threads=threads, h0_range=tuple(job["h0_range"]),
+                               **job["model"],
                                n_batches=job["n_batches"],
                                max_events_per_period=job["max_events_per_period"],
                                extrapolate_cycles=job["extrapolate_cycles"], **noise)

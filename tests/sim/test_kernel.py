@@ -6,8 +6,10 @@ import numpy as np
 import pytest
 from scipy import integrate, stats
 
-from bouncing_bead.sim import averages, flight, renewal, rng
+from bouncing_bead.sim import averages, flight, records, renewal, rng
 from tests.support import brute_first_root, gap
+
+NO_HARMONICS = np.zeros((0, 3))
 
 
 def random_flights(n, seed):
@@ -102,14 +104,17 @@ def test_stuck_integral_matches_quadrature(gamma, theta, s):
 
 def test_accumulate_splits_an_interval_exactly_over_batches():
     gamma, batch_len, t_w = 1.7, 0.9, 2.0
+    params = np.zeros(1, dtype=records.PARAMS)
+    params[0]["gamma"], params[0]["t_window"], params[0]["batch_len"] = gamma, t_w, batch_len
+    p = params[0]
     batch = np.zeros(5)
     # stuck interval starting before the window and ending inside batch 3
-    averages.accumulate(batch, 1.0, 4.0, 0.0, True, 0.4, gamma, t_w, batch_len)
+    averages.accumulate(batch, 1.0, 4.0, 0.0, True, 0.4, p)
     whole = flight.stuck_integral(gamma, 0.4 + (t_w - 1.0), 3.0)
     assert batch.sum() == pytest.approx(whole, abs=1e-12)
     assert batch[4] == 0.0 and batch[3] != 0.0
     batch[:] = 0
-    averages.accumulate(batch, 0.0, 100.0, 2.5, False, 0.0, gamma, t_w, batch_len)
+    averages.accumulate(batch, 0.0, 100.0, 2.5, False, 0.0, p)
     np.testing.assert_allclose(batch, 2.5 * batch_len, rtol=1e-13)
 
 
@@ -142,7 +147,8 @@ def test_renewal_keeps_the_energy_and_follows_the_papers_distribution(big_h, gam
     rng.rng_init(7, state)
     vs = []
     for _ in range(4000):
-        th, h, v, ok = renewal.renew(big_h, gamma, 0.0, math.nan, math.nan, state)
+        th, h, v, ok = renewal.renew(big_h, gamma, 0.0, math.nan, math.nan, state,
+                                     NO_HARMONICS, 0, 1.0)
         assert ok
         assert 0.5 * gamma * v * v + h == pytest.approx(big_h, rel=1e-14, abs=1e-14)
         assert h > math.cos(th)

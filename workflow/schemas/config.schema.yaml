@@ -141,6 +141,47 @@ properties:
         minimum: 1
         default: 1000000
         description: cap of the adaptive run length (plate periods), required with target_rel_se
+      plate_harmonics:
+        type: array
+        maxItems: 8
+        default: []
+        description: >
+          the plate's displacement beyond the fundamental, z(theta) = cos(theta) + sum a_k
+          cos(k theta + phase_k), in units of the fundamental's amplitude A; Gamma stays the
+          fundamental's peak acceleration (the k-th harmonic adds k^2 a_k of it). Empty: the
+          paper's sinusoid
+        items:
+          type: object
+          additionalProperties: false
+          required: [k, amplitude, phase]
+          properties:
+            k: {type: integer, minimum: 2, description: order of the harmonic}
+            amplitude: {type: number, minimum: 0, description: displacement relative to the fundamental's}
+            phase: {type: number, description: phase (radians)}
+      restitution:
+        type: object
+        additionalProperties: false
+        default: {law: constant}
+        description: >
+          the impact law: constant (the paper's eps) or viscoelastic, eps(u) = 1 - gamma_1
+          u^(1/5) + (3/5) gamma_1^2 u^(2/5) of viscoelastic spheres (Ramirez, Poschel,
+          Brilliantov and Schwager 1999), u the impact speed relative to the plate, anchored
+          at each point's eps: eps(u_ref) = eps
+        properties:
+          law: {enum: [constant, viscoelastic], default: constant}
+          u_ref:
+            type: [number, "null"]
+            exclusiveMinimum: 0
+            default: null
+            description: >
+              reference impact speed (m/s) of the viscoelastic law; null: the period-1 impact
+              speed on the sinusoid at constant eps, 2 pi g / ((1 + eps) omega)
+      nu:
+        type: [number, "null"]
+        exclusiveMinimum: 0
+        default: null
+        description: drive frequency (Hz); required with the viscoelastic law (its physical units)
+      g: {type: number, exclusiveMinimum: 0, default: 9.81, description: gravity (m/s^2)}
   sweeps:
     type: object
     additionalProperties: false

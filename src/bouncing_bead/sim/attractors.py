@@ -62,15 +62,16 @@ def detect_period(hist_theta, hist_t, hist_kind, count, tol=PERIOD_TOL):
 
 
 @jit
-def classify(stuck, gamma, hist_theta, hist_t, hist_kind, n_hist, release_noise, eps_noise):
+def classify(stuck_for_good, hist_theta, hist_t, hist_kind, n_hist, release_noise, eps_noise):
     """(attractor, period, bounces, events) of the end of a run from its recorded events: stuck
-    for good (Gamma <= 1), a sticking cycle or a periodic orbit (the events repeat, see
+    for good (``stuck_for_good``: stuck where the plate never lets go, Gamma <= 1 on the
+    sinusoid), a sticking cycle or a periodic orbit (the events repeat, see
     ``detect_period``; a cycle that holds a stick is a sticking cycle), or chaotic.
 
     A regularisation that acts on the recorded events (``eps_noise`` always, ``release_noise``
     where they hold a release) widens the tolerance of a repeat to NOISE_TOL_FACTOR times its
     size: a stable orbit perturbed by the noise repeats to within it."""
-    if stuck and gamma <= 1.0:
+    if stuck_for_good:
         return ATTRACTOR_STUCK, 0, 0, 0
     tol = PERIOD_TOL
     noisy = eps_noise > 0.0  # impact noise acts at every event, release noise at releases

@@ -3,18 +3,20 @@
 import math
 
 from .._jit import jit
-from .flight import stuck_integral
+from .motion import stuck_area
 
 
 @jit
-def accumulate(batch, t_a, s, big_h, stuck, theta_a, gamma, t_w, batch_len):
+def accumulate(batch, t_a, s, big_h, stuck, theta_a, p):
     """Add the integral of H_b over the elapsed-time interval [t_a, t_a + s], clipped to the
     averaging window [t_w, t_w + len(batch) * batch_len], into the batches it overlaps.
 
     In flight H_b is the constant ``big_h``; a stuck bead's H_b follows the plate phase, which
-    is ``theta_a`` at t_a, and is integrated exactly. Returns (stuck time inside the window,
-    integral added).
+    is ``theta_a`` at t_a, and is integrated exactly. The window and the plate are the run's
+    (``p``, a PARAMS record). Returns (stuck time inside the window, integral added).
     """
+    t_w = p.t_window
+    batch_len = p.batch_len
     nb = batch.shape[0]
     t_end = t_w + nb * batch_len
     lo = max(t_a, t_w)
@@ -28,7 +30,7 @@ def accumulate(batch, t_a, s, big_h, stuck, theta_a, gamma, t_w, batch_len):
         y = min(hi, t_w + (k + 1) * batch_len) if k < nb - 1 else hi
         if y > x:
             if stuck:
-                d = stuck_integral(gamma, theta_a + (x - t_a), y - x)
+                d = stuck_area(p, theta_a + (x - t_a), y - x)
             else:
                 d = big_h * (y - x)
             batch[k] += d

@@ -1,8 +1,15 @@
 """Input checks of the public API: each raises ValueError naming the input and what is allowed."""
 
 import math
+from collections import namedtuple
+from collections.abc import Mapping
+
+import numpy as np
 
 from .. import defaults
+from .plate import PlateMotion, plate_bounds
+from .records import MAX_HARMONICS
+from .restitution import law_parameters
 
 SIM = defaults.simulation()
 
@@ -86,3 +93,58 @@ def check_options(release_noise=SIM["release_noise"], eps_noise=SIM["eps_noise"]
     if n_periods is not None and max_periods < n_periods:
         raise ValueError(f"max_periods must be >= n_periods = {n_periods}, got {max_periods}")
     return regularisation, (target, max_periods)
+
+
+Model = namedtuple("Model", ["plate", "harm", "n", "bounds", "restitution", "nu", "g"])
+"""A run's model, checked: the plate (``plate.PlateMotion``), its series as the kernel takes it
+(``harm``, rows (k, a_k, phi_k), the first ``n`` in use) and its bounds (``plate.plate_bounds``),
+the impact law's spec, and the drive frequency and gravity (Hz, m/s^2)."""
+
+
+def _harmonic(h):
+    """(k, amplitude, phase) from a mapping {k, amplitude, phase} or a sequence of three."""
+    if isinstance(h, Mapping):
+        missing = sorted({"k", "amplitude", "phase"} - set(h))
+        extra = sorted(set(h) - {"k", "amplitude", "phase"})
+        if missing or extra:
+            raise ValueError(f"plate_harmonics entry {dict(h)!r}: expected keys k, amplitude, "
+                             f"phase{'; missing ' + str(missing) if missing else ''}"
+                             f"{'; unknown ' + str(extra) if extra else ''}")
+        return h["k"], h["amplitude"], h["phase"]
+    return h
+
+
+def check_model(plate_harmonics=(), restitution=None, nu=None, g=SIM["g"]):
+    """Validate the plate series and the impact law; return a ``Model``. Raises ValueError
+    naming the input and what is allowed."""
+    if isinstance(plate_harmonics, (str, bytes)) or not isinstance(plate_harmonics,
+                                                                   (list, tuple)):
+        raise ValueError(f"plate_harmonics must be a list of (k, amplitude, phase), got "
+                         f"{plate_harmonics!r}")
+    if len(plate_harmonics) > MAX_HARMONICS:
+        raise ValueError(f"plate_harmonics: at most {MAX_HARMONICS} harmonics, got "
+                         f"{len(plate_harmonics)}")
+    plate = PlateMotion(tuple(_harmonic(h) for h in plate_harmonics))
+    rows = [h for h in plate.harmonics if h[1] > 0]  # a zero amplitude is the sinusoid's
+    harm = np.zeros((MAX_HARMONICS, 3))
+    if rows:
+        harm[: len(rows)] = rows
+    spec = {"law": "constant"} if restitution is None else dict(restitution)
+    nu = None if nu is None else _finite("nu", nu)
+    g = _finite("g", g)
+    if g <= 0 or (nu is not None and nu <= 0):
+        raise ValueError(f"nu and g must be > 0 (Hz, m/s^2), got nu={nu!r}, g={g!r}")
+    law_parameters(spec, 0.9, nu, g)  # the spec's own checks, at an eps the law can take
+    if spec.get("law") == "viscoelastic" and nu is None:
+        raise ValueError("restitution law 'viscoelastic' needs the drive frequency nu (Hz; "
+                         "simulation.nu in the config): the law is stated in physical units")
+    return Model(plate, harm, len(rows), plate_bounds(harm, len(rows)), spec, nu, g)
+
+
+def law_of(model, eps):
+    """(law code, b) of the model's impact law at a run's eps (the viscoelastic law is anchored
+    there); ValueError naming eps where the law cannot be."""
+    try:
+        return law_parameters(model.restitution, eps, model.nu, model.g)
+    except ValueError as err:
+        raise ValueError(f"eps={eps!r} with restitution {model.restitution}: {err}") from None

@@ -16,6 +16,7 @@ from .._jit import jit, jit_parallel
 from .attractors import classify, release_pattern
 from .averages import batch_statistics
 from .flight import wrap_phase
+from .motion import never_released
 from .records import (
     ATTRACTOR_CHAOTIC,
     ATTRACTOR_NO_COLLISION,
@@ -25,11 +26,13 @@ from .records import (
     CYCLE,
     EVENT,
     HISTORY,
+    KIND_LAW_RANGE,
     KIND_RELEASE,
     RELEASES,
     RENEWALS,
     STATUS_EVENT_BUDGET,
     STATUS_INTERRUPTED,
+    STATUS_LAW_RANGE,
     STATUS_OK,
     STATUS_ROOT_BUDGET,
     TWO_PI,
@@ -93,6 +96,8 @@ def events(p, b, win, hist, cyc, rel, ren, batch, rec, control):
         if s == -2.0:
             return STATUS_ROOT_BUDGET, b
         kind, v_in, b = land(p, b, ren, s, kind)
+        if kind == KIND_LAW_RANGE:
+            return STATUS_LAW_RANGE, b
         if kind >= 0:  # an event of the bead and the plate
             hist.n_kind += 1
             t = elapsed(b)
@@ -120,8 +125,9 @@ def events(p, b, win, hist, cyc, rel, ren, batch, rec, control):
 def attractor_of(p, b, win, hist, rel):
     """(attractor, period, bounces, events) of the run's end (see ``attractors.classify``),
     with the sticking cycles that a repeated release found, and the runs with no collision."""
-    attractor, period, bounces, n_ev = classify(b.stuck, p.gamma, hist.theta, hist.t,
-                                                hist.kind, hist.n, p.release_noise, p.eps_noise)
+    attractor, period, bounces, n_ev = classify(b.stuck and never_released(p), hist.theta,
+                                                hist.t, hist.kind, hist.n, p.release_noise,
+                                                p.eps_noise)
     if rel.cycle_events > 0 and attractor not in (ATTRACTOR_STUCK, ATTRACTOR_STICKING_CYCLE):
         attractor = ATTRACTOR_STICKING_CYCLE
         period = rel.cycle_periods

@@ -30,6 +30,7 @@ KIND_NONE = -1  # a step that ends at a horizon (window boundary or bead-bead ev
 KIND_COLLISION = 0
 KIND_STICK = 1  # a collision after which the bead sticks (flight shorter than the cutoff)
 KIND_RELEASE = 2  # a stuck bead leaves the plate
+KIND_LAW_RANGE = -2  # not an event: an impact outside the range of the impact law
 
 # Attractor codes of the observables.
 ATTRACTOR_CHAOTIC = 0  # no period found among the recorded events (chaotic, or longer period)
@@ -117,6 +118,10 @@ PARAMS = np.dtype(
         ("law_b", np.float64),  # its parameter: b of the viscoelastic law (restitution)
         ("n_harmonics", np.int64),  # plate harmonics in use (0: the plain sinusoid)
         ("harmonics", np.float64, (MAX_HARMONICS, 3)),  # rows (k, a_k, phi_k), see plate
+        ("plate_crest", np.float64),  # the series' bounds (plate.plate_bounds), once per run
+        ("plate_m2", np.float64),
+        ("plate_m3", np.float64),
+        ("plate_m4", np.float64),
     ],
     align=True,
 )

@@ -121,8 +121,7 @@ def measure_cycle(p, bead, win, hist, cyc, rel, batch, t, t_next):
     if abs(d) > EXACT_TOL or n_jump < 1:
         return bead
     span = n_jump * cyc_len
-    accumulate(batch, t, span, cyc.integral / cyc_len, False, bead.theta, p.gamma, p.t_window,
-               p.batch_len)
+    accumulate(batch, t, span, cyc.integral / cyc_len, False, bead.theta, p)
     win.stuck_time += n_jump * cyc.stuck
     win.n_coll += n_jump * cyc.coll
     win.n_sticks += n_jump * cyc.sticks

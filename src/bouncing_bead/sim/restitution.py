@@ -70,6 +70,7 @@ def law_parameters(spec, eps, nu=None, g=None):
     if not isinstance(spec, Mapping):
         raise ValueError(f"restitution {spec!r}: expected a mapping with key 'law' "
                          f"({' or '.join(repr(k) for k in _KEYS)})")
+    spec = {k: v for k, v in spec.items() if v is not None}  # a null key is an unset one
     law = spec.get("law")
     if law not in _KEYS:
         raise ValueError(f"restitution: 'law'={law!r} must be one of {sorted(_KEYS)}")

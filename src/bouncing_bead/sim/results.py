@@ -20,6 +20,7 @@ STATUSES = {
     records.STATUS_EVENT_BUDGET: "event_budget",
     records.STATUS_ROOT_BUDGET: "root_budget",
     records.STATUS_INTERRUPTED: "interrupted",
+    records.STATUS_LAW_RANGE: "law_range",
 }
 EVENTS = {
     records.KIND_COLLISION: "collision",
@@ -65,6 +66,10 @@ class SimulationResult:
     extrapolate_cycles: bool
     target_rel_se: float | None
     max_periods: int | None
+    plate_harmonics: str
+    restitution: str
+    restitution_b: float
+    gamma_peak: float
     observables: dict
     initial_state: State
     final_state: State

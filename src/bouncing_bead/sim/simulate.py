@@ -18,8 +18,10 @@ from .checks import (
     _count,
     _finite,
     _seed64,
+    check_model,
     check_options,
     check_parameters,
+    law_of,
 )
 from .flight import wrap_phase
 from .results import EVENTS, STATUSES, SimulationResult, State, decode
@@ -31,19 +33,37 @@ OPTION_FIELDS = ("release_noise", "eps_noise", "extrapolate_cycles", "target_rel
                  "max_periods")
 """How a run was made beside its point, length and cutoff: fields of SimulationResult and
 columns of every table of runs (target_rel_se and max_periods NaN for a fixed length)."""
+MODEL_OPTIONS = ("plate_harmonics", "restitution", "nu", "g")
+"""The model's inputs (``checks.check_model``): the plate series and the impact law."""
+MODEL_FIELDS = ("plate_harmonics", "restitution", "restitution_b", "gamma_peak")
+"""What model a run was made with, in fields of SimulationResult and columns of the tables of
+runs: the plate series and the law (JSON), the law's parameter b at the run's eps (0 for a
+constant eps), and the series' true peak acceleration Gamma max|z''| (Gamma on the sinusoid)."""
+
+
+def model_fields(model, gamma, law_b):
+    """The MODEL_FIELDS of a run at ``gamma`` with law parameter ``law_b``."""
+    import json
+
+    rows = [[k, a, phi] for k, a, phi in model.plate.harmonics if a > 0]
+    peak = 1.0 if not rows else model.plate.peak_acceleration_ratio()
+    return {"plate_harmonics": json.dumps(rows), "restitution": json.dumps(model.restitution),
+            "restitution_b": float(law_b), "gamma_peak": gamma * peak}
 
 
 class SimulationBudgetError(RuntimeError):
     """A run hit one of its bounds (events per period, steps of a root search) before its end."""
 
 
-def initial_state(seed, *, h0=None, v0=None, phase0=None, h0_range=DEFAULT_H0_RANGE):
+def initial_state(seed, *, h0=None, v0=None, phase0=None, h0_range=DEFAULT_H0_RANGE,
+                  plate=None):
     """The starting state of a run: given values are kept, missing ones are drawn from ``seed``.
 
     Default draw: plate phase uniform in [0, 2 pi), height uniform in ``h0_range`` (units of A,
     default [1, 10], above the plate's crest), velocity 0 when the height is drawn (the bead is
     dropped from rest) and 0 when a height is given without a velocity. The draw uses its own
     stream (numpy's SeedSequence over (seed, 1)), apart from the kernel's bead-bead stream.
+    ``plate``: a ``plate.PlateMotion`` the bead must start above (default the sinusoid).
     """
     lo, hi = (_finite("h0_range[0]", h0_range[0]), _finite("h0_range[1]", h0_range[1]))
     if not -1.0 <= lo <= hi:
@@ -53,20 +73,29 @@ def initial_state(seed, *, h0=None, v0=None, phase0=None, h0_range=DEFAULT_H0_RA
     phase = TWO_PI * draw_phase if phase0 is None else _finite("phase0", phase0)
     h = lo + (hi - lo) * draw_h if h0 is None else _finite("h0", h0)
     v = 0.0 if v0 is None else _finite("v0", v0)
-    if h < math.cos(phase) - 1e-12:
+    z = _plate_at(plate, phase)
+    if h < z - records.GAP_TOL:
         raise ValueError(
-            f"h0 = {h!r} is below the plate, which is at cos(phase0) = {math.cos(phase):.6g}; "
-            "the bead must start at or above it"
+            f"h0 = {h!r} is below the plate, which is at z(phase0) = {z:.6g}; the bead must "
+            "start at or above it"
         )
-    return State(phase=float(wrap_phase(phase)), h=float(max(h, math.cos(phase))), v=float(v))
+    return State(phase=float(wrap_phase(phase)), h=float(max(h, z)), v=float(v))
+
+
+def _plate_at(plate, phase):
+    """The plate's height at ``phase``: cos for the sinusoid (plate None or without harmonics)."""
+    if plate is None or plate.is_sinusoid:
+        return math.cos(phase)
+    return float(plate.z(phase))
 
 
 def _params_record(gamma, eps, nu_c, cutoff, n_transient, n_periods, state, max_events,
-                   n_batches, seed, regularisation=None, adaptive=None):
+                   n_batches, seed, regularisation=None, adaptive=None, model=None):
     """One PARAMS record (an array of length 1) of a run.
 
     ``regularisation``: (release_noise, eps_noise, extrapolate_cycles), default none.
-    ``adaptive``: (target_rel_se, max_periods) for an adaptive length, default fixed."""
+    ``adaptive``: (target_rel_se, max_periods) for an adaptive length, default fixed.
+    ``model``: a ``checks.Model`` (plate series, impact law), default the paper's."""
     p = np.zeros(1, dtype=records.PARAMS)
     r = p[0]
     r["gamma"], r["eps"], r["nu_c"], r["cutoff"] = gamma, eps, nu_c, cutoff
@@ -87,6 +116,11 @@ def _params_record(gamma, eps, nu_c, cutoff, n_transient, n_periods, state, max_
         r["batch_len"] = TWO_PI * n_periods / n_batches
         r["n_batches_max"] = max(n_batches, math.ceil(max_periods * n_batches / n_periods - 1e-9))
         r["t_end"] = t_w + r["n_batches_max"] * r["batch_len"]
+    if model is not None:
+        r["harmonics"] = model.harm
+        r["n_harmonics"] = model.n
+        r["plate_crest"], r["plate_m2"], r["plate_m3"], r["plate_m4"] = model.bounds
+        r["law"], r["law_b"] = law_of(model, eps)
     return p
 
 
@@ -96,6 +130,8 @@ def _event_budget(n_transient, n_periods, max_events_per_period):
 
 def _prepare(gamma, eps, nu_c, cutoff, n_periods, n_transient, seed, h0, v0, phase0, state,
              n_batches, max_events_per_period, h0_range, options=None):
+    options = dict(options or {})
+    model = check_model(**{k: options.pop(k) for k in MODEL_OPTIONS if k in options})
     gamma, eps, nu_c, cutoff = check_parameters(gamma, eps, nu_c, cutoff)
     n_periods = _count("n_periods", n_periods, 1, MAX_PERIODS)
     n_transient = _count("n_transient", n_transient, 0, MAX_PERIODS)
@@ -105,18 +141,20 @@ def _prepare(gamma, eps, nu_c, cutoff, n_periods, n_transient, seed, h0, v0, pha
     if not 1 <= per <= 10**5:
         raise ValueError(f"max_events_per_period must be in [1, 1e5], got {per:g}")
     if state is None:
-        state = initial_state(seed, h0=h0, v0=v0, phase0=phase0, h0_range=h0_range)
+        state = initial_state(seed, h0=h0, v0=v0, phase0=phase0, h0_range=h0_range,
+                              plate=model.plate)
     elif not isinstance(state, State):
         raise ValueError(f"state must be a bouncing_bead.State, got {type(state).__name__}")
-    elif not state.stuck and state.h < math.cos(state.phase) - 1e-12:
-        raise ValueError(f"state.h = {state.h!r} is below the plate (cos(phase) = "
-                         f"{math.cos(state.phase):.6g})")
-    regularisation, adaptive = check_options(**(options or {}), n_periods=n_periods)
+    elif not state.stuck and state.h < _plate_at(model.plate, state.phase) - records.GAP_TOL:
+        raise ValueError(f"state.h = {state.h!r} is below the plate (z(phase) = "
+                         f"{_plate_at(model.plate, state.phase):.6g})")
+    regularisation, adaptive = check_options(**options, n_periods=n_periods)
     longest = n_periods if adaptive is None else adaptive[1]
     budget = _event_budget(n_transient, longest, per)
     rec = _params_record(gamma, eps, nu_c, cutoff, n_transient, n_periods, state, budget,
-                         n_batches, seed, regularisation, adaptive)
+                         n_batches, seed, regularisation, adaptive, model)
     how = dict(zip(OPTION_FIELDS, regularisation + (adaptive or (None, None)), strict=True))
+    how.update(model_fields(model, gamma, rec[0]["law_b"]))
     return rec, seed, state, (gamma, eps, nu_c, cutoff, n_periods, n_transient, how)
 
 
@@ -166,6 +204,10 @@ def simulate(
     extrapolate_cycles=SIM["extrapolate_cycles"],
     target_rel_se=None,
     max_periods=None,
+    plate_harmonics=tuple(SIM["plate_harmonics"]),
+    restitution=SIM["restitution"],
+    nu=SIM["nu"],
+    g=SIM["g"],
     record_events=0,
 ) -> SimulationResult:
     """Simulate one bead on the plate and return its time-averaged observables.
@@ -222,6 +264,21 @@ def simulate(
     target_rel_se, max_periods : float, int, optional
         Adaptive length: after n_periods, the run goes on one batch (n_periods / n_batches
         periods) at a time until sem_H / mean_H <= target_rel_se, or max_periods.
+    plate_harmonics : sequence of (k, amplitude, phase) or of {k, amplitude, phase}
+        The plate's displacement beyond the fundamental: z(theta) = cos(theta) + sum a_k
+        cos(k theta + phase_k), in units of the fundamental's amplitude A (k an integer >= 2,
+        at most 8 of them, sum k^2 a_k < 1). Gamma stays the fundamental's peak acceleration;
+        the result's ``gamma_peak`` is the series' true one. Empty (default): the sinusoid.
+    restitution : mapping
+        The impact law: {'law': 'constant'} (default; eps is the coefficient) or
+        {'law': 'viscoelastic', 'u_ref': m/s or None}: eps(u) = 1 - gamma_1 u^(1/5) +
+        (3/5) gamma_1^2 u^(2/5) of viscoelastic spheres (Ramirez et al. 1999), u the impact
+        speed relative to the plate, anchored at eps(u_ref) = eps (u_ref None: the period-1
+        impact speed of the sinusoid at constant eps). In the kernel's units, eps =
+        1 - b (Gamma u)^(1/5) + (3/5) b^2 (Gamma u)^(2/5) with b = gamma_1 (g/omega)^(1/5)
+        (the result's ``restitution_b``).
+    nu, g : float
+        Drive frequency (Hz; required by the viscoelastic law) and gravity (m/s^2, 9.81).
     record_events : int
         > 0: also return the run's events (collisions, sticks, releases, from t = 0) as
         ``events``, a DataFrame as ``trajectory`` gives; more than that many raise ValueError.
@@ -239,7 +296,8 @@ def simulate(
     """
     options = dict(release_noise=release_noise, eps_noise=eps_noise,
                    extrapolate_cycles=extrapolate_cycles, target_rel_se=target_rel_se,
-                   max_periods=max_periods)
+                   max_periods=max_periods, plate_harmonics=plate_harmonics,
+                   restitution=restitution, nu=nu, g=g)
     rec, seed, state, params = _prepare(
         gamma, eps, nu_c, cutoff, n_periods, n_transient, seed, h0, v0, phase0, state,
         n_batches, max_events_per_period, h0_range, options,
@@ -276,7 +334,9 @@ def simulate_columns(columns, *, threads=None, h0_range=DEFAULT_H0_RANGE,
                      max_events_per_period=SIM["max_events_per_period"], allow_incomplete=False,
                      release_noise=SIM["release_noise"], eps_noise=SIM["eps_noise"],
                      extrapolate_cycles=SIM["extrapolate_cycles"], target_rel_se=None,
-                     max_periods=None, progress=None):
+                     max_periods=None, plate_harmonics=tuple(SIM["plate_harmonics"]),
+                     restitution=SIM["restitution"], nu=SIM["nu"], g=SIM["g"],
+                     progress=None):
     """Like ``simulate_many``, on a mapping of equal-length columns, returning a dict of numpy
     arrays (no pandas: the workflow's simulation jobs need only numpy, numba and pyarrow).
 
@@ -285,75 +345,30 @@ def simulate_columns(columns, *, threads=None, h0_range=DEFAULT_H0_RANGE,
     stops the runs within ~10 ms of work and raises SimulationInterrupted. The other keywords
     are as in ``simulate``, defaults included. The result records them: columns
     ``OPTION_FIELDS`` (release_noise, eps_noise, extrapolate_cycles, target_rel_se and
-    max_periods, the last two NaN for a fixed length) follow the input columns.
+    max_periods, the last two NaN for a fixed length) and ``MODEL_FIELDS`` follow the input
+    columns.
     """
     options = dict(release_noise=release_noise, eps_noise=eps_noise,
                    extrapolate_cycles=extrapolate_cycles, target_rel_se=target_rel_se,
-                   max_periods=max_periods)
-    cols = {k: np.asarray(v) for k, v in dict(columns).items()}
-    for key in ("gamma", "eps", "n_periods"):
-        if key not in cols:
-            raise ValueError(f"simulate_many: the table has no column {key!r} (required: "
-                             "gamma, eps, n_periods)")
+                   max_periods=max_periods, plate_harmonics=plate_harmonics,
+                   restitution=restitution, nu=nu, g=g)
+    cols = _checked_columns(columns)
     n = len(cols["gamma"])
-    for key, col in cols.items():
-        if col.shape != (n,):
-            raise ValueError(f"simulate_many: column {key!r} has shape {col.shape}, expected "
-                             f"({n},) like 'gamma'")
-    for key, value in TABLE_DEFAULTS.items():
-        if key not in cols:
-            cols[key] = np.full(n, value)
-    params = np.zeros(n, dtype=records.PARAMS)
-    states = []
-    try:
-        regularisation, adaptive = check_options(**options)
-    except ValueError as err:
-        raise ValueError(f"simulate_many: {err}") from None
-    how = dict(zip(OPTION_FIELDS, regularisation + (adaptive or (None, None)), strict=True))
-
-    def opt(key, i):
-        if key not in cols:
-            return None
-        x = cols[key][i]
-        return None if x is None or (isinstance(x, float) and math.isnan(x)) else x
-
-    for i in range(n):
-        try:
-            rec, _, state, _ = _prepare(
-                cols["gamma"][i], cols["eps"][i], cols["nu_c"][i], cols["cutoff"][i],
-                cols["n_periods"][i], cols["n_transient"][i], int(cols["seed"][i]),
-                opt("h0", i), opt("v0", i), opt("phase0", i), None,
-                n_batches, max_events_per_period, h0_range, options,
-            )
-        except ValueError as err:
-            raise ValueError(f"simulate_many: row {i}: {err}") from None
-        params[i] = rec[0]
-        states.append(state)
+    params, states, hows = _column_params(cols, options, n_batches, max_events_per_period,
+                                          h0_range)
     out = np.zeros(n, dtype=records.OBSERVABLES)
     done = np.zeros(n, dtype=np.uint8)
     if threads is not None:
         threads = _count("threads", threads, 1)
 
-    def work():
-        if n and (threads == 1 or n == 1):
-            loop.run_rows(params, out, STOP, done)
-        elif n:
-            import numba
-
-            old = numba.get_num_threads()  # thread-local settings: set in the thread that runs
-            numba.set_num_threads(min(threads or old, numba.config.NUMBA_NUM_THREADS))
-            chunk = numba.set_parallel_chunksize(1)  # points differ in cost: one at a time
-            try:
-                loop.run_many(params, out, STOP, done)
-            finally:
-                numba.set_parallel_chunksize(chunk)
-                numba.set_num_threads(old)
-
     def table():
         res = dict(cols)
-        for key, value in how.items():
-            res[key] = (np.full(n, bool(value)) if key == "extrapolate_cycles"
-                        else np.full(n, math.nan if value is None else float(value)))
+        for key in OPTION_FIELDS + MODEL_FIELDS:
+            values = [h[key] for h in hows]
+            res[key] = (np.array(values, dtype=bool) if key == "extrapolate_cycles"
+                        else np.array(values, dtype=str) if key in ("plate_harmonics",
+                                                                     "restitution")
+                        else np.array([math.nan if x is None else float(x) for x in values]))
         res["initial_phase"] = np.array([s.phase for s in states])
         res["initial_h"] = np.array([s.h for s in states])
         res["initial_v"] = np.array([s.v for s in states])
@@ -361,7 +376,7 @@ def simulate_columns(columns, *, threads=None, h0_range=DEFAULT_H0_RANGE,
         return res
 
     try:
-        _call_kernel(work, n, done, progress)
+        _call_kernel(lambda: _run_params(params, out, done, threads), n, done, progress)
         _raise_if_stopped(out)
     except SimulationInterrupted as err:
         # keep what finished: the rows of the runs that ended before the stop
@@ -378,6 +393,77 @@ def simulate_columns(columns, *, threads=None, h0_range=DEFAULT_H0_RANGE,
                             f"{max_events_per_period}")
         )
     return res
+
+
+def _checked_columns(columns):
+    """The columns of a table of runs as numpy arrays, the optional ones filled in from
+    TABLE_DEFAULTS; ValueError naming a missing or misshapen column."""
+    cols = {k: np.asarray(v) for k, v in dict(columns).items()}
+    for key in ("gamma", "eps", "n_periods"):
+        if key not in cols:
+            raise ValueError(f"simulate_many: the table has no column {key!r} (required: "
+                             "gamma, eps, n_periods)")
+    n = len(cols["gamma"])
+    for key, col in cols.items():
+        if col.shape != (n,):
+            raise ValueError(f"simulate_many: column {key!r} has shape {col.shape}, expected "
+                             f"({n},) like 'gamma'")
+    for key, value in TABLE_DEFAULTS.items():
+        if key not in cols:
+            cols[key] = np.full(n, value)
+    return cols
+
+
+def _column_params(cols, options, n_batches, max_events_per_period, h0_range):
+    """(PARAMS records, initial states, how each run is made) of the rows of ``cols``."""
+    n = len(cols["gamma"])
+    try:
+        check_options(**{k: v for k, v in options.items() if k not in MODEL_OPTIONS})
+        check_model(**{k: options[k] for k in MODEL_OPTIONS})
+    except ValueError as err:
+        raise ValueError(f"simulate_many: {err}") from None
+
+    def opt(key, i):
+        if key not in cols:
+            return None
+        x = cols[key][i]
+        return None if x is None or (isinstance(x, float) and math.isnan(x)) else x
+
+    params = np.zeros(n, dtype=records.PARAMS)
+    states, hows = [], []
+    for i in range(n):
+        try:
+            rec, _, state, (*_, how) = _prepare(
+                cols["gamma"][i], cols["eps"][i], cols["nu_c"][i], cols["cutoff"][i],
+                cols["n_periods"][i], cols["n_transient"][i], int(cols["seed"][i]),
+                opt("h0", i), opt("v0", i), opt("phase0", i), None,
+                n_batches, max_events_per_period, h0_range, options,
+            )
+        except ValueError as err:
+            raise ValueError(f"simulate_many: row {i}: {err}") from None
+        params[i] = rec[0]
+        states.append(state)
+        hows.append(how)
+    return params, states, hows
+
+
+def _run_params(params, out, done, threads):
+    """Run the kernel over ``params`` into ``out``: serially for one thread or one run, else
+    in parallel (one run per thread at a time)."""
+    n = params.shape[0]
+    if n and (threads == 1 or n == 1):
+        loop.run_rows(params, out, STOP, done)
+    elif n:
+        import numba
+
+        old = numba.get_num_threads()  # thread-local settings: set in the thread that runs
+        numba.set_num_threads(min(threads or old, numba.config.NUMBA_NUM_THREADS))
+        chunk = numba.set_parallel_chunksize(1)  # points differ in cost: one at a time
+        try:
+            loop.run_many(params, out, STOP, done)
+        finally:
+            numba.set_parallel_chunksize(chunk)
+            numba.set_num_threads(old)
 
 
 def simulate_many(table, *, threads=None, **kwargs):
@@ -411,7 +497,8 @@ def simulate_many(table, *, threads=None, **kwargs):
 
 def trajectory(gamma, eps, *, h0, v0, phase0, n_collisions, cutoff=SIM["cutoff"], t_max=None,
                stuck=False, release_noise=SIM["release_noise"], eps_noise=SIM["eps_noise"],
-               seed=0):
+               seed=0, plate_harmonics=tuple(SIM["plate_harmonics"]),
+               restitution=SIM["restitution"], nu=SIM["nu"], g=SIM["g"]):
     """The first collisions of a bead that starts at t = 0 at height h0 with velocity v0, the
     plate at phase phase0 (nu_c = 0, dimensionless units).
 
@@ -424,8 +511,10 @@ def trajectory(gamma, eps, *, h0, v0, phase0, n_collisions, cutoff=SIM["cutoff"]
     shorter than the cutoff; 'release' when a stuck bead leaves the plate) and ``stuck`` (the
     bead is on the plate after the event). ``release_noise`` and ``eps_noise`` are as in
     ``simulate``, drawn from ``seed``'s stream, with the same defaults (the regularised
-    release: pass ``release_noise=0`` for the paper's exact, deterministic one).
+    release: pass ``release_noise=0`` for the paper's exact, deterministic one); so are the
+    model's ``plate_harmonics``, ``restitution``, ``nu`` and ``g``.
     """
+    model = check_model(plate_harmonics, restitution, nu, g)
     # every event is wanted: no cycle is extrapolated
     regularisation, _ = check_options(release_noise, eps_noise, extrapolate_cycles=False)
     seed = _seed64(seed)
@@ -438,12 +527,13 @@ def trajectory(gamma, eps, *, h0, v0, phase0, n_collisions, cutoff=SIM["cutoff"]
         raise ValueError(f"t_max must be > 0, got {t_max!r}")
     phase0 = _finite("phase0", phase0)
     if stuck:
-        state = State(phase=float(wrap_phase(phase0)), h=math.cos(phase0),
-                      v=-math.sin(phase0), stuck=True)
+        state = State(phase=float(wrap_phase(phase0)), h=_plate_at(model.plate, phase0),
+                      v=-math.sin(phase0) if model.n == 0 else float(model.plate.dz(phase0)),
+                      stuck=True)
     else:
-        state = initial_state(0, h0=h0, v0=v0, phase0=phase0)
+        state = initial_state(0, h0=h0, v0=v0, phase0=phase0, plate=model.plate)
     rec = _params_record(gamma, eps, 0.0, cutoff, 0, 1, state, 4 * n_collisions + 16, 2, seed,
-                         regularisation)
+                         regularisation, model=model)
     rec[0]["t_end"] = t_max
     rec[0]["record_stop"] = n_collisions
     events = np.zeros(2 * n_collisions + 2, dtype=records.EVENT)

@@ -8,9 +8,11 @@ import math
 
 from .._jit import jit_step
 from .averages import accumulate, batch_statistics
-from .flight import first_contact, flight_start, release_delay, wrap_phase
+from .flight import wrap_phase
+from .motion import contact, plate_state, restitution, safe_start, time_to_release
 from .records import (
     KIND_COLLISION,
+    KIND_LAW_RANGE,
     KIND_NONE,
     KIND_RELEASE,
     KIND_STICK,
@@ -30,16 +32,16 @@ def elapsed(b):
 @jit_step
 def take_off(p, b):
     """A flight starts: where its contact search may begin (see ``flight.flight_start``)."""
-    return Bead(b.theta, b.h, b.v, b.stuck, b.n_per, b.frac,
-                flight_start(p.gamma, b.h, b.v, b.theta), b.cut, b.stuck_left)
+    return Bead(b.theta, b.h, b.v, b.stuck, b.n_per, b.frac, safe_start(p, b.h, b.v, b.theta),
+                b.cut, b.stuck_left)
 
 
 @jit_step
 def time_on_plate(p, theta, ren):
     """A bead sticks at phase theta: its time on the plate under a noisy release, drawn once
-    (with a deterministic release it is recomputed where needed, ``flight.release_delay``)."""
+    (with a deterministic release it is recomputed where needed, ``motion.time_to_release``)."""
     if p.release_noise > 0.0:
-        return release_delay(p.gamma, theta) + p.release_noise * rng_uniform(ren.rng)
+        return time_to_release(p, theta) + p.release_noise * rng_uniform(ren.rng)
     return math.inf
 
 
@@ -48,7 +50,7 @@ def advance(p, b, win, cyc, batch, horizon):
     """Move the bead to its next event, or by ``horizon`` if none comes first, adding the
     integral of H_b on the way into the batches (and into the cycle being measured).
 
-    Returns (s, kind, big_h, bead): the time moved (-2.0: a contact search hit its bound), the
+    Returns (s, kind, big_h, bead): the time moved (-2.0: a search hit its bound), the
     KIND_* of the event that ends the step (KIND_NONE at the horizon), H_b of the flight (0 for
     a stuck bead), and the bead moved along with the plate's phase and the clock (its height
     and velocity are for ``land`` to set)."""
@@ -57,27 +59,27 @@ def advance(p, b, win, cyc, batch, horizon):
     stuck_left = b.stuck_left
     if b.stuck:
         big_h = 0.0
-        s = release_delay(p.gamma, b.theta) if p.release_noise == 0.0 else stuck_left
+        s = time_to_release(p, b.theta) if p.release_noise == 0.0 else stuck_left
+        if s < 0.0:  # the series' release search hit its bound (never for the sinusoid)
+            return -2.0, kind, big_h, b
         if s <= horizon:
             kind = KIND_RELEASE
         else:
             s = horizon
         stuck_left -= s
-        st, added = accumulate(batch, t, s, 0.0, True, b.theta, p.gamma, p.t_window,
-                               p.batch_len)
+        st, added = accumulate(batch, t, s, 0.0, True, b.theta, p)
         win.stuck_time += st
         cyc.stuck += st
     else:
         big_h = 0.5 * p.gamma * b.v * b.v + b.h
-        s, _ = first_contact(p.gamma, b.h, b.v, b.theta, b.start, horizon)
+        s, _ = contact(p, b.h, b.v, b.theta, b.start, horizon)
         if s == -2.0:
             return s, kind, big_h, b
         if s >= 0.0:
             kind = KIND_COLLISION
         else:
             s = horizon
-        _, added = accumulate(batch, t, s, big_h, False, b.theta, p.gamma, p.t_window,
-                              p.batch_len)
+        _, added = accumulate(batch, t, s, big_h, False, b.theta, p)
     cyc.integral += added
     # the clock and the plate
     frac = b.frac + s
@@ -90,13 +92,16 @@ def advance(p, b, win, cyc, batch, horizon):
 
 
 @jit_step
-def impact(p, b, ren, s, v_in, vp):
-    """A collision with the plate (Eq. 2) at the bead's phase; a bounce after a flight shorter
-    than the cutoff is a stick instead. Returns (kind, bead): KIND_COLLISION or KIND_STICK."""
-    h = math.cos(b.theta)
-    e = p.eps
+def impact(p, b, ren, s, v_in, h, vp):
+    """A collision with the plate (Eq. 2) at the bead's phase, the plate at height h; a bounce
+    after a flight shorter than the cutoff is a stick instead. Returns (kind, bead):
+    KIND_COLLISION or KIND_STICK, or KIND_LAW_RANGE for an impact speed outside the range of
+    the impact law (the bead then unchanged)."""
+    e = restitution(p, vp - v_in)
+    if e < 0.0:
+        return KIND_LAW_RANGE, b
     if p.eps_noise > 0.0:
-        e = min(max(p.eps + p.eps_noise * (2.0 * rng_uniform(ren.rng) - 1.0), 0.0), 1.0)
+        e = min(max(e + p.eps_noise * (2.0 * rng_uniform(ren.rng) - 1.0), 0.0), 1.0)
     v = (1.0 + e) * vp - e * v_in
     if b.cut + s < p.cutoff:  # the whole flight, if a window boundary cut it
         left = time_on_plate(p, b.theta, ren)
@@ -112,15 +117,15 @@ def land(p, b, ren, s, kind):
     (kind, v_in, bead): the event (a collision may become a stick), the velocity before it,
     and the bead after it."""
     v_in = b.v - s / p.gamma
-    vp = -math.sin(b.theta)
+    z, vp = plate_state(p, b.theta)
     if b.stuck:
         v_in = vp
-        b = Bead(b.theta, math.cos(b.theta), vp, kind != KIND_RELEASE, b.n_per, b.frac,
-                 b.start, b.cut, b.stuck_left)
+        b = Bead(b.theta, z, vp, kind != KIND_RELEASE, b.n_per, b.frac, b.start, b.cut,
+                 b.stuck_left)
         if kind == KIND_RELEASE:
             b = take_off(p, b)
     elif kind == KIND_COLLISION:
-        kind, b = impact(p, b, ren, s, v_in, vp)
+        kind, b = impact(p, b, ren, s, v_in, z, vp)
     else:
         b = Bead(b.theta, b.h + (b.v - 0.5 * s / p.gamma) * s, v_in, False, b.n_per, b.frac,
                  b.start, b.cut, b.stuck_left)
@@ -155,7 +160,8 @@ def renewal(p, b, win, ren, big_h):
     the time of the next one. Returns (renewed, bead)."""
     if b.stuck:
         big_h = 0.5 * p.gamma * b.v * b.v + b.h
-    th, hh, vv, ok = renew(big_h, p.gamma, b.theta, b.h, b.v, ren.rng)
+    th, hh, vv, ok = renew(big_h, p.gamma, b.theta, b.h, b.v, ren.rng, p.harmonics,
+                           p.n_harmonics, p.plate_crest)
     if ren.t_event >= p.t_window:
         win.n_bead += 1
         if not ok:

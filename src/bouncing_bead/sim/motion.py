@@ -1,0 +1,83 @@
+"""The plate and the impact law as the event loop sees them, from a run's PARAMS record.
+
+Each function picks the plain sinusoid's closed forms (``flight``) when the run has no plate
+harmonics (p.n_harmonics == 0, the paper's model: its numbers are those of the closed forms,
+bit for bit), and the series' searches (``plate``) otherwise; the impact law is the run's
+constant eps or the law of ``restitution``. The series' bounds (p.plate_crest, p.plate_m2..m4)
+are computed once per run by the caller that builds the record (``plate.plate_bounds``).
+"""
+
+import math
+
+from .._jit import jit
+from .flight import first_contact, flight_start, release_delay, stuck_integral
+from .plate import (
+    plate_pair,
+    series_first_contact,
+    series_flight_start,
+    series_release_delay,
+    series_stuck_integral,
+)
+from .records import LAW_CONSTANT
+from .restitution import impact_eps
+
+
+@jit
+def plate_state(p, theta):
+    """(z, z'): the plate's position and velocity at phase theta (units A, A omega)."""
+    if p.n_harmonics == 0:
+        return math.cos(theta), -math.sin(theta)
+    return plate_pair(p.harmonics, p.n_harmonics, theta, 0)
+
+
+@jit
+def contact(p, h, v, theta, s, s_max):
+    """The first contact of a flight in [s, s_max] (``flight.first_contact``'s contract)."""
+    if p.n_harmonics == 0:
+        return first_contact(p.gamma, h, v, theta, s, s_max)
+    return series_first_contact(p.gamma, p.harmonics, p.n_harmonics, p.plate_crest,
+                                p.plate_m2, h, v, theta, s, s_max)
+
+
+@jit
+def safe_start(p, h, v, theta):
+    """Where the contact search of a flight that starts now may begin (``flight_start``)."""
+    if p.n_harmonics == 0:
+        return flight_start(p.gamma, h, v, theta)
+    return series_flight_start(p.gamma, p.harmonics, p.n_harmonics, p.plate_m2, p.plate_m3,
+                               h, v, theta)
+
+
+@jit
+def time_to_release(p, theta):
+    """Time a bead stuck at phase theta stays on the plate: until the plate's downward
+    acceleration exceeds g. Infinite if it never does; -2.0 if a search hit its bound."""
+    if p.n_harmonics == 0:
+        return release_delay(p.gamma, theta)
+    return series_release_delay(p.gamma, p.harmonics, p.n_harmonics, p.plate_m3, p.plate_m4,
+                                theta)
+
+
+@jit
+def stuck_area(p, theta, s):
+    """Exact integral of H_b over the plate phase from theta to theta + s for a stuck bead."""
+    if p.n_harmonics == 0:
+        return stuck_integral(p.gamma, theta, s)
+    return series_stuck_integral(p.gamma, p.harmonics, p.n_harmonics, theta, s)
+
+
+@jit
+def never_released(p):
+    """A stuck bead stays stuck for good: the plate's downward acceleration never exceeds g."""
+    if p.n_harmonics == 0:
+        return p.gamma <= 1.0
+    return time_to_release(p, 0.0) == math.inf
+
+
+@jit
+def restitution(p, u):
+    """The restitution coefficient of an impact at relative speed u (units of A omega), before
+    the impact noise; negative (``restitution.OUT_OF_RANGE``) outside the law's range."""
+    if p.law == LAW_CONSTANT:
+        return p.eps
+    return impact_eps(p.law, p.law_b, p.eps, p.gamma, u)
