@@ -74,6 +74,45 @@ def test_check_config_names_the_key(ci_config):
         pipeline.check_config(ci_config)
 
 
+def test_the_model_is_checked_by_name_and_the_sinusoid_only_parts_are_refused(ci_config):
+    sim = ci_config["simulation"]
+    sim["plate_harmonics"] = [{"k": 3, "amplitude": 0.2, "phase": 0.0}]
+    with pytest.raises(ValueError, match=r"config key simulation \(plate_harmonics.*sum k\^2"):
+        pipeline.check_config(ci_config)
+    sim["plate_harmonics"] = [{"k": 3, "amplitude": 0.03, "phase": 0.5}]
+    assert "limit" in ci_config["sweeps"]
+    with pytest.raises(ValueError, match=r"config key sweeps.limit: .*Markov chain"):
+        pipeline.check_config(ci_config)
+    del ci_config["sweeps"]["limit"]
+    pipeline.check_config(ci_config)
+    sim["plate_harmonics"] = []
+    sim["restitution"] = {"law": "viscoelastic", "u_ref": None}
+    with pytest.raises(ValueError, match="needs the drive frequency nu"):
+        pipeline.check_config(ci_config)
+    sim["nu"] = 60.0
+    pipeline.check_config(ci_config)
+
+
+def test_a_jobs_runs_are_made_with_the_configs_model(ci_config, tmp_path):
+    """The model reaches the kernel: the job's table records it, and its runs are the API's
+    with the same model."""
+    ci_config["simulation"].update(plate_harmonics=[{"k": 2, "amplitude": 0.02, "phase": 1.0}],
+                                   restitution={"law": "viscoelastic", "u_ref": 0.2}, nu=50.0)
+    ci_config["sweeps"]["free"].update(n_periods=300, n_seeds=2,
+                                       gamma={"start": 1.5, "stop": 2.0, "step": 0.5})
+    job = pipeline.job_params(ci_config, "free", "0.8", "0")
+    out = pipeline.run_sweep_job({**job, "reuse": None}, tmp_path / "free.parquet",
+                                 log=lambda m: None)
+    assert set(out["plate_harmonics"]) == {"[[2, 0.02, 1.0]]"}
+    same = {k: job[k] for k in ("n_transient", "cutoff", "n_batches", "max_events_per_period",
+                                "release_noise", "eps_noise", "extrapolate_cycles",
+                                "target_rel_se", "max_periods")}
+    r = bb.simulate(float(out["gamma"][0]), 0.8, n_periods=300, seed=int(out["seed"][0]),
+                    h0_range=tuple(job["h0_range"]), **same, plate_harmonics=[(2, 0.02, 1.0)],
+                    restitution={"law": "viscoelastic", "u_ref": 0.2}, nu=50.0)
+    assert r.mean_H == out["mean_H"][0] and r.restitution_b == out["restitution_b"][0]
+
+
 def test_aggregate_keeps_every_column_sorts_and_refuses_other_schemas(tmp_path):
     rows = dict(sweep=["free", "free"], eps=[0.9, 0.8], nu_c=[0.0, 0.0], gamma=[2.0, 1.0],
                 replicate=[0, 0], new_observable=[1.5, 2.5])

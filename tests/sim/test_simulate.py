@@ -237,22 +237,32 @@ def test_run_lengths_beyond_the_range_are_refused_naming_the_key(key, value):
 
 def test_ctrl_c_stops_a_run_that_would_take_years():
     """simulate(n_periods=1e12) in a fresh process: one SIGINT stops it within a few seconds
-    (the kernel looks at the stop flag every ~10 ms of work) with SimulationInterrupted."""
+    (the kernel looks at the stop flag every ~10 ms of work) with SimulationInterrupted. The
+    child says when its kernels are compiled (a signal during a compilation waits for it to
+    end), and the parent waits for that line, with a bound, instead of a fixed time."""
     import signal
+    import threading
     import time
 
-    code = ("import bouncing_bead as bb; bb.simulate(2.0, 0.95, n_periods=10**12, "
-            "max_events_per_period=100)")
-    proc = subprocess.Popen([sys.executable, "-c", code], stderr=subprocess.PIPE, text=True)
+    code = ("import bouncing_bead as bb; bb.simulate(2.0, 0.95, n_periods=10); "
+            "print('ready', flush=True); "
+            "bb.simulate(2.0, 0.95, n_periods=10**12, max_events_per_period=100)")
+    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    watchdog = threading.Timer(300, proc.kill)  # the bound on the wait for "ready"
+    watchdog.start()
     try:
-        time.sleep(3.0)
+        assert proc.stdout.readline().strip() == "ready"
+        watchdog.cancel()
+        time.sleep(0.2)  # into the long run (it cannot end by itself: 10^12 periods)
         assert proc.poll() is None
         t0 = time.monotonic()
         proc.send_signal(signal.SIGINT)
-        _, err = proc.communicate(timeout=30)
+        _, err = proc.communicate(timeout=60)
         assert time.monotonic() - t0 < 5.0
         assert proc.returncode != 0 and "SimulationInterrupted" in err
     finally:  # a failed assertion must not leave a run of 10^12 periods behind
+        watchdog.cancel()
         if proc.poll() is None:
             proc.kill()
             proc.wait(timeout=30)
