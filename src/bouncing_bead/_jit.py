@@ -1,14 +1,56 @@
 """The one place where the numba options of every kernel are set.
 
-``cache=True`` writes the compiled machine code next to the sources (``__pycache__``), so a
-second process that imports the package loads it instead of compiling. ``fastmath`` stays off:
-it would let LLVM reorder floating-point operations and break the bitwise reproducibility that
-the workflow relies on (same seed, same numbers, in every process).
+``cache=True`` writes the compiled machine code to disk, so a second process that imports the
+package loads it instead of compiling. ``fastmath`` stays off: it would let LLVM reorder
+floating-point operations and break the bitwise reproducibility that the workflow relies on
+(same seed, same numbers, in every process).
+
+Where the cache lives. Numba keys a function's cache on its own source file only, but the
+kernel is split over several modules (``sim/``) whose functions are compiled into each other:
+an edit to ``sim/steps.py`` would leave ``sim/loop.py``'s cached loop, with the old steps
+inlined, in use. So the cache directory is named by a hash of every module that holds jitted
+code (``kernel_sources``): any edit to any of them starts a fresh cache, and every kernel is
+compiled anew once. The directory is under the package's ``__pycache__/numba`` (or under
+``$NUMBA_CACHE_DIR`` if set, or ``~/.cache/bouncing_bead`` where the package is not writable).
 """
 
 import functools
+import hashlib
+import os
+from pathlib import Path
 
 import numba
+
+PACKAGE = Path(__file__).resolve().parent
+
+
+def kernel_sources():
+    """The package's modules that hold jitted code (they import this module's decorators)."""
+    return sorted(p for p in PACKAGE.rglob("*.py")
+                  if p.name == "_jit.py" or "from .._jit import" in p.read_text())
+
+
+def kernel_cache_dir():
+    """The numba cache directory of this package's kernels as their sources are now."""
+    digest = hashlib.sha256()
+    for path in kernel_sources():
+        digest.update(path.relative_to(PACKAGE).as_posix().encode() + b"\0")
+        digest.update(path.read_bytes() + b"\0")
+    name = f"kernels-{digest.hexdigest()[:16]}"
+    base = os.environ.get("NUMBA_CACHE_DIR")
+    if not base:
+        base = PACKAGE / "__pycache__" / "numba"
+        try:
+            base.mkdir(parents=True, exist_ok=True)
+            writable = os.access(base, os.W_OK)
+        except OSError:
+            writable = False
+        if not writable:
+            base = Path.home() / ".cache" / "bouncing_bead"
+    return Path(base) / name
+
+
+numba.config.CACHE_DIR = str(kernel_cache_dir())
 
 jit = functools.partial(numba.njit, cache=True, nogil=True, error_model="numpy")
 """Decorator for serial kernels."""

@@ -88,3 +88,36 @@ def test_write_outputs(tmp_path):
     t = pd.read_csv(out)
     assert len(t) == 4 and set(th.BOUNDS) <= set(t.columns)
     assert all(f.stat().st_size > 1000 for f in figs)
+
+
+def _events(times, kinds=None):
+    kinds = kinds or ["collision"] * len(times)
+    return pd.DataFrame({"time": np.asarray(times, dtype=float), "event": kinds})
+
+
+def test_locked_mode_reads_k_from_the_flight_times():
+    two_pi = 2 * math.pi
+    assert mv.locked_mode(_events(two_pi * 2 * np.arange(40)), 1e-3) == 2
+    assert mv.locked_mode(_events(two_pi * np.arange(40)), 1e-3) == 1
+    jitter = two_pi * (np.arange(40) + 0.01 * (np.arange(40) % 2))  # alternating flights
+    assert mv.locked_mode(_events(jitter), 1e-3) == 0
+    assert mv.locked_mode(_events(two_pi * np.arange(40), ["collision"] * 39 + ["stick"]),
+                          1e-3) == 0
+    assert mv.locked_mode(_events(two_pi * np.arange(10)), 1e-3) == 0  # too few flights
+
+
+def test_the_ramp_of_a_candidate_holds_the_k1_orbit_inside_its_stability_range():
+    """The sinusoid at eps = 0.88: a bead that the ramp brings onto the k = 1 orbit stays
+    locked on it at every setting inside (Gamma_1, stability bound) = (0.2, 1.02) it reaches
+    on the way down, and a setting above the bound is not locked on k = 1."""
+    row = pd.Series({"family": "sinusoid", "law": "constant", "eps": 0.88,
+                     "eps_ref": math.nan, "harmonic": 0, "amplitude": 0.0, "phase": 0.0})
+    ramp = {"gamma_max": 1.2, "gamma_min": 0.6, "step": 0.2, "gamma_floor": 0.05,
+            "duration": 4.0, "wait": 0.5, "settle": 4.0, "h0": 0.002, "kick_velocity": 0.1,
+            "orbit_tolerance": 1e-3}
+    settings = mv.model_ramp(row, ramp, 60.0, 9.81, release_noise=1e-3, seed=3)
+    down = settings[settings["direction"] == "down"].set_index("gamma")["locked_k"]
+    assert down[1.2] != 1
+    locked = [g for g in (1.0, 0.8, 0.6) if down[g] == 1]
+    assert locked and locked == [g for g in (1.0, 0.8, 0.6) if g <= locked[0]]
+    assert np.allclose(settings["gamma_peak"], settings["gamma"])

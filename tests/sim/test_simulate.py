@@ -244,7 +244,11 @@ def test_ctrl_c_stops_a_run_that_would_take_years():
     import threading
     import time
 
-    code = ("import bouncing_bead as bb; bb.simulate(2.0, 0.95, n_periods=10); "
+    # The child starts with SIGINT handled and unblocked whatever it inherits from this
+    # process (in the full suite it inherited a disposition that kept SIGINT from it).
+    code = ("import signal; signal.signal(signal.SIGINT, signal.default_int_handler); "
+            "signal.pthread_sigmask(signal.SIG_UNBLOCK, [signal.SIGINT]); "
+            "import bouncing_bead as bb; bb.simulate(2.0, 0.95, n_periods=10); "
             "print('ready', flush=True); "
             "bb.simulate(2.0, 0.95, n_periods=10**12, max_events_per_period=100)")
     proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE,

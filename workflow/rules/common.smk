@@ -146,6 +146,7 @@ CLAIM_FIGURE_INPUTS = dict(
 THRESHOLD_TABLE = "results/tables/orbit_thresholds.csv"
 # The same thresholds as orbit bounds of model variants (model_variants.smk).
 MODEL_VARIANT_TABLE = "results/tables/model_variants.csv"
+MODEL_RAMP_TABLE = "results/tables/model_ramp.csv"
 MODEL_VARIANT_FIGURES = [
     "results/figures/model_variants.png",
     "results/figures/model_variants.pdf",
@@ -206,7 +207,7 @@ ALL_TABLES = (
     + list(CYCLE_TABLES.values())
     + [CLAIM_FIGURE_INPUTS["limit"]]
     + list(CLAIM_TABLES.values())
-    + [THRESHOLD_TABLE, MODEL_VARIANT_TABLE]
+    + [THRESHOLD_TABLE, MODEL_VARIANT_TABLE, MODEL_RAMP_TABLE]
     + EXPERIMENT_TABLES
     + list(VARIANT_TABLES.values())
 )

@@ -1,5 +1,6 @@
 # The Fig. 3 thresholds as orbit bounds of model variants the paper's model leaves out: a drive
-# harmonic, the viscoelastic eps(u), both (bouncing_bead.analysis.model_variants, issue 18).
+# harmonic, the viscoelastic eps(u), both (bouncing_bead.analysis.model_variants, issue 18);
+# and the synthetic ramp of the experiment run on the best of them.
 
 
 rule model_variants:
@@ -8,6 +9,7 @@ rule model_variants:
     output:
         table=MODEL_VARIANT_TABLE,
         figures=MODEL_VARIANT_FIGURES,
+        ramp=MODEL_RAMP_TABLE,
     log:
         "results/logs/model_variants.log",
     benchmark:
@@ -22,5 +24,8 @@ rule model_variants:
         tolerance=config["claims"]["threshold_tolerance"],
         nu=config["experiment"]["nu"],
         g=config["experiment"]["g"],
+        ramp=config["experiment"]["ramp"],
+        release_noise=config["simulation"]["release_noise"],
+        seed=config["experiment"]["seed"],
     script:
         "../scripts/model_variants.py"

@@ -141,12 +141,145 @@ def summary(table, thresholds=paper.THRESHOLDS):
     return lines
 
 
-def write_outputs(cfg, tolerance, nu, g, table, figures):
+def write_outputs(cfg, tolerance, nu, g, table, figures, ramp=None, ramp_config=None,
+                  release_noise=0.0, seed=0):
     """The model_variants rule: ``variant_table`` written to the CSV ``table`` and drawn
-    (``plots.model_variants.draw``) to each path of ``figures``."""
+    (``plots.model_variants.draw``) to each path of ``figures``; with ``ramp`` (a CSV path),
+    the best candidate's synthetic ramp (``ramp_table``, on the experiment's ``ramp_config``)
+    written there."""
     from ..plots import model_variants as plot
 
     t = variant_table(cfg, float(tolerance), float(nu), float(g))
     write_csv(t, table)
     plot.save_figure(t, float(tolerance), figures)
     print("\n".join(summary(t)))
+    if ramp is not None:
+        seen, _ = ramp_table(best_candidate(t), ramp_config, float(nu), float(g),
+                             float(release_noise), int(seed))
+        write_csv(seen, ramp)
+        print(seen.to_string(index=False))
+
+
+# ----------------------------------------------------------------------------------------
+# The synthetic ramp on the best candidate
+# ----------------------------------------------------------------------------------------
+def best_candidate(table, thresholds=paper.THRESHOLDS):
+    """The row of the candidate that reproduces the most thresholds (then the smallest rms miss
+    over all four), as ``summary`` ranks each family."""
+    names = list(thresholds)
+    miss = table[names].to_numpy() - np.array([thresholds[n].gamma for n in names])
+    rms = np.sqrt(np.nanmean(miss**2, axis=1))
+    order = table.assign(rms=rms).sort_values(["n_reproduced", "rms"], ascending=[False, True])
+    return order.iloc[0]
+
+
+def candidate_model(row, nu, g):
+    """(eps, keywords of ``bouncing_bead.simulate``) of a candidate row: its plate harmonics
+    and its law (the viscoelastic one anchored at eps_ref, as the orbit bounds were)."""
+    harmonics = [] if not row["harmonic"] else [(int(row["harmonic"]), float(row["amplitude"]),
+                                                 float(row["phase"]))]
+    if row["law"] == "constant":
+        return float(row["eps"]), {"plate_harmonics": harmonics}
+    return float(row["eps_ref"]), {"plate_harmonics": harmonics, "nu": nu, "g": g,
+                                   "restitution": {"law": "viscoelastic"}}
+
+
+def model_ramp(row, ramp, nu, g, release_noise, seed=0):
+    """The Fig. 3 ramp of the synthetic experiment run on the candidate ``row``, without the
+    sensor (whose pickup assumes the sinusoid): the truth of each setting.
+
+    ``ramp``: the experiment's ramp settings (gamma_max, gamma_min, step, gamma_floor, duration,
+    wait, settle, h0, kick_velocity), run as ``experiment.generate.run_ramp`` runs them: the
+    bead dropped from h0, the state carried from setting to setting with the candidate's plate
+    (a bounce at the change of amplitude uses eps), a stuck bead tapped, ``wait`` s unrecorded,
+    ``duration`` s averaged. Returns the settings table that ``experiment.score.ramp_thresholds``
+    reads (locked_k: ``locked_mode`` of the setting's collisions; n_flights 0 for a bead stuck
+    more than 90 % of the setting)."""
+    from ..experiment.generate import (
+        MAX_EVENTS_PER_PERIOD,
+        carry_state,
+        gamma_ramp,
+        setting_seed,
+        tap,
+    )
+    from ..seeds import RAMP_RECORD_STREAM, RAMP_WAIT_STREAM, substream_seed
+    from ..sim import State, simulate
+    from ..units import amplitude
+
+    eps, model = candidate_model(row, nu, g)
+    plate = PlateMotion(tuple(model["plate_harmonics"]))
+    omega = 2.0 * math.pi * nu
+    settings = gamma_ramp(ramp["gamma_max"], ramp["gamma_min"], ramp["step"],
+                          ramp["gamma_floor"])
+
+    def run(gamma, n_periods, state, s, record=False):
+        n_periods = max(n_periods, 1)
+        return simulate(gamma, eps, n_periods=n_periods, n_transient=0, state=state,
+                        max_events_per_period=MAX_EVENTS_PER_PERIOD, seed=s,
+                        release_noise=release_noise,
+                        record_events=MAX_EVENTS_PER_PERIOD * n_periods + 1000 if record else 0,
+                        **model)
+
+    gamma = float(settings["gamma"].iloc[0])
+    state = State(phase=0.0, h=ramp["h0"] / amplitude(gamma, nu, g), v=0.0)
+    state = run(gamma, int(round(ramp["settle"] * nu)), state, seed).final_state
+    rows = []
+    for s in settings.itertuples(index=False):
+        state = carry_state(state, gamma, s.gamma, eps, plate)
+        gamma = s.gamma
+        if state.stuck and ramp["kick_velocity"] > 0:
+            state = tap(state, ramp["kick_velocity"] / (amplitude(gamma, nu, g) * omega), plate)
+        s_seed = setting_seed(seed, s.step, gamma)
+        state = run(gamma, int(round(ramp["wait"] * nu)), state,
+                    substream_seed(s_seed, RAMP_WAIT_STREAM)).final_state
+        r = run(gamma, int(round(ramp["duration"] * nu)), state,
+                substream_seed(s_seed, RAMP_RECORD_STREAM), record=True)
+        state = r.final_state
+        locked = locked_mode(r.events, ramp.get("orbit_tolerance", 1e-3))
+        rows.append({"step": s.step, "direction": s.direction, "gamma": gamma,
+                     "gamma_peak": r.gamma_peak, "attractor": r.attractor,
+                     "period": r.period, "locked_k": locked,
+                     "n_flights": 0 if r.stuck_fraction > 0.9 else r.n_collisions,
+                     "mean_H": r.mean_H, "nu": nu, "duration_s": ramp["duration"]})
+    return pd.DataFrame(rows)
+
+
+def locked_mode(events, tolerance, min_flights=8):
+    """k if the second half of a setting's collisions are one every k plate periods, each
+    flight within ``tolerance`` (relative) of k periods and no stick among them; else 0. The
+    setting's truth as the experiment's analysis reads a lock (flight times of k periods), at
+    the tolerance the experiment labels its k = 1 truth with."""
+    hits = events[events["event"] != "release"]
+    if len(hits) < 2 * min_flights:
+        return 0
+    late = hits.iloc[len(hits) // 2:]
+    if (late["event"] == "stick").any():
+        return 0
+    flights = np.diff(late["time"].to_numpy()) / (2.0 * math.pi)
+    k = int(round(float(np.median(flights))))
+    if k < 1 or not np.all(np.abs(flights / k - 1.0) < tolerance):
+        return 0
+    return k
+
+
+def ramp_table(row, ramp, nu, g, release_noise, seed=0, thresholds=paper.THRESHOLDS):
+    """The best candidate's thresholds two ways: as orbit bounds (the study's) and as read off
+    its synthetic ramp (``model_ramp`` and ``experiment.score.ramp_thresholds``)."""
+    from ..experiment.score import ramp_thresholds
+
+    settings = model_ramp(row, ramp, nu, g, release_noise, seed)
+    seen = ramp_thresholds(settings)
+    seen["orbit_bound"] = [float(row[name]) if name in thresholds else math.nan
+                           for name in seen["transition"]]
+    seen["candidate"] = describe(row)
+    return seen, settings
+
+
+def describe(row):
+    """A candidate in words, e.g. 'harmonic: k=3 a=0.05 phi=5.236, eps=0.8'."""
+    law = (f"eps={row['eps']:.3g}" if row["law"] == "constant"
+           else f"viscoelastic eps_ref={row['eps_ref']:.3g}")
+    if row["harmonic"]:
+        return (f"{row['family']}: k={int(row['harmonic'])} a={row['amplitude']:.3g} "
+                f"phi={row['phase']:.3f}, {law}")
+    return f"{row['family']}: {law}"

@@ -86,7 +86,7 @@ def setting_seed(base, step, gamma):
 # ------------------------------------------------------------------------------------------
 # From one setting to the next
 # ------------------------------------------------------------------------------------------
-def carry_state(state, gamma_old, gamma_new, eps):
+def carry_state(state, gamma_old, gamma_new, eps, plate=None):
     """The dimensionless state at the start of the next setting (same nu, new amplitude).
 
     The bead's physical height and velocity are kept: h_new = h A_old / A_new and
@@ -94,14 +94,14 @@ def carry_state(state, gamma_old, gamma_new, eps):
     plate whatever A). A flying bead that the rescaled plate now overlaps (h_new < cos(phase))
     is put on the plate and, if it moves into it, bounces by Eq. (2): the plate would have hit
     it while the amplitude changed. This collision is not recorded (it belongs to the change
-    of amplitude, between two recordings).
+    of amplitude, between two recordings). ``plate``: a ``sim.plate.PlateMotion`` with
+    harmonics (default the sinusoid), whose position and velocity replace cos and -sin.
     """
+    z, vp = _plate(plate, state.phase)
     if state.stuck:
-        return State(phase=state.phase, h=math.cos(state.phase), v=-math.sin(state.phase),
-                     stuck=True)
+        return State(phase=state.phase, h=z, v=vp, stuck=True)
     r = gamma_old / gamma_new
     h, v = state.h * r, state.v * r
-    z, vp = math.cos(state.phase), -math.sin(state.phase)
     if h < z:
         h = z
         if v < vp:
@@ -111,15 +111,23 @@ def carry_state(state, gamma_old, gamma_new, eps):
     return State(phase=state.phase, h=h, v=v)
 
 
-def tap(state, kick):
+def _plate(plate, phase):
+    """(z, z') of the plate at ``phase``: cos and -sin for the sinusoid (plate None)."""
+    if plate is None or plate.is_sinusoid:
+        return math.cos(phase), -math.sin(phase)
+    return float(plate.z(phase)), float(plate.dz(phase))
+
+
+def tap(state, kick, plate=None):
     """A stuck bead given the upward velocity ``kick`` (units A omega) relative to the plate.
 
     The model's stuck bead never leaves a plate with Gamma <= 1; a real one is never perfectly
     at rest (the paper's bead, stuck below Gamma_1, is on the k = 1 orbit when Gamma rises
     again). ``run_ramp`` taps a stuck bead at the start of each setting when the config's
-    ``ramp.kick_velocity`` > 0 (0: the pure model).
+    ``ramp.kick_velocity`` > 0 (0: the pure model). ``plate`` as in ``carry_state``.
     """
-    return State(phase=state.phase, h=math.cos(state.phase), v=-math.sin(state.phase) + kick)
+    z, vp = _plate(plate, state.phase)
+    return State(phase=state.phase, h=z, v=vp + kick)
 
 
 def run_unrecorded(gamma, eps, n_periods, state, release_noise=0.0, seed=0):

@@ -84,13 +84,21 @@ def flight_start(gamma, h, v, theta):
       stays positive until cos comes down through 1/Gamma, so f > 0 until then.
     * Bead on the plate moving into it: 0, the search reports a contact at once.
     """
-    f0 = h - math.cos(theta)
+    return flight_start_from(gamma, h, v, theta, math.cos(theta), -math.sin(theta))
+
+
+@jit
+def flight_start_from(gamma, h, v, theta, z, vp):
+    """``flight_start`` with the plate's position z = cos(theta) and velocity vp = -sin(theta)
+    given, where the caller has them (after an impact): the same numbers, bit for bit
+    (v - vp is v + sin(theta) exactly), without computing them again."""
+    f0 = h - z
     if f0 > GAP_TOL:
         return 0.0
-    fp0 = v + math.sin(theta)
+    fp0 = v - vp
     if fp0 > TAKEOFF_TOL:
         return 2.0 * fp0 / (1.0 + 1.0 / gamma)
-    if fp0 >= -TAKEOFF_TOL and gamma > 1.0 and math.cos(theta) * gamma >= 1.0 - RELEASE_TOL:
+    if fp0 >= -TAKEOFF_TOL and gamma > 1.0 and z * gamma >= 1.0 - RELEASE_TOL:
         a = math.acos(1.0 / gamma)
         return wrap_phase(a - theta)
     return 0.0

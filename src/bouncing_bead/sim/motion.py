@@ -10,7 +10,7 @@ are computed once per run by the caller that builds the record (``plate.plate_bo
 import math
 
 from .._jit import jit
-from .flight import first_contact, flight_start, release_delay, stuck_integral
+from .flight import first_contact, flight_start, flight_start_from, release_delay, stuck_integral
 from .plate import (
     plate_pair,
     series_first_contact,
@@ -25,9 +25,13 @@ from .restitution import impact_eps
 @jit
 def plate_state(p, theta):
     """(z, z'): the plate's position and velocity at phase theta (units A, A omega)."""
-    if p.n_harmonics == 0:
-        return math.cos(theta), -math.sin(theta)
-    return plate_pair(p.harmonics, p.n_harmonics, theta, 0)
+    # the sinusoid's two values first, in one block: the compiler computes them as one
+    # sincos (branching before them cost ~7 % of a collision on the sinusoid)
+    z = math.cos(theta)
+    vp = -math.sin(theta)
+    if p.n_harmonics != 0:
+        z, vp = plate_pair(p.harmonics, p.n_harmonics, theta, 0)
+    return z, vp
 
 
 @jit
@@ -44,6 +48,15 @@ def safe_start(p, h, v, theta):
     """Where the contact search of a flight that starts now may begin (``flight_start``)."""
     if p.n_harmonics == 0:
         return flight_start(p.gamma, h, v, theta)
+    return series_flight_start(p.gamma, p.harmonics, p.n_harmonics, p.plate_m2, p.plate_m3,
+                               h, v, theta)
+
+
+@jit
+def safe_start_from(p, h, v, theta, z, vp):
+    """``safe_start`` where the plate's position z and velocity vp at theta are known."""
+    if p.n_harmonics == 0:
+        return flight_start_from(p.gamma, h, v, theta, z, vp)
     return series_flight_start(p.gamma, p.harmonics, p.n_harmonics, p.plate_m2, p.plate_m3,
                                h, v, theta)
 

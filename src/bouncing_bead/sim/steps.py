@@ -9,7 +9,14 @@ import math
 from .._jit import jit_step
 from .averages import accumulate, batch_statistics
 from .flight import wrap_phase
-from .motion import contact, plate_state, restitution, safe_start, time_to_release
+from .motion import (
+    contact,
+    plate_state,
+    restitution,
+    safe_start,
+    safe_start_from,
+    time_to_release,
+)
 from .records import (
     KIND_COLLISION,
     KIND_LAW_RANGE,
@@ -34,6 +41,13 @@ def take_off(p, b):
     """A flight starts: where its contact search may begin (see ``flight.flight_start``)."""
     return Bead(b.theta, b.h, b.v, b.stuck, b.n_per, b.frac, safe_start(p, b.h, b.v, b.theta),
                 b.cut, b.stuck_left)
+
+
+@jit_step
+def take_off_from(p, b, z, vp):
+    """``take_off`` with the plate's position z and velocity vp at the bead's phase known."""
+    return Bead(b.theta, b.h, b.v, b.stuck, b.n_per, b.frac,
+                safe_start_from(p, b.h, b.v, b.theta, z, vp), b.cut, b.stuck_left)
 
 
 @jit_step
@@ -108,7 +122,7 @@ def impact(p, b, ren, s, v_in, h, vp):
         return KIND_STICK, Bead(b.theta, h, vp, True, b.n_per, b.frac, b.start, b.cut,
                                 left if p.release_noise > 0.0 else b.stuck_left)
     b = Bead(b.theta, h, v, False, b.n_per, b.frac, b.start, b.cut, b.stuck_left)
-    return KIND_COLLISION, take_off(p, b)
+    return KIND_COLLISION, take_off_from(p, b, h, vp)
 
 
 @jit_step
@@ -123,7 +137,7 @@ def land(p, b, ren, s, kind):
         b = Bead(b.theta, z, vp, kind != KIND_RELEASE, b.n_per, b.frac, b.start, b.cut,
                  b.stuck_left)
         if kind == KIND_RELEASE:
-            b = take_off(p, b)
+            b = take_off_from(p, b, z, vp)
     elif kind == KIND_COLLISION:
         kind, b = impact(p, b, ren, s, v_in, z, vp)
     else:
