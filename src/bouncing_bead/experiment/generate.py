@@ -21,6 +21,7 @@ import math
 import numpy as np
 import pandas as pd
 
+from .. import defaults
 from ..seeds import RAMP_RECORD_STREAM, RAMP_WAIT_STREAM, substream_seed
 from ..sim import State, simulate
 from ..sim.orbits import gamma_k, orbit_state, stability_bound
@@ -31,6 +32,8 @@ from .sensor import sensor_signal
 RECORDING_NAME = "{step:03d}_{direction}_G{gamma:.3f}"
 MAX_EVENTS_PER_PERIOD = 400
 """Event budget of the simulator per plate period (chattering before the bead sticks)."""
+CUTOFF = defaults.simulation("cutoff")
+"""The sticking cutoff of the synthetic experiment's runs (1/omega): the simulation's default."""
 
 
 # ------------------------------------------------------------------------------------------
@@ -155,7 +158,7 @@ def converged_to_k1(collisions, gamma, eps, amplitude_m, omega, tolerance):
     return bool(np.all(np.abs(dphi) < tolerance) and np.all(np.abs(v / v_star - 1) < tolerance))
 
 
-def simulate_setting(gamma, eps, nu, duration, state, mass, g=G, cutoff=1e-4, release_noise=0.0,
+def simulate_setting(gamma, eps, nu, duration, state, mass, g=G, cutoff=CUTOFF, release_noise=0.0,
                      seed=0, orbit_tolerance=1e-3):
     """Simulate one setting of ``duration`` s from ``state``; return (collisions, truth, final).
 
