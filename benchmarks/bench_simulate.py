@@ -58,33 +58,39 @@ def best_of(fn, repeat):
 TIMED_CALL = """
 import sys, time
 import bouncing_bead as bb
-kwargs = eval(sys.argv[1])
+kwargs, repeat = eval(sys.argv[1]), int(sys.argv[2])
 bb.simulate(**{**kwargs, "n_periods": 10})  # load the compiled kernels
-t0 = time.perf_counter()
-r = bb.simulate(**kwargs)
-print(time.perf_counter() - t0, r.n_collisions, r.n_bead_events)
+best = None
+for _ in range(repeat):
+    t0 = time.perf_counter()
+    r = bb.simulate(**kwargs)
+    dt = time.perf_counter() - t0
+    best = dt if best is None or dt < best else best
+print(best, r.n_collisions, r.n_bead_events)
 """
 
 
-def timed_call(src, kwargs):
-    """(seconds, collisions, bead-bead events) of bb.simulate(**kwargs) in a fresh process that
-    imports the package from ``src``."""
+def timed_call(src, kwargs, repeat):
+    """(best seconds of ``repeat`` calls, collisions, bead-bead events) of bb.simulate(**kwargs)
+    in a fresh process that imports the package from ``src``."""
     env = dict(os.environ, PYTHONPATH=str(src))
-    out = subprocess.run([sys.executable, "-c", TIMED_CALL, repr(kwargs)], check=True,
-                         capture_output=True, text=True, env=env).stdout.split()
+    out = subprocess.run([sys.executable, "-c", TIMED_CALL, repr(kwargs), str(repeat)],
+                         check=True, capture_output=True, text=True, env=env).stdout.split()
     return float(out[0]), int(out[1]), int(out[2])
 
 
-def one_core(kwargs, sources, repeat=3):
-    """Best time of ``repeat`` calls for each source directory, alternating between them; with
-    one source, the calls run in this process."""
+def one_core(kwargs, sources, repeat=3, rounds=3):
+    """Best time of ``repeat`` calls for each source directory; with two, ``rounds`` processes
+    of each in turn (baseline, this, baseline, ...), each timing ``repeat`` calls, so that a
+    drift of the machine's speed falls on both. With one source, the calls run in this
+    process."""
     if len(sources) == 1:
         dt, r = best_of(lambda: bb.simulate(**kwargs), repeat)
         return [dt], r.n_collisions, r.n_bead_events
     best = [math.inf] * len(sources)
-    for _ in range(repeat):
+    for _ in range(rounds):
         for i, src in enumerate(sources):
-            dt, coll, bead = timed_call(src, kwargs)
+            dt, coll, bead = timed_call(src, kwargs, repeat)
             best[i] = min(best[i], dt)
     return best, coll, bead
 
@@ -111,10 +117,11 @@ def main():
         cols = "".join(f"{t:8.3f}" for t in times)
         return cols + (f" {times[0] / times[1]:6.3f}" if len(times) == 2 else "")
 
-    head = "".join(f"{'s (' + w + ')':>8}" for w in (["base", "this"] if len(sources) == 2
+    head = "".join(f" {'s (' + w + ')':>8}" for w in (["base", "this"] if len(sources) == 2
                                                       else ["this"]))
     head += "  ratio" if len(sources) == 2 else ""
-    print(f"\none core, nu_c = 0, {n_periods:.0e} periods (best of 3)")
+    best = "best of 3" if len(sources) == 1 else "best of 3 rounds of 3, alternating"
+    print(f"\none core, nu_c = 0, {n_periods:.0e} periods ({best})")
     print(f"{'gamma':>6} {'eps':>5} {'collisions':>11}{head} {'Mcoll/s':>8} {'Mperiods/s':>10}")
     for gamma, eps in POINTS:
         kwargs = dict(gamma=gamma, eps=eps, n_periods=n_periods, seed=1)
@@ -125,7 +132,7 @@ def main():
 
     # bead-bead renewals: at large nu_c nearly every event is a renewal (a phase and velocity
     # draw, then the exact first contact of the new flight), so their cost sets the limit sweep's
-    print("\none core, bead-bead renewals (eps 0.88, gamma 1.5), 2e6 renewals (best of 3)")
+    print(f"\none core, bead-bead renewals (eps 0.88, gamma 1.5), 2e6 renewals ({best})")
     print(f"{'nu_c/nu':>8} {'renewals':>10} {'collisions':>11}{head} {'ns/renewal':>11} "
           f"{'renewals/collision':>19}")
     for nu_c in (30.0, 300.0, 1000.0):

@@ -9,8 +9,6 @@ from scipy import integrate, stats
 from bouncing_bead.sim import averages, flight, records, renewal, rng
 from tests.support import brute_first_root, gap
 
-NO_HARMONICS = np.zeros((0, 3))
-
 
 def random_flights(n, seed):
     rng = np.random.default_rng(seed)
@@ -147,8 +145,7 @@ def test_renewal_keeps_the_energy_and_follows_the_papers_distribution(big_h, gam
     rng.rng_init(7, state)
     vs = []
     for _ in range(4000):
-        th, h, v, ok = renewal.renew(big_h, gamma, 0.0, math.nan, math.nan, state,
-                                     NO_HARMONICS, 0, 1.0)
+        th, h, v, ok = renewal.renew(big_h, gamma, 0.0, math.nan, math.nan, state)
         assert ok
         assert 0.5 * gamma * v * v + h == pytest.approx(big_h, rel=1e-14, abs=1e-14)
         assert h > math.cos(th)

@@ -9,7 +9,7 @@ from .rng import rng_uniform
 
 
 @jit
-def renew(big_h, gamma, theta, h, v, rng, harm, n, crest):
+def renew(big_h, gamma, theta, h, v, rng):
     """Bead-bead collision: keep the energy H_b, draw the plate phase and the bead velocity.
 
     The phase is uniform in [0, 2 pi) and v uniform in [-sqrt(2 H_b / Gamma), +sqrt(2 H_b / G)]
@@ -20,19 +20,32 @@ def renew(big_h, gamma, theta, h, v, rng, harm, n, crest):
     bead near the plate's trough) the paper's interval is empty; the velocity is then drawn in
     [-sqrt(2 (H_b + 1) / Gamma), +...], the widest interval whose heights stay above -1.
 
-    A plate with harmonics (``harm``, ``n`` rows, ``crest`` its bound of ``plate_bounds``) is
-    the same with its own position z(phase) for cos(phase) and -crest for the trough -1.
-
     Returns (theta, h, v, accepted); after MAX_RENEWAL_TRIES rejections the state is returned
     unchanged with accepted = False (counted by the caller).
     """
-    e = big_h if big_h >= 0.0 else big_h + (1.0 if n == 0 else crest)
+    e = big_h if big_h >= 0.0 else big_h + 1.0
     vmax = math.sqrt(2.0 * max(e, 0.0) / gamma)
     for _ in range(MAX_RENEWAL_TRIES):
         th = TWO_PI * rng_uniform(rng)
         vv = vmax * (2.0 * rng_uniform(rng) - 1.0)
         hh = big_h - 0.5 * gamma * vv * vv
-        z = math.cos(th) if n == 0 else plate_derivative(harm, n, th, 0)
-        if hh - z > GAP_TOL:
+        if hh - math.cos(th) > GAP_TOL:
+            return th, hh, vv, True
+    return theta, h, v, False
+
+
+@jit
+def renew_series(big_h, gamma, theta, h, v, rng, harm, n, crest):
+    """``renew`` over a plate with harmonics (``harm``, ``n`` rows, ``crest`` its bound of
+    ``plate.plate_bounds``): its position z(phase) for cos(phase), and -crest for the trough -1
+    (the widest interval of heights above it when H_b < 0). The same draws, in the same
+    order, as ``renew``."""
+    e = big_h if big_h >= 0.0 else big_h + crest
+    vmax = math.sqrt(2.0 * max(e, 0.0) / gamma)
+    for _ in range(MAX_RENEWAL_TRIES):
+        th = TWO_PI * rng_uniform(rng)
+        vv = vmax * (2.0 * rng_uniform(rng) - 1.0)
+        hh = big_h - 0.5 * gamma * vv * vv
+        if hh - plate_derivative(harm, n, th, 0) > GAP_TOL:
             return th, hh, vv, True
     return theta, h, v, False

@@ -26,7 +26,7 @@ from .records import (
     TWO_PI,
     Bead,
 )
-from .renewal import renew
+from .renewal import renew, renew_series
 from .rng import rng_uniform
 
 
@@ -131,14 +131,15 @@ def land(p, b, ren, s, kind):
     (kind, v_in, bead): the event (a collision may become a stick), the velocity before it,
     and the bead after it."""
     v_in = b.v - s / p.gamma
-    z, vp = plate_state(p, b.theta)
     if b.stuck:
+        z, vp = plate_state(p, b.theta)
         v_in = vp
         b = Bead(b.theta, z, vp, kind != KIND_RELEASE, b.n_per, b.frac, b.start, b.cut,
                  b.stuck_left)
         if kind == KIND_RELEASE:
             b = take_off_from(p, b, z, vp)
     elif kind == KIND_COLLISION:
+        z, vp = plate_state(p, b.theta)
         kind, b = impact(p, b, ren, s, v_in, z, vp)
     else:
         b = Bead(b.theta, b.h + (b.v - 0.5 * s / p.gamma) * s, v_in, False, b.n_per, b.frac,
@@ -174,8 +175,11 @@ def renewal(p, b, win, ren, big_h):
     the time of the next one. Returns (renewed, bead)."""
     if b.stuck:
         big_h = 0.5 * p.gamma * b.v * b.v + b.h
-    th, hh, vv, ok = renew(big_h, p.gamma, b.theta, b.h, b.v, ren.rng, p.harmonics,
-                           p.n_harmonics, p.plate_crest)
+    if p.n_harmonics == 0:
+        th, hh, vv, ok = renew(big_h, p.gamma, b.theta, b.h, b.v, ren.rng)
+    else:
+        th, hh, vv, ok = renew_series(big_h, p.gamma, b.theta, b.h, b.v, ren.rng, p.harmonics,
+                                      p.n_harmonics, p.plate_crest)
     if ren.t_event >= p.t_window:
         win.n_bead += 1
         if not ok:
