@@ -107,12 +107,12 @@ def test_accumulate_splits_an_interval_exactly_over_batches():
     p = params[0]
     batch = np.zeros(5)
     # stuck interval starting before the window and ending inside batch 3
-    averages.accumulate(batch, 1.0, 4.0, 0.0, True, 0.4, p)
+    averages.accumulate(batch, 1.0, 4.0, 0.0, True, 0.4, p, None)
     whole = flight.stuck_integral(gamma, 0.4 + (t_w - 1.0), 3.0)
     assert batch.sum() == pytest.approx(whole, abs=1e-12)
     assert batch[4] == 0.0 and batch[3] != 0.0
     batch[:] = 0
-    averages.accumulate(batch, 0.0, 100.0, 2.5, False, 0.0, p)
+    averages.accumulate(batch, 0.0, 100.0, 2.5, False, 0.0, p, None)
     np.testing.assert_allclose(batch, 2.5 * batch_len, rtol=1e-13)
 
 

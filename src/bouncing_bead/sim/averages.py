@@ -7,7 +7,7 @@ from .motion import stuck_area
 
 
 @jit
-def accumulate(batch, t_a, s, big_h, stuck, theta_a, p):
+def accumulate(batch, t_a, s, big_h, stuck, theta_a, p, plate):
     """Add the integral of H_b over the elapsed-time interval [t_a, t_a + s], clipped to the
     averaging window [t_w, t_w + len(batch) * batch_len], into the batches it overlaps.
 
@@ -30,7 +30,7 @@ def accumulate(batch, t_a, s, big_h, stuck, theta_a, p):
         y = min(hi, t_w + (k + 1) * batch_len) if k < nb - 1 else hi
         if y > x:
             if stuck:
-                d = stuck_area(p, theta_a + (x - t_a), y - x)
+                d = stuck_area(p, plate, theta_a + (x - t_a), y - x)
             else:
                 d = big_h * (y - x)
             batch[k] += d

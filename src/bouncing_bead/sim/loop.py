@@ -45,7 +45,7 @@ from .steps import advance, elapsed, extend_window, land, renewal, take_off, tim
 
 
 @jit
-def start(p, win, ren):
+def start(p, plate, win, ren):
     """The state at elapsed time 0: the window's end, the first bead-bead event, and the bead
     (a stuck bead's first noisy release drawn). Returns the bead."""
     rng_init(p.seed, ren.rng)
@@ -56,9 +56,9 @@ def start(p, win, ren):
     ren.t_event = math.inf if ren.rate <= 0.0 else -math.log(1.0 - rng_uniform(ren.rng)) / ren.rate
     stuck_left = math.inf
     if p.stuck0:
-        stuck_left = time_on_plate(p, theta, ren)
+        stuck_left = time_on_plate(p, plate, theta, ren)
     b = Bead(theta, p.h0, p.v0, p.stuck0, 0, 0.0, 0.0, 0.0, stuck_left)
-    return b if p.stuck0 else take_off(p, b)
+    return b if p.stuck0 else take_off(p, plate, b)
 
 
 @jit
@@ -80,7 +80,7 @@ def record(rec, win, p, t, b, v_in, kind):
 
 
 @jit
-def events(p, b, win, hist, cyc, rel, ren, batch, rec, control):
+def events(p, plate, b, win, hist, cyc, rel, ren, batch, rec, control):
     """The event loop: at most p.max_events steps from the bead ``b``. Returns (status, bead):
     the run's STATUS_* code and the bead at its end."""
     adaptive = p.n_batches_max > p.n_batches
@@ -92,17 +92,17 @@ def events(p, b, win, hist, cyc, rel, ren, batch, rec, control):
             return STATUS_INTERRUPTED, b
         by_event = ren.t_event < win.t_stop
         horizon = max((ren.t_event if by_event else win.t_stop) - elapsed(b), 0.0)
-        s, kind, big_h, b = advance(p, b, win, cyc, batch, horizon)
+        s, kind, big_h, b = advance(p, plate, b, win, cyc, batch, horizon)
         if s == -2.0:
             return STATUS_ROOT_BUDGET, b
-        kind, v_in, b = land(p, b, ren, s, kind)
+        kind, v_in, b = land(p, plate, b, ren, s, kind)
         if kind == KIND_LAW_RANGE:
             return STATUS_LAW_RANGE, b
         if kind >= 0:  # an event of the bead and the plate
             hist.n_kind += 1
             t = elapsed(b)
             if t >= p.t_window:
-                started, b = in_window(p, b, win, hist, cyc, rel, batch, kind, t,
+                started, b = in_window(p, plate, b, win, hist, cyc, rel, batch, kind, t,
                                        min(win.t_stop, ren.t_event), deterministic, can_jump)
                 if started:
                     continue
@@ -110,22 +110,22 @@ def events(p, b, win, hist, cyc, rel, ren, batch, rec, control):
                 return STATUS_OK, b
         elif not by_event:  # the end of the window
             if adaptive:
-                extended, b = extend_window(p, b, win, batch)
+                extended, b = extend_window(p, plate, b, win, batch)
                 if extended:
                     continue
             return STATUS_OK, b
         else:  # a bead-bead event
-            renewed, b = renewal(p, b, win, ren, big_h)
+            renewed, b = renewal(p, plate, b, win, ren, big_h)
             if renewed:
                 forget(hist, cyc, rel)
     return STATUS_EVENT_BUDGET, b
 
 
 @jit
-def attractor_of(p, b, win, hist, rel):
+def attractor_of(p, plate, b, win, hist, rel):
     """(attractor, period, bounces, events) of the run's end (see ``attractors.classify``),
     with the sticking cycles that a repeated release found, and the runs with no collision."""
-    attractor, period, bounces, n_ev = classify(b.stuck and never_released(p), hist.theta,
+    attractor, period, bounces, n_ev = classify(b.stuck and never_released(p, plate), hist.theta,
                                                 hist.t, hist.kind, hist.n, p.release_noise,
                                                 p.eps_noise)
     if rel.cycle_events > 0 and attractor not in (ATTRACTOR_STUCK, ATTRACTOR_STICKING_CYCLE):
@@ -145,13 +145,13 @@ def attractor_of(p, b, win, hist, rel):
 
 
 @jit
-def finish(p, out, status, b, win, hist, rel, batch):
+def finish(p, plate, out, status, b, win, hist, rel, batch):
     """Write the run's observables into ``out`` (an OBSERVABLES record)."""
     adaptive = p.n_batches_max > p.n_batches
     window = win.t_stop - p.t_window
     k = int(round(window / p.batch_len)) if adaptive else batch.shape[0]
     mean, sem = batch_statistics(batch[:k], window, p.batch_len)
-    attractor, period, bounces, n_ev = attractor_of(p, b, win, hist, rel)
+    attractor, period, bounces, n_ev = attractor_of(p, plate, b, win, hist, rel)
     out.mean_H = mean
     out.sem_H = sem
     out.n_collisions = win.n_coll
@@ -177,9 +177,10 @@ def finish(p, out, status, b, win, hist, rel, batch):
 
 
 @jit
-def run_point(p, out, rec, control):
+def run_point(p, plate, out, rec, control):
     """Simulate one bead (parameters ``p``, a PARAMS record) from elapsed time 0 and write its
-    observables into ``out`` (an OBSERVABLES record).
+    observables into ``out`` (an OBSERVABLES record). ``plate``: None for the sinusoid, or the
+    run's harmonics (p.harmonics), see ``motion``.
 
     * Averages are taken over a window that starts at p.t_window and is split into batches of
       p.batch_len. With p.n_batches_max = p.n_batches the window ends at p.t_end. Otherwise
@@ -206,46 +207,47 @@ def run_point(p, out, rec, control):
     rel = np.zeros(1, dtype=RELEASES)
     ren = np.zeros(1, dtype=RENEWALS)
     batch = np.zeros(p.n_batches_max, dtype=np.float64)
-    b = start(p, win[0], ren[0])
-    status, b = events(p, b, win[0], hist[0], cyc[0], rel[0], ren[0], batch, rec, control)
-    finish(p, out, status, b, win[0], hist[0], rel[0], batch)
+    b = start(p, plate, win[0], ren[0])
+    status, b = events(p, plate, b, win[0], hist[0], cyc[0], rel[0], ren[0], batch, rec, control)
+    finish(p, plate, out, status, b, win[0], hist[0], rel[0], batch)
 
 
 @jit
-def run_recorded(params, out, rec, control):
+def run_recorded(params, out, rec, control, plate):
     """Serial entry point: one run (``params``, ``out``: arrays of one record) with an event
     record ``rec`` (EVENT records; empty for none). ``control``: int64 array, [0] the stop
-    flag (see ``run_point``)."""
-    run_point(params[0], out[0], rec, control)
+    flag (see ``run_point``). ``plate``: None, or the harmonics of every run (``motion``)."""
+    run_point(params[0], plate, out[0], rec, control)
 
 
 @jit
-def _run_unrecorded(params, out, i, control, done):
+def _run_unrecorded(params, out, i, control, done, plate):
     """Run i of a batch without an event record; set done[i] if it ran to its end. A stop
     requested before it starts marks it interrupted without running it."""
     if control[0] != 0:
         out[i].status = STATUS_INTERRUPTED
         return
-    run_point(params[i], out[i], np.empty(0, dtype=EVENT), control)
+    run_point(params[i], plate, out[i], np.empty(0, dtype=EVENT), control)
     if out[i].status != STATUS_INTERRUPTED:
         done[i] = 1
 
 
 @jit
-def run_rows(params, out, control, done):
+def run_rows(params, out, control, done, plate):
     """Serial loop over the runs of ``params``: the same numbers as ``run_many``, without the
     start-up cost of the parallel runtime (for one-thread jobs). ``done[i]`` is set when run i
-    has finished (progress); the loop stops early when control[0] is set."""
+    has finished (progress); the loop stops early when control[0] is set. ``plate``: None
+    (the sinusoid) or the harmonics that every run of ``params`` shares (see ``motion``)."""
     for i in range(params.shape[0]):
-        _run_unrecorded(params, out, i, control, done)
+        _run_unrecorded(params, out, i, control, done, plate)
 
 
 @jit_parallel
-def run_many(params, out, control, done):
+def run_many(params, out, control, done, plate):
     """Parallel entry point: every run of ``params`` (PARAMS records), one thread per run at a
     time, into ``out`` (OBSERVABLES records); ``control`` and ``done`` as in ``run_rows``.
 
     Each run seeds its own generator from its seed, so the results do not depend on which
     thread runs which point, nor on their order."""
     for i in prange(params.shape[0]):
-        _run_unrecorded(params, out, i, control, done)
+        _run_unrecorded(params, out, i, control, done, plate)

@@ -1,8 +1,11 @@
 """The plate and the impact law as the event loop sees them, from a run's PARAMS record.
 
-Each function picks the plain sinusoid's closed forms (``flight``) when the run has no plate
-harmonics (p.n_harmonics == 0, the paper's model: its numbers are those of the closed forms,
-bit for bit), and the series' searches (``plate``) otherwise; the impact law is the run's
+Each function takes ``plate``: None for the plain sinusoid, whose closed forms (``flight``) it
+then uses (the paper's model: its numbers are those of the closed forms, bit for bit), or the
+run's harmonics (rows (k, a_k, phi_k), p.n_harmonics of them), whose series' searches
+(``plate``) it uses. ``plate is None`` is decided when numba compiles, not at each event: the
+loop is compiled once for the sinusoid, without the series' code, and once for a series, each
+only when first called (``loop`` passes it down from the entry points); the impact law is the run's
 constant eps or the law of ``restitution``. The series' bounds (p.plate_crest, p.plate_m2..m4)
 are computed once per run by the caller that builds the record (``plate.plate_bounds``).
 """
@@ -23,68 +26,68 @@ from .restitution import impact_eps
 
 
 @jit
-def plate_state(p, theta):
+def plate_state(p, plate, theta):
     """(z, z'): the plate's position and velocity at phase theta (units A, A omega)."""
     # the sinusoid's two values first, in one block: the compiler computes them as one
     # sincos (branching before them cost ~7 % of a collision on the sinusoid)
     z = math.cos(theta)
     vp = -math.sin(theta)
-    if p.n_harmonics != 0:
-        z, vp = plate_pair(p.harmonics, p.n_harmonics, theta, 0)
+    if plate is not None:
+        z, vp = plate_pair(plate, p.n_harmonics, theta, 0)
     return z, vp
 
 
 @jit
-def contact(p, h, v, theta, s, s_max):
+def contact(p, plate, h, v, theta, s, s_max):
     """The first contact of a flight in [s, s_max] (``flight.first_contact``'s contract)."""
-    if p.n_harmonics == 0:
+    if plate is None:
         return first_contact(p.gamma, h, v, theta, s, s_max)
-    return series_first_contact(p.gamma, p.harmonics, p.n_harmonics, p.plate_crest,
+    return series_first_contact(p.gamma, plate, p.n_harmonics, p.plate_crest,
                                 p.plate_m2, h, v, theta, s, s_max)
 
 
 @jit
-def safe_start(p, h, v, theta):
+def safe_start(p, plate, h, v, theta):
     """Where the contact search of a flight that starts now may begin (``flight_start``)."""
-    if p.n_harmonics == 0:
+    if plate is None:
         return flight_start(p.gamma, h, v, theta)
-    return series_flight_start(p.gamma, p.harmonics, p.n_harmonics, p.plate_m2, p.plate_m3,
+    return series_flight_start(p.gamma, plate, p.n_harmonics, p.plate_m2, p.plate_m3,
                                h, v, theta)
 
 
 @jit
-def safe_start_from(p, h, v, theta, z, vp):
+def safe_start_from(p, plate, h, v, theta, z, vp):
     """``safe_start`` where the plate's position z and velocity vp at theta are known."""
-    if p.n_harmonics == 0:
+    if plate is None:
         return flight_start_from(p.gamma, h, v, theta, z, vp)
-    return series_flight_start(p.gamma, p.harmonics, p.n_harmonics, p.plate_m2, p.plate_m3,
+    return series_flight_start(p.gamma, plate, p.n_harmonics, p.plate_m2, p.plate_m3,
                                h, v, theta)
 
 
 @jit
-def time_to_release(p, theta):
+def time_to_release(p, plate, theta):
     """Time a bead stuck at phase theta stays on the plate: until the plate's downward
     acceleration exceeds g. Infinite if it never does; -2.0 if a search hit its bound."""
-    if p.n_harmonics == 0:
+    if plate is None:
         return release_delay(p.gamma, theta)
-    return series_release_delay(p.gamma, p.harmonics, p.n_harmonics, p.plate_m3, p.plate_m4,
+    return series_release_delay(p.gamma, plate, p.n_harmonics, p.plate_m3, p.plate_m4,
                                 theta)
 
 
 @jit
-def stuck_area(p, theta, s):
+def stuck_area(p, plate, theta, s):
     """Exact integral of H_b over the plate phase from theta to theta + s for a stuck bead."""
-    if p.n_harmonics == 0:
+    if plate is None:
         return stuck_integral(p.gamma, theta, s)
-    return series_stuck_integral(p.gamma, p.harmonics, p.n_harmonics, theta, s)
+    return series_stuck_integral(p.gamma, plate, p.n_harmonics, theta, s)
 
 
 @jit
-def never_released(p):
+def never_released(p, plate):
     """A stuck bead stays stuck for good: the plate's downward acceleration never exceeds g."""
-    if p.n_harmonics == 0:
+    if plate is None:
         return p.gamma <= 1.0
-    return time_to_release(p, 0.0) == math.inf
+    return time_to_release(p, plate, 0.0) == math.inf
 
 
 @jit

@@ -106,7 +106,7 @@ def exact_repeat(bead, hist, cyc):
 
 
 @jit_step
-def measure_cycle(p, bead, win, hist, cyc, rel, batch, t, t_next):
+def measure_cycle(p, plate, bead, win, hist, cyc, rel, batch, t, t_next):
     """One more event of the cycle being measured; at its last, add the whole cycles that fit
     before ``t_next`` (the window's end or the next bead-bead event) from its measurement, if
     the cycle closed to EXACT_TOL. Returns the bead, its clock moved on by those cycles."""
@@ -121,7 +121,7 @@ def measure_cycle(p, bead, win, hist, cyc, rel, batch, t, t_next):
     if abs(d) > EXACT_TOL or n_jump < 1:
         return bead
     span = n_jump * cyc_len
-    accumulate(batch, t, span, cyc.integral / cyc_len, False, bead.theta, p)
+    accumulate(batch, t, span, cyc.integral / cyc_len, False, bead.theta, p, plate)
     win.stuck_time += n_jump * cyc.stuck
     win.n_coll += n_jump * cyc.coll
     win.n_sticks += n_jump * cyc.sticks
@@ -136,7 +136,7 @@ def measure_cycle(p, bead, win, hist, cyc, rel, batch, t, t_next):
 
 
 @jit_step
-def in_window(p, bead, win, hist, cyc, rel, batch, kind, t, t_next, deterministic, can_jump):
+def in_window(p, plate, bead, win, hist, cyc, rel, batch, kind, t, t_next, deterministic, can_jump):
     """An event in the averaging window. Returns (started, bead): whether a cycle measurement
     started with it (the event is then the measurement's origin, and is not recorded), and the
     bead (its clock moved on if a measured cycle was extrapolated)."""
@@ -148,7 +148,7 @@ def in_window(p, bead, win, hist, cyc, rel, batch, kind, t, t_next, deterministi
     if cyc.mode == 0 and can_jump and exact_repeat(bead, hist, cyc):
         return True, bead
     if cyc.mode == 1:
-        bead = measure_cycle(p, bead, win, hist, cyc, rel, batch, t, t_next)
+        bead = measure_cycle(p, plate, bead, win, hist, cyc, rel, batch, t, t_next)
     return False, bead
 
 

@@ -305,7 +305,7 @@ def simulate(
     n_rec = _count("record_events", record_events, 0)
     out = np.zeros(1, dtype=records.OBSERVABLES)
     events = np.zeros(n_rec + 1 if n_rec else 0, dtype=records.EVENT)
-    _call_kernel(lambda: loop.run_recorded(rec, out, events, STOP))
+    _call_kernel(lambda: loop.run_recorded(rec, out, events, STOP, plate_of(rec)))
     _raise_if_stopped(out)
     result = _result(params, seed, state, out)
     if n_rec:
@@ -447,12 +447,25 @@ def _column_params(cols, options, n_batches, max_events_per_period, h0_range):
     return params, states, hows
 
 
+def plate_of(params):
+    """The ``plate`` argument of the kernel's entry points for the runs ``params`` (PARAMS
+    records): None when they run on the sinusoid, else their harmonics, which one call of the
+    kernel shares (every run of one ``simulate_columns`` call has the same model)."""
+    n = params["n_harmonics"]
+    if not n.any():
+        return None
+    first = params[0]["harmonics"]
+    if not (np.all(n == n[0]) and np.all(params["harmonics"] == first)):
+        raise ValueError("the runs of one kernel call must share their plate harmonics")
+    return np.ascontiguousarray(first)
+
+
 def _run_params(params, out, done, threads):
     """Run the kernel over ``params`` into ``out``: serially for one thread or one run, else
     in parallel (one run per thread at a time)."""
     n = params.shape[0]
     if n and (threads == 1 or n == 1):
-        loop.run_rows(params, out, STOP, done)
+        loop.run_rows(params, out, STOP, done, plate_of(params))
     elif n:
         import numba
 
@@ -460,7 +473,7 @@ def _run_params(params, out, done, threads):
         numba.set_num_threads(min(threads or old, numba.config.NUMBA_NUM_THREADS))
         chunk = numba.set_parallel_chunksize(1)  # points differ in cost: one at a time
         try:
-            loop.run_many(params, out, STOP, done)
+            loop.run_many(params, out, STOP, done, plate_of(params))
         finally:
             numba.set_parallel_chunksize(chunk)
             numba.set_num_threads(old)
@@ -538,7 +551,7 @@ def trajectory(gamma, eps, *, h0, v0, phase0, n_collisions, cutoff=SIM["cutoff"]
     rec[0]["record_stop"] = n_collisions
     events = np.zeros(2 * n_collisions + 2, dtype=records.EVENT)
     out = np.zeros(1, dtype=records.OBSERVABLES)
-    _call_kernel(lambda: loop.run_recorded(rec, out, events, STOP))
+    _call_kernel(lambda: loop.run_recorded(rec, out, events, STOP, plate_of(rec)))
     _raise_if_stopped(out)
     if out[0]["status"] != records.STATUS_OK:
         raise SimulationBudgetError(

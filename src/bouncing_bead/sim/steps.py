@@ -1,7 +1,8 @@
 """The steps of the event loop: move the bead to its next event, apply the event (an impact, a
 stick, a release), a bead-bead renewal, and the end of a batch of an adaptive window.
 
-Each step takes the bead as a ``records.Bead`` and returns the new one; the colder state is in
+Each step takes the run's parameters ``p`` and its ``plate`` (None for the sinusoid, see
+``motion``), the bead as a ``records.Bead``, and returns the new bead; the colder state is in
 the records it is given (``records``)."""
 
 import math
@@ -37,30 +38,30 @@ def elapsed(b):
 
 
 @jit_step
-def take_off(p, b):
+def take_off(p, plate, b):
     """A flight starts: where its contact search may begin (see ``flight.flight_start``)."""
-    return Bead(b.theta, b.h, b.v, b.stuck, b.n_per, b.frac, safe_start(p, b.h, b.v, b.theta),
-                b.cut, b.stuck_left)
+    start = safe_start(p, plate, b.h, b.v, b.theta)
+    return Bead(b.theta, b.h, b.v, b.stuck, b.n_per, b.frac, start, b.cut, b.stuck_left)
 
 
 @jit_step
-def take_off_from(p, b, z, vp):
+def take_off_from(p, plate, b, z, vp):
     """``take_off`` with the plate's position z and velocity vp at the bead's phase known."""
     return Bead(b.theta, b.h, b.v, b.stuck, b.n_per, b.frac,
-                safe_start_from(p, b.h, b.v, b.theta, z, vp), b.cut, b.stuck_left)
+                safe_start_from(p, plate, b.h, b.v, b.theta, z, vp), b.cut, b.stuck_left)
 
 
 @jit_step
-def time_on_plate(p, theta, ren):
+def time_on_plate(p, plate, theta, ren):
     """A bead sticks at phase theta: its time on the plate under a noisy release, drawn once
     (with a deterministic release it is recomputed where needed, ``motion.time_to_release``)."""
     if p.release_noise > 0.0:
-        return time_to_release(p, theta) + p.release_noise * rng_uniform(ren.rng)
+        return time_to_release(p, plate, theta) + p.release_noise * rng_uniform(ren.rng)
     return math.inf
 
 
 @jit_step
-def advance(p, b, win, cyc, batch, horizon):
+def advance(p, plate, b, win, cyc, batch, horizon):
     """Move the bead to its next event, or by ``horizon`` if none comes first, adding the
     integral of H_b on the way into the batches (and into the cycle being measured).
 
@@ -73,7 +74,7 @@ def advance(p, b, win, cyc, batch, horizon):
     stuck_left = b.stuck_left
     if b.stuck:
         big_h = 0.0
-        s = time_to_release(p, b.theta) if p.release_noise == 0.0 else stuck_left
+        s = time_to_release(p, plate, b.theta) if p.release_noise == 0.0 else stuck_left
         if s < 0.0:  # the series' release search hit its bound (never for the sinusoid)
             return -2.0, kind, big_h, b
         if s <= horizon:
@@ -81,19 +82,19 @@ def advance(p, b, win, cyc, batch, horizon):
         else:
             s = horizon
         stuck_left -= s
-        st, added = accumulate(batch, t, s, 0.0, True, b.theta, p)
+        st, added = accumulate(batch, t, s, 0.0, True, b.theta, p, plate)
         win.stuck_time += st
         cyc.stuck += st
     else:
         big_h = 0.5 * p.gamma * b.v * b.v + b.h
-        s, _ = contact(p, b.h, b.v, b.theta, b.start, horizon)
+        s, _ = contact(p, plate, b.h, b.v, b.theta, b.start, horizon)
         if s == -2.0:
             return s, kind, big_h, b
         if s >= 0.0:
             kind = KIND_COLLISION
         else:
             s = horizon
-        _, added = accumulate(batch, t, s, big_h, False, b.theta, p)
+        _, added = accumulate(batch, t, s, big_h, False, b.theta, p, plate)
     cyc.integral += added
     # the clock and the plate
     frac = b.frac + s
@@ -106,7 +107,7 @@ def advance(p, b, win, cyc, batch, horizon):
 
 
 @jit_step
-def impact(p, b, ren, s, v_in, h, vp):
+def impact(p, plate, b, ren, s, v_in, h, vp):
     """A collision with the plate (Eq. 2) at the bead's phase, the plate at height h; a bounce
     after a flight shorter than the cutoff is a stick instead. Returns (kind, bead):
     KIND_COLLISION or KIND_STICK, or KIND_LAW_RANGE for an impact speed outside the range of
@@ -118,29 +119,29 @@ def impact(p, b, ren, s, v_in, h, vp):
         e = min(max(e + p.eps_noise * (2.0 * rng_uniform(ren.rng) - 1.0), 0.0), 1.0)
     v = (1.0 + e) * vp - e * v_in
     if b.cut + s < p.cutoff:  # the whole flight, if a window boundary cut it
-        left = time_on_plate(p, b.theta, ren)
+        left = time_on_plate(p, plate, b.theta, ren)
         return KIND_STICK, Bead(b.theta, h, vp, True, b.n_per, b.frac, b.start, b.cut,
                                 left if p.release_noise > 0.0 else b.stuck_left)
     b = Bead(b.theta, h, v, False, b.n_per, b.frac, b.start, b.cut, b.stuck_left)
-    return KIND_COLLISION, take_off_from(p, b, h, vp)
+    return KIND_COLLISION, take_off_from(p, plate, b, h, vp)
 
 
 @jit_step
-def land(p, b, ren, s, kind):
+def land(p, plate, b, ren, s, kind):
     """The bead's state at the end of a step of length s that ended with ``kind``. Returns
     (kind, v_in, bead): the event (a collision may become a stick), the velocity before it,
     and the bead after it."""
     v_in = b.v - s / p.gamma
     if b.stuck:
-        z, vp = plate_state(p, b.theta)
+        z, vp = plate_state(p, plate, b.theta)
         v_in = vp
         b = Bead(b.theta, z, vp, kind != KIND_RELEASE, b.n_per, b.frac, b.start, b.cut,
                  b.stuck_left)
         if kind == KIND_RELEASE:
-            b = take_off_from(p, b, z, vp)
+            b = take_off_from(p, plate, b, z, vp)
     elif kind == KIND_COLLISION:
-        z, vp = plate_state(p, b.theta)
-        kind, b = impact(p, b, ren, s, v_in, z, vp)
+        z, vp = plate_state(p, plate, b.theta)
+        kind, b = impact(p, plate, b, ren, s, v_in, z, vp)
     else:
         b = Bead(b.theta, b.h + (b.v - 0.5 * s / p.gamma) * s, v_in, False, b.n_per, b.frac,
                  b.start, b.cut, b.stuck_left)
@@ -154,7 +155,7 @@ def land(p, b, ren, s, kind):
 
 
 @jit_step
-def extend_window(p, b, win, batch):
+def extend_window(p, plate, b, win, batch):
     """At the end of the window of an adaptive run: one batch more if the standard error is
     still above its target (and the longest window is not reached). Returns (extended,
     bead)."""
@@ -166,19 +167,19 @@ def extend_window(p, b, win, batch):
         return False, b
     win.t_stop = p.t_window + (k + 1) * p.batch_len
     # the flight goes on from where the window cut it: search from there
-    return True, (b if b.stuck else take_off(p, b))
+    return True, (b if b.stuck else take_off(p, plate, b))
 
 
 @jit_step
-def renewal(p, b, win, ren, big_h):
+def renewal(p, plate, b, win, ren, big_h):
     """A bead-bead event: the same energy, a new phase and velocity (``renewal.renew``), and
     the time of the next one. Returns (renewed, bead)."""
     if b.stuck:
         big_h = 0.5 * p.gamma * b.v * b.v + b.h
-    if p.n_harmonics == 0:
+    if plate is None:
         th, hh, vv, ok = renew(big_h, p.gamma, b.theta, b.h, b.v, ren.rng)
     else:
-        th, hh, vv, ok = renew_series(big_h, p.gamma, b.theta, b.h, b.v, ren.rng, p.harmonics,
+        th, hh, vv, ok = renew_series(big_h, p.gamma, b.theta, b.h, b.v, ren.rng, plate,
                                       p.n_harmonics, p.plate_crest)
     if ren.t_event >= p.t_window:
         win.n_bead += 1
@@ -187,6 +188,6 @@ def renewal(p, b, win, ren, big_h):
     if ok:
         b = Bead(th, hh, vv, False, b.n_per, b.frac, b.start, b.cut, b.stuck_left)
     if not b.stuck:
-        b = take_off(p, b)
+        b = take_off(p, plate, b)
     ren.t_event -= math.log(1.0 - rng_uniform(ren.rng)) / ren.rate
     return ok, b
