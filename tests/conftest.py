@@ -6,6 +6,17 @@ import yaml
 
 from tests import support
 
+SLOW_PATHS = ("tests/workflow/", "tests/test_cli.py")
+"""Test files that are slow as a whole: the workflow end to end (Snakemake runs) and the
+command line (each test starts a process). Heavier unit tests carry @pytest.mark.slow."""
+
+
+def pytest_collection_modifyitems(config, items):
+    """Mark every test of SLOW_PATHS ``slow``: the fast tier is -m "not slow and not slurm"."""
+    for item in items:
+        if item.nodeid.startswith(SLOW_PATHS):
+            item.add_marker(pytest.mark.slow)
+
 
 @pytest.fixture
 def ci_config():

@@ -29,6 +29,7 @@ def _runs(b_of_nu, rel_noise=0.01, n_seeds=6, seed=0, a=3.0, gamma_s=0.5):
 CHOICES = fit.FitChoices(gamma_range=(1.0, 2.5))
 
 
+@pytest.mark.slow
 def test_b_is_recovered_within_its_interval():
     t = claims.b_nu_c_table(_runs({0.0: 4.0, 1.0: 2.0}), CHOICES, 200, 1)
     assert abs(t["b"].iloc[0] - 4.0) < 3 * t["b_se"].iloc[0]
@@ -40,6 +41,7 @@ def test_b_is_recovered_within_its_interval():
     assert 0.5 < np.std(bs, ddof=1) / t["b_se"].iloc[0] < 2.0
 
 
+@pytest.mark.slow
 def test_a_constant_b_is_called_unchanged_and_a_moving_one_changes():
     same = claims.b_nu_c_table(_runs({0.0: 4.0, 0.1: 4.0, 1.0: 4.0, 10.0: 4.0}), CHOICES,
                                200, 2)

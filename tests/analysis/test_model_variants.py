@@ -79,6 +79,7 @@ def test_bad_settings_are_refused():
                           "harmonics": ((3, 0.2, 0.0),)}, 4.0, 60.0, 9.81, 0.05)
 
 
+@pytest.mark.slow
 def test_write_outputs(tmp_path):
     cfg = {"eps": [0.88], "harmonics": {"orders": [3], "amplitudes": [0.03], "n_phases": 2},
            "anchors": [0.9], "combined": False}

@@ -99,6 +99,7 @@ def test_discretisation_is_second_order():
     assert abs(r["mean_H"] - rl._solve(0.88, 2.0, 600, 1200)[0]) < 3 * r["se_H"] + 1e-12
 
 
+@pytest.mark.slow
 def test_limit_matches_the_event_driven_simulation_at_large_nu_c():
     # nu_c = 1000 bead-bead collisions per period: the chain's <H_b> and its plate collision
     # rate against the exact simulator (8 independent runs; the finite-nu_c shift of the

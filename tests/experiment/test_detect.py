@@ -53,6 +53,7 @@ def test_nyquist_is_checked():
         dt.detect_collisions(t, x, NU, FS, dict(DETECT, template_frequency=40000.0))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("chunk_rows", [1000, 997, 40])
 def test_chunked_detection_loses_and_doubles_no_pulse_at_the_chunk_boundaries(chunk_rows):
     times = straddling_onsets(1000, 0.6)  # onsets, ringing and filter maxima across boundaries

@@ -144,6 +144,7 @@ def test_the_law_fits_the_beads_restitution_and_tells_spurious_from_missed():
 # ------------------------------------------------------------------------------------------
 # Recordings with faults, against the generator's truth
 # ------------------------------------------------------------------------------------------
+@pytest.mark.slow
 @pytest.mark.parametrize("case, faults", [
     ("glitches", dict(gain=400.0, glitch_count=6, glitch_amplitude=0.3)),
     ("bursts", dict(gain=400.0, burst_count=4, burst_samples=3, glitch_amplitude=0.2)),
@@ -189,6 +190,7 @@ def test_clipped_pulses_are_counted_and_keep_their_timing(tmp_path, level):
     assert s["clip_timing_shift_max_s"] < 0.5 / 100000.0
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case, kw", [
     ("hum_40Hz", dict(nu=40.0, fs=40000.0, gain=-400.0, hum_amplitude=0.02,
                       hum_harmonic3=0.3)),

@@ -54,6 +54,7 @@ def weak(tmp_path_factory):
     return ramp(tmp_path_factory.mktemp("weak"), gain=40.0)
 
 
+@pytest.mark.slow
 def test_where_the_snr_allows_everything_is_detected_and_said_to_be(strong):
     en, inj = strong
     # in chaos every collision is a resolvable bounce of a good SNR (at Gamma = 1 the bead
@@ -75,6 +76,7 @@ def test_where_the_snr_allows_everything_is_detected_and_said_to_be(strong):
     assert set(inj["group"]) == {"median", "observed", "scan"}
 
 
+@pytest.mark.slow
 def test_weak_pulses_are_flagged_where_the_energy_is_off(weak):
     en, _ = weak
     assert en["quality"].str.startswith("warn").any()

@@ -185,6 +185,7 @@ def test_garbage_parquet_is_named_as_not_a_parquet_file(tmp_path):
                              DETECT, 0.9)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("suffix", [".csv", ".parquet"])
 @pytest.mark.parametrize("chunk_rows", [1000, 333, 50])
 def test_chunked_reading_gives_the_detections_of_one_chunk(tmp_path, suffix, chunk_rows):

@@ -109,6 +109,7 @@ def test_detection_figure_marks_detected_and_true_collisions():
     assert a2.get_xlim() == pytest.approx((10.5 - 0.3, 10.5 + 1.2))
 
 
+@pytest.mark.slow
 def test_make_figures_writes_the_three_figures(tmp_path):
     t = np.arange(0.0, 0.5, 1 / 6000)
     rec = tmp_path / "setting1.csv"

@@ -82,6 +82,7 @@ def test_bad_specs_are_refused_by_name(spec, eps, kwargs, match):
         R.law_parameters(spec, eps, **kwargs)
 
 
+@pytest.mark.slow
 def test_the_law_constants_have_one_home_and_no_import_cycle():
     # a fresh interpreter imports the kernel's law
     # first, without the analysis package

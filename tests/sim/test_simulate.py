@@ -127,6 +127,7 @@ def test_mean_and_batch_sem_agree_with_a_replay_of_the_collisions():
     assert r.sem_H == pytest.approx(batch_means.std(ddof=1) / np.sqrt(nb), rel=1e-8)
 
 
+@pytest.mark.slow
 def test_same_seed_same_bits_in_another_process():
     code = ("import bouncing_bead as bb; r = bb.simulate(1.9, 0.85, n_periods=3000, nu_c=0.3, "
             "seed=99); print(r.mean_H.hex(), r.sem_H.hex(), r.n_collisions, r.n_bead_events)")
@@ -235,6 +236,7 @@ def test_run_lengths_beyond_the_range_are_refused_naming_the_key(key, value):
         bb.simulate(2.0, 0.9, **kw)
 
 
+@pytest.mark.slow
 def test_ctrl_c_stops_a_run_that_would_take_years():
     """simulate(n_periods=1e12) in a fresh process: one SIGINT stops it within a few seconds
     (the kernel looks at the stop flag every ~10 ms of work) with SimulationInterrupted. The
@@ -281,6 +283,7 @@ def test_progress_bar_counts_the_finished_runs(capsys):
     assert "simulate" not in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_a_stopped_batch_keeps_the_runs_that_finished():
     """request_stop from another thread while simulate_many runs one long run after short
     ones, serially: the short runs' rows come back in the exception, equal to running them

@@ -69,7 +69,7 @@ def fig2(events, settings, choices, max_delta_tau=0.1, bin_width=5e-4):
         # the run's own recording parameters, so that no caption has to state them
         fs = settings["sampling_rate"].median()
         ax.set_title(f"recordings at {fs / 1e3:.4g} kHz, {settings['duration_s'].median():g} s "
-                     f"per setting, $\nu$ = {settings['nu'].median():g} Hz", fontsize=9)
+                     rf"per setting, $\nu$ = {settings['nu'].median():g} Hz", fontsize=9)
     return fig
 
 
