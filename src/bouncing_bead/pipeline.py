@@ -11,6 +11,7 @@ import time
 
 import numpy as np
 
+from . import defaults
 from .seeds import point_seed
 
 SWEEPS = ("free", "collisions")
@@ -355,9 +356,9 @@ def model_settings(sim):
     return {
         "plate_harmonics": [[int(h["k"]), float(h["amplitude"]), float(h["phase"])]
                             for h in sim.get("plate_harmonics", [])],
-        "restitution": dict(sim.get("restitution", {"law": "constant"})),
+        "restitution": dict(sim.get("restitution", defaults.simulation("restitution"))),
         "nu": None if sim.get("nu") is None else float(sim["nu"]),
-        "g": float(sim.get("g", 9.81)),
+        "g": float(sim.get("g", defaults.simulation("g"))),
     }
 
 

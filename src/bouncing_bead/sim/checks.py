@@ -95,10 +95,11 @@ def check_options(release_noise=SIM["release_noise"], eps_noise=SIM["eps_noise"]
     return regularisation, (target, max_periods)
 
 
-Model = namedtuple("Model", ["plate", "harm", "n", "bounds", "restitution", "nu", "g"])
+Model = namedtuple("Model", ["plate", "harm", "n", "bounds", "peak", "restitution", "nu", "g"])
 """A run's model, checked: the plate (``plate.PlateMotion``), its series as the kernel takes it
-(``harm``, rows (k, a_k, phi_k), the first ``n`` in use) and its bounds (``plate.plate_bounds``),
-the impact law's spec, and the drive frequency and gravity (Hz, m/s^2)."""
+(``harm``, rows (k, a_k, phi_k), the first ``n`` in use), its bounds (``plate.plate_bounds``)
+and its peak acceleration in units of Gamma (max|z''|, 1 for the sinusoid), the impact law's
+spec, and the drive frequency and gravity (Hz, m/s^2)."""
 
 
 def _harmonic(h):
@@ -138,7 +139,8 @@ def check_model(plate_harmonics=(), restitution=None, nu=None, g=SIM["g"]):
     if spec.get("law") == "viscoelastic" and nu is None:
         raise ValueError("restitution law 'viscoelastic' needs the drive frequency nu (Hz; "
                          "simulation.nu in the config): the law is stated in physical units")
-    return Model(plate, harm, len(rows), plate_bounds(harm, len(rows)), spec, nu, g)
+    peak = plate.peak_acceleration_ratio() if rows else 1.0
+    return Model(plate, harm, len(rows), plate_bounds(harm, len(rows)), peak, spec, nu, g)
 
 
 def law_of(model, eps):

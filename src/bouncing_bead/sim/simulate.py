@@ -46,9 +46,8 @@ def model_fields(model, gamma, law_b):
     import json
 
     rows = [[k, a, phi] for k, a, phi in model.plate.harmonics if a > 0]
-    peak = 1.0 if not rows else model.plate.peak_acceleration_ratio()
     return {"plate_harmonics": json.dumps(rows), "restitution": json.dumps(model.restitution),
-            "restitution_b": float(law_b), "gamma_peak": gamma * peak}
+            "restitution_b": float(law_b), "gamma_peak": gamma * model.peak}
 
 
 class SimulationBudgetError(RuntimeError):
@@ -129,9 +128,14 @@ def _event_budget(n_transient, n_periods, max_events_per_period):
 
 
 def _prepare(gamma, eps, nu_c, cutoff, n_periods, n_transient, seed, h0, v0, phase0, state,
-             n_batches, max_events_per_period, h0_range, options=None):
+             n_batches, max_events_per_period, h0_range, options=None, model=None):
+    """The PARAMS record, seed, initial state and how-it-was-made of one run. ``model``: the
+    ``checks.Model`` when the caller has checked it (a batch of runs shares one); otherwise it
+    is checked from the model's keys of ``options``."""
     options = dict(options or {})
-    model = check_model(**{k: options.pop(k) for k in MODEL_OPTIONS if k in options})
+    given = {k: options.pop(k) for k in MODEL_OPTIONS if k in options}
+    if model is None:
+        model = check_model(**given)
     gamma, eps, nu_c, cutoff = check_parameters(gamma, eps, nu_c, cutoff)
     n_periods = _count("n_periods", n_periods, 1, MAX_PERIODS)
     n_transient = _count("n_transient", n_transient, 0, MAX_PERIODS)
@@ -419,7 +423,7 @@ def _column_params(cols, options, n_batches, max_events_per_period, h0_range):
     n = len(cols["gamma"])
     try:
         check_options(**{k: v for k, v in options.items() if k not in MODEL_OPTIONS})
-        check_model(**{k: options[k] for k in MODEL_OPTIONS})
+        model = check_model(**{k: options[k] for k in MODEL_OPTIONS})
     except ValueError as err:
         raise ValueError(f"simulate_many: {err}") from None
 
@@ -437,7 +441,7 @@ def _column_params(cols, options, n_batches, max_events_per_period, h0_range):
                 cols["gamma"][i], cols["eps"][i], cols["nu_c"][i], cols["cutoff"][i],
                 cols["n_periods"][i], cols["n_transient"][i], int(cols["seed"][i]),
                 opt("h0", i), opt("v0", i), opt("phase0", i), None,
-                n_batches, max_events_per_period, h0_range, options,
+                n_batches, max_events_per_period, h0_range, options, model,
             )
         except ValueError as err:
             raise ValueError(f"simulate_many: row {i}: {err}") from None
