@@ -11,11 +11,19 @@ prints: total wall time, kernel core-seconds, and the share of the available cor
 (wall x cores) spent outside the kernels (Snakemake, interpreter start, imports, I/O, fits,
 figures, experiment); the collisions of all runs and the plate periods simulated and added
 from exact cycles (early stop); and the relative standard error of the Fig. 1 points (free
-sweep, fit range) against simulation.target_rel_se. Asserts nothing.
+sweep, fit range) against simulation.target_rel_se.
+
+Then the profile: core-seconds by sweep (the kernels' own seconds), by Gamma band (each job's
+kernel seconds shared over its runs in proportion to their events, plate collisions and
+bead-bead renewals, with the events of each band), and by rule kind: simulation, analysis,
+experiment, figures (the CPU seconds of each job's process from its `benchmark:` file),
+Snakemake itself (the CPU of its own process, the simulation jobs' Python side included,
+which run in its threads) and idle cores (wall x cores - all CPU seconds). Asserts nothing.
 """
 
 import argparse
 import os
+import resource
 import shutil
 import subprocess
 import sys
@@ -29,6 +37,82 @@ import pyarrow.parquet as pq
 ROOT = Path(__file__).resolve().parents[1]
 
 
+GAMMA_BANDS = [(0.0, 1.0), (1.0, 1.3), (1.3, 2.0), (2.0, 3.0), (3.0, 1e9)]
+"""Gamma bands (lo, hi] of the profile; (1.0, 1.3] is where the bead chatters."""
+
+RULE_KINDS = {
+    "simulation": ("simulate", "convergence"),
+    "experiment": ("experiment",),
+    "figures": ("figure", "experiment/figures"),
+}
+"""Rule kind of a benchmark file by the first part of its path under results/benchmarks/
+(``experiment/figures`` before ``experiment``); every other rule is analysis."""
+
+
+def _children_cpu():
+    """User + system CPU seconds of this process's finished children (Snakemake and all it
+    started)."""
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
+def rule_kind(rel):
+    """The kind of the job whose benchmark file is ``rel`` (a path under results/benchmarks)."""
+    name = rel.removesuffix(".tsv")
+    for kind in ("figures", "simulation", "experiment"):
+        if any(name == k or name.startswith(k + "/") for k in RULE_KINDS[kind]):
+            return kind
+    return "analysis"
+
+
+def profile(work, runs, sims, wall, cpu, cores):
+    """Print core-seconds by sweep, by Gamma band and by rule kind (see the module's doc)."""
+    kernel = {}
+    for p in sims:
+        meta = pq.read_schema(p).metadata or {}
+        kernel[p.relative_to(work / "results/sims").with_suffix("").as_posix()] = float(
+            meta.get(b"kernel_seconds", 0.0))
+    by_sweep = pd.Series(kernel).groupby(lambda k: k.split("/")[0]).sum()
+    print("\nprofile: kernel core-s by sweep")
+    for sweep, sec in by_sweep.sort_values(ascending=False).items():
+        print(f"  {sweep:14s} {sec:8.1f}  ({100 * sec / max(by_sweep.sum(), 1e-9):5.1f} %)")
+    r = runs.copy()
+    r["job"] = (r["sweep"] + "/eps" + r["eps"].map(lambda e: f"{e:g}") + "_nuc"
+                + r["nu_c"].map(lambda n: f"{n:g}"))
+    r["events"] = r["n_collisions"] + r["n_bead_events"]
+    share = r["events"] / r.groupby("job")["events"].transform("sum").clip(lower=1)
+    r["kernel_s"] = share * r["job"].map(kernel).fillna(0.0)
+    print("profile: by Gamma band (kernel core-s shared by events within each job)")
+    print(f"  {'Gamma':12s} {'core-s':>8} {'collisions':>11} {'share':>6} {'renewals':>10}")
+    coll = r["n_collisions"].sum()
+    for lo, hi in GAMMA_BANDS:
+        band = r[(r["gamma"] > lo + 1e-9) & (r["gamma"] <= hi + 1e-9)]
+        if band.empty:
+            continue
+        label = f"({lo:g}, {hi:g}]" if hi < 1e8 else f"> {lo:g}"
+        print(f"  {label:12s} {band['kernel_s'].sum():8.1f} {band['n_collisions'].sum():11.3e} "
+              f"{100 * band['n_collisions'].sum() / max(coll, 1):5.1f}% "
+              f"{band['n_bead_events'].sum():10.3e}")
+    kinds = {k: 0.0 for k in ("simulation", "analysis", "experiment", "figures")}
+    for tsv in (work / "results/benchmarks").rglob("*.tsv"):
+        rel = tsv.relative_to(work / "results/benchmarks").as_posix()
+        kind = rule_kind(rel)
+        if kind == "simulation" and rel.startswith("simulate/"):
+            continue  # in Snakemake's own threads: counted with it below
+        kinds[kind] += float(pd.read_csv(tsv, sep="\t")["cpu_time"].iloc[0])
+    kern = sum(kernel.values())
+    own = cpu - sum(kinds.values()) - kern
+    kinds["simulation"] += kern
+    print("profile: core-s by kind (CPU seconds; simulation = kernels + convergence jobs)")
+    rows = list(kinds.items()) + [("Snakemake itself", own),
+                                  ("idle cores", wall * cores - cpu)]
+    for kind, sec in rows:
+        print(f"  {kind:18s} {sec:8.1f}  ({100 * sec / (wall * cores):5.1f} % of "
+              f"{wall * cores:.0f} available)")
+    print(f"  outside the kernels: {wall * cores - kern:.1f} core-s "
+          f"({100 * (1 - kern / (wall * cores)):.1f} %)")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--configfile", default="config/config.yaml")
@@ -40,11 +124,13 @@ def main():
         src = ROOT / name
         (shutil.copytree if src.is_dir() else shutil.copy2)(src, work / name)
     env = {**os.environ, "SLURM_CONF": "/dev/null"}  # skip the SLURM plugin's scontrol probe
+    cpu0 = _children_cpu()
     t0 = time.perf_counter()
     subprocess.run([sys.executable, "-m", "snakemake", "-j", str(args.cores), "-q",
                     "--configfile", args.configfile], cwd=work, env=env, check=True,
                    stdout=subprocess.DEVNULL)
     wall = time.perf_counter() - t0
+    cpu = _children_cpu() - cpu0
     sims = list((work / "results/sims").rglob("*.parquet"))
     kernel = sum(float((pq.read_schema(p).metadata or {}).get(b"kernel_seconds", 0.0))
                  for p in sims)
@@ -77,6 +163,7 @@ def main():
              if target else ""))
     print("per rule (jobs, sum of job wall seconds):")
     print(jobs.agg(["count", "sum"]).to_string())
+    profile(work, runs, sims, wall, cpu, args.cores)
     if args.keep:
         print(f"kept {work}")
     else:

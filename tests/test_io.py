@@ -69,10 +69,11 @@ def test_provenance_records_the_checksum_of_every_table(tmp_path):
 
 
 def test_a_table_changed_behind_the_workflows_back_is_moved_aside(tmp_path):
-    """Every table written through io records its size and SHA-256: a truncated parquet, a
-    truncated CSV and a CSV changed in place with its size and mtime kept are all found and
-    moved to the corrupt directory (never deleted); a table only touched, or rewritten by io,
-    passes."""
+    """Every table written through io records its size, mtime and SHA-256: a truncated
+    parquet, a truncated CSV and a CSV rewritten with other bytes of the same size are all
+    found and moved to the corrupt directory (never deleted); a table only touched (its bytes
+    the same), or rewritten by io, passes, and so does one whose size and mtime are those
+    recorded (it is not read: the documented limit of the cheap check)."""
     par = tmp_path / "runs.parquet"
     io.write_parquet({"a": list(range(1000))}, par)
     csv = tmp_path / "c.csv"
@@ -91,16 +92,22 @@ def test_a_table_changed_behind_the_workflows_back_is_moved_aside(tmp_path):
     with open(csv, "r+") as fh:                           # truncated CSV
         fh.truncate(3)
     st = same.stat()
-    same.write_text("a\n2\n")                            # same size, same mtime
-    os.utime(same, ns=(st.st_atime_ns, st.st_mtime_ns))
+    same.write_text("a\n2\n")                            # same size, another mtime
+    os.utime(same, ns=(st.st_atime_ns, st.st_mtime_ns + 10**9))
     os.utime(touched, ns=(st.st_atime_ns, st.st_mtime_ns + 10**9))
+    kept = tmp_path / "kept.csv"                          # same size and mtime: not read
+    io.write_text("a\n1\n", kept)
+    st_kept = kept.stat()
+    kept.write_text("a\n3\n")
+    os.utime(kept, ns=(st_kept.st_atime_ns, st_kept.st_mtime_ns))
+    paths.append(kept)
     moved = {p: (what, where) for p, what, where in io.recover_tables(paths, corrupt, "T")}
     assert set(moved) == {str(par), str(csv), str(same)}
     assert "truncated" in moved[str(par)][0] and "truncated" in moved[str(csv)][0]
     assert "SHA-256" in moved[str(same)][0]
     assert not par.exists() and (corrupt / "runs.parquet.T").read_bytes() == par_bytes[:100]
     assert (corrupt / "same.csv.T").read_text() == "a\n2\n"
-    assert touched.exists() and unrecorded.exists()
+    assert touched.exists() and unrecorded.exists() and kept.exists()
     # rebuilt through io: recorded anew, nothing to report
     io.write_parquet({"a": list(range(1000))}, par)
     assert io.recover_tables(paths, corrupt) == []

@@ -63,6 +63,9 @@ jit_parallel = functools.partial(
 jit_step = functools.partial(
     numba.njit, cache=True, nogil=True, error_model="numpy", inline="always"
 )
-"""Decorator for the steps of the event loop (``sim.steps``, ``sim.repeats``): numba inlines
-them into the loop before compiling it, so that the loop runs as one function, as fast as when
-it was written as one (without it the same loop ran ~12 % slower on bench_simulate's points)."""
+"""Decorator for the steps of the event loop (``sim.steps``, ``sim.repeats``) and the small
+functions each event calls (the random stream, the phase's reduction, the sinusoid's contact
+search, the renewal's draw, the batches, ``sim.motion``): numba inlines them into the loop
+before compiling it, so that the loop runs as one function. A call that LLVM does not inline
+costs a few ns, and a renewal makes about ten: inlining them took a renewal from ~110 to ~50 ns
+(bench_simulate), for ~10 s more of compile time, once per cache."""

@@ -243,9 +243,12 @@ def write_record(path, digest=None):
 
 def check_table(path):
     """What is wrong with the file ``path`` against its record, or None (nothing recorded, or
-    the bytes that were written). Another size is found without reading the file; the same
-    size is hashed, which also finds a change that kept the size and the mtime (~2 ms per MB:
-    the tables of the full run are hashed in well under a second)."""
+    the bytes that were written). Read from the file's metadata first: another size is a
+    truncated or overwritten file; the recorded size and mtime both kept is the file as it was
+    written, and is not read (so that every Snakemake start, ``-n`` included, checks the tables
+    of a full run in milliseconds); the same size with another mtime (rewritten, touched,
+    copied) is hashed, and passes if its bytes are the same. A change made on purpose to keep
+    both the size and the mtime to the nanosecond is not looked for."""
     path = Path(path)
     try:
         rec = json.loads(record_path(path).read_text())
@@ -255,6 +258,8 @@ def check_table(path):
     if st.st_size != rec.get("size"):
         return (f"has {st.st_size} bytes, but {rec.get('size')} were written (truncated or "
                 "overwritten behind the workflow's back)")
+    if st.st_mtime_ns == rec.get("mtime_ns"):
+        return None
     if file_sha256(path) != rec.get("sha256"):
         return "has changed since it was written (its SHA-256 no longer matches its record)"
     return None

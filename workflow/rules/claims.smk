@@ -73,6 +73,8 @@ rule orbit_thresholds:
         ),
     log:
         "results/logs/orbit_thresholds.log",
+    benchmark:
+        "results/benchmarks/orbit_thresholds.tsv"
     conda:
         CONDA_ENV
     params:

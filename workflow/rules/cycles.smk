@@ -48,6 +48,8 @@ rule cycles:
         ),
     log:
         "results/logs/cycles.log",
+    benchmark:
+        "results/benchmarks/cycles.tsv"
     conda:
         CONDA_ENV
     script:

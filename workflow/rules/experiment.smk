@@ -110,6 +110,8 @@ rule experiment_tables:
         ),
     log:
         "results/logs/experiment/tables.log",
+    benchmark:
+        "results/benchmarks/experiment/tables.tsv"
     conda:
         CONDA_ENV
     params:

@@ -15,6 +15,8 @@ rule figure:
         pdf="results/figures/{name}.pdf",
     log:
         "results/logs/figures/{name}.log",
+    benchmark:
+        "results/benchmarks/figure/{name}.tsv"
     wildcard_constraints:
         name="|".join(plots.names(plots.SIMULATION_INPUTS)),
     conda:

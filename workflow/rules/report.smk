@@ -14,6 +14,8 @@ rule provenance:
         ),
     log:
         "results/logs/provenance.log",
+    benchmark:
+        "results/benchmarks/provenance.tsv"
     conda:
         CONDA_ENV
     params:
@@ -40,6 +42,8 @@ rule comparison:
         ),
     log:
         "results/logs/comparison.log",
+    benchmark:
+        "results/benchmarks/comparison.tsv"
     conda:
         CONDA_ENV
     script:

@@ -36,6 +36,8 @@ rule aggregate_sweep:
         "results/tables/runs_{sweep}.parquet",
     log:
         "results/logs/aggregate_{sweep}.log",
+    benchmark:
+        "results/benchmarks/aggregate/{sweep}.tsv"
     conda:
         CONDA_ENV
     script:
@@ -49,6 +51,8 @@ rule aggregate:
         "results/tables/simulations.parquet",
     log:
         "results/logs/aggregate.log",
+    benchmark:
+        "results/benchmarks/aggregate/all.tsv"
     conda:
         CONDA_ENV
     script:

@@ -2,11 +2,11 @@
 
 import math
 
-from .._jit import jit
+from .._jit import jit, jit_step
 from .motion import stuck_area
 
 
-@jit
+@jit_step
 def accumulate(batch, t_a, s, big_h, stuck, theta_a, p, plate):
     """Add the integral of H_b over the elapsed-time interval [t_a, t_a + s], clipped to the
     averaging window [t_w, t_w + len(batch) * batch_len], into the batches it overlaps.

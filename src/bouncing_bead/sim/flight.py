@@ -9,20 +9,32 @@ error of ~1e-8). ``plate`` holds the same steps for a plate with harmonics.
 
 import math
 
-from .._jit import jit
-from .records import GAP_REL_TOL, GAP_TOL, MAX_ROOT_ITER, RELEASE_TOL, TAKEOFF_TOL, TWO_PI
+from .._jit import jit, jit_step
+from .records import (
+    GAP_REL_TOL,
+    GAP_TOL,
+    MAX_ROOT_ITER,
+    RELEASE_TOL,
+    TAKEOFF_TOL,
+    TWO_PI,
+    TWO_PI_INSIDE,
+)
 
 
-@jit
+@jit_step
 def wrap_phase(theta):
     """Reduce a phase to [0, 2 pi)."""
+    if 0.0 < theta < TWO_PI_INSIDE:
+        # floor(theta / 2 pi) is 0 here, and theta - 2 pi * 0 is theta: the same number as the
+        # line below gives, without its division (most phases after a short step)
+        return theta
     r = theta - TWO_PI * math.floor(theta / TWO_PI)
     if r >= TWO_PI:  # rounding of the line above for theta just below a multiple of 2 pi
         r -= TWO_PI
     return r
 
 
-@jit
+@jit_step
 def first_contact(gamma, h, v, theta, s, s_max):
     """First root in [s, s_max] of the gap f(u) = h + v u - u^2/(2 Gamma) - cos(theta + u).
 
@@ -73,7 +85,7 @@ def first_contact(gamma, h, v, theta, s, s_max):
     return -2.0, MAX_ROOT_ITER
 
 
-@jit
+@jit_step
 def flight_start(gamma, h, v, theta):
     """First safe time of a flight that starts at u = 0 in state (h, v), plate phase theta.
 
@@ -87,7 +99,7 @@ def flight_start(gamma, h, v, theta):
     return flight_start_from(gamma, h, v, theta, math.cos(theta), -math.sin(theta))
 
 
-@jit
+@jit_step
 def flight_start_from(gamma, h, v, theta, z, vp):
     """``flight_start`` with the plate's position z = cos(theta) and velocity vp = -sin(theta)
     given, where the caller has them (after an impact): the same numbers, bit for bit

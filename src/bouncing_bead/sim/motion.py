@@ -12,7 +12,7 @@ are computed once per run by the caller that builds the record (``plate.plate_bo
 
 import math
 
-from .._jit import jit
+from .._jit import jit, jit_step
 from .flight import first_contact, flight_start, flight_start_from, release_delay, stuck_integral
 from .plate import (
     plate_pair,
@@ -25,7 +25,7 @@ from .records import LAW_CONSTANT
 from .restitution import impact_eps
 
 
-@jit
+@jit_step
 def plate_state(p, plate, theta):
     """(z, z'): the plate's position and velocity at phase theta (units A, A omega)."""
     # the sinusoid's two values first, in one block: the compiler computes them as one
@@ -37,7 +37,7 @@ def plate_state(p, plate, theta):
     return z, vp
 
 
-@jit
+@jit_step
 def contact(p, plate, h, v, theta, s, s_max):
     """The first contact of a flight in [s, s_max] (``flight.first_contact``'s contract)."""
     if plate is None:
@@ -46,7 +46,7 @@ def contact(p, plate, h, v, theta, s, s_max):
                                 p.plate_m2, h, v, theta, s, s_max)
 
 
-@jit
+@jit_step
 def safe_start(p, plate, h, v, theta):
     """Where the contact search of a flight that starts now may begin (``flight_start``)."""
     if plate is None:
@@ -55,7 +55,7 @@ def safe_start(p, plate, h, v, theta):
                                h, v, theta)
 
 
-@jit
+@jit_step
 def safe_start_from(p, plate, h, v, theta, z, vp):
     """``safe_start`` where the plate's position z and velocity vp at theta are known."""
     if plate is None:
@@ -90,7 +90,7 @@ def never_released(p, plate):
     return time_to_release(p, plate, 0.0) == math.inf
 
 
-@jit
+@jit_step
 def restitution(p, u):
     """The restitution coefficient of an impact at relative speed u (units of A omega), before
     the impact noise; negative (``restitution.OUT_OF_RANGE``) outside the law's range."""

@@ -24,6 +24,9 @@ from collections import namedtuple
 import numpy as np
 
 TWO_PI = 2.0 * math.pi
+TWO_PI_INSIDE = 6.28
+"""A bound below 2 pi far enough that x / TWO_PI rounds below 1 for every x under it: a phase
+or a clock in (0, TWO_PI_INSIDE) needs no reduction (its floor(x / 2 pi) is 0 exactly)."""
 
 # Event kinds written into the trajectory record and the attractor history.
 KIND_NONE = -1  # a step that ends at a horizon (window boundary or bead-bead event), no event

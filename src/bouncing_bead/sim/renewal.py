@@ -2,13 +2,21 @@
 
 import math
 
-from .._jit import jit
+from .._jit import jit, jit_step
 from .plate import plate_derivative
 from .records import GAP_TOL, MAX_RENEWAL_TRIES, TWO_PI
 from .rng import rng_uniform
 
 
-@jit
+@jit_step
+def above_plate(h, theta):
+    """h - cos(theta) > GAP_TOL, without the cosine above the crest: cos <= 1 and rounding is
+    monotone, so h - 1 > GAP_TOL implies h - cos(theta) > GAP_TOL as computed (the same
+    decision, bit for bit)."""
+    return h - 1.0 > GAP_TOL or h - math.cos(theta) > GAP_TOL
+
+
+@jit_step
 def renew(big_h, gamma, theta, h, v, rng):
     """Bead-bead collision: keep the energy H_b, draw the plate phase and the bead velocity.
 
@@ -21,7 +29,9 @@ def renew(big_h, gamma, theta, h, v, rng):
     [-sqrt(2 (H_b + 1) / Gamma), +...], the widest interval whose heights stay above -1.
 
     Returns (theta, h, v, accepted); after MAX_RENEWAL_TRIES rejections the state is returned
-    unchanged with accepted = False (counted by the caller).
+    unchanged with accepted = False (counted by the caller). An accepted state has
+    h - cos(theta) > GAP_TOL: its flight may start its contact search at once (``flight_start``
+    gives 0 for it).
     """
     e = big_h if big_h >= 0.0 else big_h + 1.0
     vmax = math.sqrt(2.0 * max(e, 0.0) / gamma)
@@ -29,7 +39,7 @@ def renew(big_h, gamma, theta, h, v, rng):
         th = TWO_PI * rng_uniform(rng)
         vv = vmax * (2.0 * rng_uniform(rng) - 1.0)
         hh = big_h - 0.5 * gamma * vv * vv
-        if hh - math.cos(th) > GAP_TOL:
+        if above_plate(hh, th):
             return th, hh, vv, True
     return theta, h, v, False
 

@@ -4,7 +4,7 @@ the stream on every platform and in every thread (numba's own np.random state is
 
 import numpy as np
 
-from .._jit import jit
+from .._jit import jit, jit_step
 
 
 @jit
@@ -19,12 +19,12 @@ def rng_init(seed, state):
         state[i] = z ^ (z >> np.uint64(31))
 
 
-@jit
+@jit_step
 def _rotl(x, k):
     return (x << np.uint64(k)) | (x >> np.uint64(64 - k))
 
 
-@jit
+@jit_step
 def rng_uniform(state):
     """Next double, uniform in [0, 1), 53 random bits."""
     result = _rotl(state[1] * np.uint64(5), 7) * np.uint64(9)

@@ -25,6 +25,7 @@ from .records import (
     KIND_RELEASE,
     KIND_STICK,
     TWO_PI,
+    TWO_PI_INSIDE,
     Bead,
 )
 from .renewal import renew, renew_series
@@ -98,9 +99,11 @@ def advance(p, plate, b, win, cyc, batch, horizon):
     cyc.integral += added
     # the clock and the plate
     frac = b.frac + s
-    w = math.floor(frac / TWO_PI)
-    n_per = b.n_per + int(w)
-    frac -= TWO_PI * w
+    n_per = b.n_per
+    if not 0.0 < frac < TWO_PI_INSIDE:  # (inside, w below is 0 and frac unchanged: skip it)
+        w = math.floor(frac / TWO_PI)
+        n_per += int(w)
+        frac -= TWO_PI * w
     theta = wrap_phase(b.theta + s)
     return s, kind, big_h, Bead(theta, b.h, b.v, b.stuck, n_per, frac, b.start, b.cut,
                                 stuck_left)
@@ -185,9 +188,13 @@ def renewal(p, plate, b, win, ren, big_h):
         win.n_bead += 1
         if not ok:
             win.n_rej += 1
-    if ok:
-        b = Bead(th, hh, vv, False, b.n_per, b.frac, b.start, b.cut, b.stuck_left)
-    if not b.stuck:
-        b = take_off(p, plate, b)
+    if ok and plate is None:
+        # renew accepted it above the plate by GAP_TOL: flight_start's first case, start 0
+        b = Bead(th, hh, vv, False, b.n_per, b.frac, 0.0, b.cut, b.stuck_left)
+    else:
+        if ok:
+            b = Bead(th, hh, vv, False, b.n_per, b.frac, b.start, b.cut, b.stuck_left)
+        if not b.stuck:
+            b = take_off(p, plate, b)
     ren.t_event -= math.log(1.0 - rng_uniform(ren.rng)) / ren.rate
     return ok, b

@@ -1,0 +1,123 @@
+"""The kernel's fast paths against the plain computations they stand for: each shortcut must
+take the same decision and give the same number, bit for bit (the tables of the workflow are
+compared bit for bit across versions, ``tools/compare_results.py``)."""
+
+import math
+
+import numpy as np
+
+from bouncing_bead._jit import jit
+from bouncing_bead.sim import flight, records, renewal
+from bouncing_bead.sim.rng import rng_init, rng_uniform
+
+
+@jit
+def _renew_reference(big_h, gamma, theta, h, v, rng):
+    """The renewal as written before its fast path: the cosine of every draw computed."""
+    e = big_h if big_h >= 0.0 else big_h + 1.0
+    vmax = math.sqrt(2.0 * max(e, 0.0) / gamma)
+    for _ in range(records.MAX_RENEWAL_TRIES):
+        th = records.TWO_PI * rng_uniform(rng)
+        vv = vmax * (2.0 * rng_uniform(rng) - 1.0)
+        hh = big_h - 0.5 * gamma * vv * vv
+        if hh - math.cos(th) > records.GAP_TOL:
+            return th, hh, vv, True
+    return theta, h, v, False
+
+
+@jit
+def _renewal_mismatches(n, seed):
+    """n renewals at energies and Gammas drawn around the crest (h near 1, where the shortcut's
+    test and the cosine's disagree most often if they can), and below the trough (H_b < 0):
+    (renewals whose outcome differs, accepted renewals whose flight_start is not 0,
+    renewals accepted without the cosine)."""
+    draws = np.zeros(4, dtype=np.uint64)
+    rng_init(seed, draws)
+    a = np.zeros(4, dtype=np.uint64)
+    b = np.zeros(4, dtype=np.uint64)
+    differ = 0
+    not_zero = 0
+    above = 0
+    for i in range(n):
+        big_h = -0.9 + 3.9 * rng_uniform(draws)
+        if i % 7 == 0:  # right at the crest: h = H_b - Gamma v^2 / 2 straddles 1 + GAP_TOL
+            big_h = 1.0 + records.GAP_TOL * (4.0 * rng_uniform(draws) - 1.0)
+        gamma = 0.5 + 3.0 * rng_uniform(draws)
+        for k in range(4):
+            a[k] = draws[k] + np.uint64(i)
+            b[k] = a[k]
+        t1, h1, v1, ok1 = renewal.renew(big_h, gamma, 0.5, 2.0, 0.1, a)
+        t2, h2, v2, ok2 = _renew_reference(big_h, gamma, 0.5, 2.0, 0.1, b)
+        if t1 != t2 or h1 != h2 or v1 != v2 or ok1 != ok2 or a[0] != b[0] or a[3] != b[3]:
+            differ += 1
+        if ok1 and flight.flight_start(gamma, h1, v1, t1) != 0.0:
+            not_zero += 1
+        if ok1 and h1 - 1.0 > records.GAP_TOL:
+            above += 1
+    return differ, not_zero, above
+
+
+def test_renewal_fast_path_takes_the_same_decisions_on_ten_million_renewals():
+    """renew accepts a draw above the crest without its cosine, and the renewal step then
+    starts the contact search at 0 without flight_start: over 10^7 renewals (energies around
+    the crest and below the trough) every outcome, and the random stream after it, equals the
+    plain computation's, and every accepted state is one whose flight_start is 0."""
+    n = 10_000_000
+    differ, not_zero, above = _renewal_mismatches(n, 12345)
+    assert differ == 0
+    assert not_zero == 0
+    assert above > n // 10  # the shortcut was taken often, so the comparison means something
+
+
+def test_above_plate_decides_as_the_cosine_does_at_the_crest():
+    """The renewal's acceptance without the cosine, at the edge where it matters: heights a
+    few ulp around 1 + GAP_TOL and 1, phases where cos is 1 or a few ulp below it."""
+    heights = [1.0 + records.GAP_TOL]
+    for _ in range(40):
+        heights += [np.nextafter(heights[-1], 2.0)]
+    h = [1.0 + records.GAP_TOL]
+    for _ in range(40):
+        h += [np.nextafter(h[-1], 0.0)]
+    heights = np.array(heights + h + [1.0, np.nextafter(1.0, 2.0), np.nextafter(1.0, 0.0)])
+    phases = np.concatenate([[0.0, 5e-324, 1e-9, 1e-8, 1.5e-6, 2e-6, 3e-6],
+                             np.linspace(-4e-6, 4e-6, 81)])
+    for hh in heights:
+        for th in phases:
+            assert renewal.above_plate(hh, th) == (hh - math.cos(th) > records.GAP_TOL), (hh, th)
+
+
+@jit
+def _wrap_reference(theta):
+    r = theta - records.TWO_PI * math.floor(theta / records.TWO_PI)
+    if r >= records.TWO_PI:
+        r -= records.TWO_PI
+    return r
+
+
+@jit
+def _wrap_both(values):
+    got = np.empty_like(values)
+    ref = np.empty_like(values)
+    for i in range(values.shape[0]):
+        got[i] = flight.wrap_phase(values[i])
+        ref[i] = _wrap_reference(values[i])
+    return got, ref
+
+
+def test_wrap_phase_fast_path_is_the_reduction_bit_for_bit():
+    """The phase reduction skips its division inside (0, TWO_PI_INSIDE): the same numbers as
+    the plain reduction on random phases, and at the edges (0, -0, the bound and its
+    neighbours, just below 2 pi, multiples of 2 pi, negative and large phases)."""
+    rng = np.random.default_rng(7)
+    two_pi = records.TWO_PI
+    edge = [0.0, -0.0, 5e-324, records.TWO_PI_INSIDE, np.nextafter(records.TWO_PI_INSIDE, 0.0),
+            np.nextafter(records.TWO_PI_INSIDE, 10.0), np.nextafter(two_pi, 0.0), two_pi,
+            np.nextafter(two_pi, 10.0), -1e-300, -two_pi, 3 * two_pi, 1e7 + 0.5, -7.25]
+    values = np.concatenate([edge, rng.uniform(-20.0, 20.0, 200_000),
+                             rng.uniform(0.0, two_pi, 200_000), rng.uniform(6.27, 6.29, 10_000)])
+    got, ref = _wrap_both(values)
+    assert np.array_equal(got, ref)
+    assert np.array_equal(np.signbit(got), np.signbit(ref))
+    assert ((got >= 0.0) & (got < two_pi)).all()
+    # TWO_PI_INSIDE is below 2 pi by more than any rounding of x / 2 pi
+    assert math.floor(np.nextafter(records.TWO_PI_INSIDE, 0.0) / two_pi) == 0.0
