@@ -41,8 +41,8 @@ def schema(name="config"):
     """The schema ``name`` ('config' or 'experiment') as a dict."""
     import yaml
 
-    with open(schema_dir() / f"{name}.schema.yaml") as fh:
-        return yaml.safe_load(fh)
+    with open(schema_dir() / f"{name}.schema.yaml") as fh:  # libyaml's loader where built
+        return yaml.load(fh, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
 
 
 def _defaults(properties):

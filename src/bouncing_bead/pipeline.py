@@ -7,6 +7,7 @@ Sweeps are described by the config (see config/config.yaml); one simulation job 
 from __future__ import annotations
 
 import math
+import threading
 import time
 
 import numpy as np
@@ -508,6 +509,26 @@ def run_sweep_job_logged(job, output, log_path, threads=1, reuse=None):
     of once per job, and the kernels release the GIL. So it never touches sys.stdout, which
     the other thread shares."""
     _logged(run_sweep_job, log_path, job, output, threads=threads, reuse=reuse)
+
+
+_FIGURE_LOCK = threading.Lock()
+"""pyplot keeps global state (the current figure): the figures that the workflow draws in
+threads of the Snakemake process are drawn one at a time."""
+
+
+def draw_figure_logged(name, inputs, params, outputs, log_path):
+    """``plots.paper.draw`` of the simulation figure ``name``, for the workflow's ``run:``
+    block (a thread of the Snakemake process, as ``run_sweep_job_logged``): no interpreter to
+    start nor matplotlib and the package to import for each figure (~1.5 s each)."""
+
+    def step(log):
+        from .plots.paper import draw
+
+        with _FIGURE_LOCK:
+            draw(name=name, inputs=inputs, params=params, outputs=outputs)
+        log(f"figure {name}: {', '.join(outputs)}")
+
+    _logged(step, log_path)
 
 
 def _logged(step, log_path, *args, **kwargs):

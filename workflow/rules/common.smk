@@ -275,6 +275,6 @@ def experiment_recordings():
     """Recording files: the synthetic ramp's, or the user's from the config."""
     if config["experiment"]["source"] != "synthetic":
         return [r["file"] for r in config["experiment"]["recordings"]]
-    from bouncing_bead.experiment import recording_paths
+    from bouncing_bead.experiment.generate import recording_paths
 
     return recording_paths(config["experiment"], EXP_DIR)

@@ -3,6 +3,7 @@
 
 
 rule figure:
+    # a thread of Snakemake itself, as rule simulate: no interpreter start per figure
     input:
         unpack(figure_inputs),
         sources=FIGURE_SOURCES,
@@ -19,12 +20,16 @@ rule figure:
         "results/benchmarks/figure/{name}.tsv"
     wildcard_constraints:
         name="|".join(plots.names(plots.SIMULATION_INPUTS)),
-    conda:
-        CONDA_ENV
     params:
         figures=config["figures"],
-    script:
-        "../scripts/figure.py"
+    run:
+        pipeline.draw_figure_logged(
+            wildcards.name,
+            dict(input),
+            params.figures,
+            [output.png, output.pdf],
+            log[0],
+        )
 
 
 # A named rule per simulation figure that reproduces one of the paper's.

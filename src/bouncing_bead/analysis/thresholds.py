@@ -18,7 +18,6 @@ import math
 
 import numpy as np
 import pandas as pd
-from scipy import optimize
 
 from .. import paper
 from ..io import write_csv
@@ -48,6 +47,8 @@ def implied_eps(name, gamma):
     lo, hi = 1e-9, 1.0 - 1e-12
     if f(lo) * f(hi) > 0:
         return math.nan
+    from scipy import optimize  # here, not above: the Snakefile imports this module to plan
+
     return float(optimize.brentq(f, lo, hi, xtol=1e-12))
 
 

@@ -30,11 +30,31 @@ The physical units (bead mass, amplitude A = Gamma g / omega^2, m g^2 / omega^2)
 ``bouncing_bead.units``.
 """
 
-from .analyse import run_analysis
-from .generate import gamma_ramp, recording_name, recording_paths, run_ramp
-from .recordings import read_recording, write_manifest
-from .score import run_scoring
-from .variant import run_variant
+import importlib
+
+# Each name is imported from its room at first use, not with the package: the Snakefile needs
+# only ``generate.recording_paths`` to plan a run, and the detector's rooms import scipy's
+# signal, optimize and stats (~1.5 s at every Snakemake start, ``-n`` included).
+_HOME = {
+    "run_analysis": "analyse",
+    "gamma_ramp": "generate",
+    "recording_name": "generate",
+    "recording_paths": "generate",
+    "run_ramp": "generate",
+    "read_recording": "recordings",
+    "write_manifest": "recordings",
+    "run_scoring": "score",
+    "run_variant": "variant",
+}
+
+
+def __getattr__(name):
+    if name in _HOME:
+        value = getattr(importlib.import_module(f".{_HOME[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 __all__ = [
     "gamma_ramp",

@@ -140,7 +140,10 @@ def check_model(plate_harmonics=(), restitution=None, nu=None, g=SIM["g"]):
         raise ValueError("restitution law 'viscoelastic' needs the drive frequency nu (Hz; "
                          "simulation.nu in the config): the law is stated in physical units")
     peak = plate.peak_acceleration_ratio() if rows else 1.0
-    return Model(plate, harm, len(rows), plate_bounds(harm, len(rows)), peak, spec, nu, g)
+    # the sinusoid's bounds without the compiled function (loading it costs ~1 s at every
+    # Snakemake start): its Python body, whose loop over no harmonics returns its start values
+    bounds = plate_bounds(harm, len(rows)) if rows else plate_bounds.py_func(harm, 0)
+    return Model(plate, harm, len(rows), bounds, peak, spec, nu, g)
 
 
 def law_of(model, eps):
