@@ -531,6 +531,19 @@ def draw_figure_logged(name, inputs, params, outputs, log_path):
     _logged(step, log_path)
 
 
+def aggregate_logged(inputs, output, config, directory, log_path):
+    """``aggregate`` for the workflow's ``run:`` block (as ``run_sweep_job_logged``), with the
+    provenance of ``config`` and the checkout ``directory``."""
+    from .io import provenance
+
+    def step(log):
+        runs = [p for p in inputs if str(p).endswith(".parquet")]
+        aggregate(runs, output, provenance(config, directory))
+        log(f"{len(runs)} tables -> {output}")
+
+    _logged(step, log_path)
+
+
 def _logged(step, log_path, *args, **kwargs):
     """Run ``step(*args, log=..., **kwargs)`` with its messages, or the traceback of its
     failure, in the file ``log_path``."""

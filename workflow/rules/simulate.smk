@@ -38,10 +38,8 @@ rule aggregate_sweep:
         "results/logs/aggregate_{sweep}.log",
     benchmark:
         "results/benchmarks/aggregate/{sweep}.tsv"
-    conda:
-        CONDA_ENV
-    script:
-        "../scripts/aggregate.py"
+    run:
+        pipeline.aggregate_logged(input, output[0], config, workflow.basedir, log[0])
 
 
 rule aggregate:
@@ -53,7 +51,5 @@ rule aggregate:
         "results/logs/aggregate.log",
     benchmark:
         "results/benchmarks/aggregate/all.tsv"
-    conda:
-        CONDA_ENV
-    script:
-        "../scripts/aggregate.py"
+    run:
+        pipeline.aggregate_logged(input, output[0], config, workflow.basedir, log[0])
