@@ -6,7 +6,10 @@
 
 Reports, for each benchmark point of issue 2 (nu_c = 0, 10^6 plate periods): collisions per
 second and plate periods per second on one core; the cost per bead-bead renewal at
-nu_c / nu = 30, 300 and 1000 (and how many renewals one plate collision costs); then the
+nu_c / nu = 30, 300 and 1000 (and how many renewals one plate collision costs); the profile of
+where the kernel's time goes (``kernel_parts``): the contact-search evaluations per plate
+collision by Gamma band (chattering is (1.0, 1.3]) and the cost of each part of a renewal at
+nu_c / nu = 300 and 1000 (this code only: the parts are its own functions); then the
 scaling of simulate_many over 1 and 2 threads; then the peak resident memory of a run at 10^5
 and 10^7 periods (each in a fresh process), which must not grow with n_periods since averages
 are streamed.
@@ -32,7 +35,15 @@ import pandas as pd
 
 import bouncing_bead as bb
 
-POINTS = [(2.0, 0.88), (1.5, 0.8), (2.5, 0.95), (1.2, 0.7)]
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import kernel_parts  # noqa: E402
+
+POINTS = [(2.0, 0.88), (1.5, 0.8), (2.5, 0.95), (1.2, 0.7), (1.1, 0.8), (1.25, 0.9)]
+"""(gamma, eps) of the one-core collision figures; the last three chatter."""
+
+STEP_POINTS = [(1.05, 0.7), (1.1, 0.8), (1.2, 0.7), (1.25, 0.9), (1.5, 0.88), (2.0, 0.88),
+               (2.5, 0.95), (3.0, 0.9)]
+"""(gamma, eps) where the contact-search evaluations per collision are counted."""
 
 MEMORY_PROBE = """
 import resource, sys
@@ -142,6 +153,23 @@ def main():
         times, coll, bead = one_core(kwargs, sources)
         print(f"{nu_c:8g} {bead:10d} {coll:11d}{columns(times)} "
               f"{1e9 * times[-1] / (bead + coll):11.0f} {bead / max(coll, 1):19.0f}")
+
+    print("\nprofile: contact-search evaluations per plate collision (nu_c = 0, 10^5 "
+          "collisions replayed through the kernel's search)")
+    print(f"{'band':>11} {'gamma':>6} {'eps':>5} {'collisions':>11} {'evaluations':>12}")
+    for gamma, eps in STEP_POINTS:
+        band = "(1.0, 1.3]" if 1.0 < gamma <= 1.3 else ("(1.3, 2.0]" if gamma <= 2.0
+                                                         else "(2.0, 3.0]")
+        flights, per = kernel_parts.contact_steps(gamma, eps, 10**4 if args.quick else 10**5)
+        print(f"{band:>11} {gamma:6.2f} {eps:5.2f} {flights:11d} {per:12.2f}")
+    print("\nprofile: the parts of a renewal (eps 0.88, gamma 1.5; ns per renewal, best of 3; "
+          "the bookkeeping is the run's measured cost less the parts)")
+    for nu_c in (300.0, 1000.0):
+        big_h, total, parts = kernel_parts.renewal_parts(1.5, 0.88, nu_c,
+                                                         2 * 10**5 if args.quick else 2 * 10**6)
+        print(f"  nu_c/nu = {nu_c:g} (H_b = {big_h:.1f}): {total:.1f} ns per event in the run")
+        for part, ns in parts.items():
+            print(f"    {part:38s} {ns:6.1f}")
 
     n_points = 16
     table = pd.DataFrame({

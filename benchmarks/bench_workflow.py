@@ -111,6 +111,20 @@ def profile(work, runs, sims, wall, cpu, cores):
               f"{wall * cores:.0f} available)")
     print(f"  outside the kernels: {wall * cores - kern:.1f} core-s "
           f"({100 * (1 - kern / (wall * cores)):.1f} %)")
+    # the end of the run: the jobs that finished last (a benchmark file is written as its job
+    # ends), and the longest ones, which set how well two cores can be kept busy
+    jobs = []
+    for tsv in (work / "results/benchmarks").rglob("*.tsv"):
+        sec = float(pd.read_csv(tsv, sep="\t")["s"].iloc[0])
+        jobs.append((tsv.stat().st_mtime, sec,
+                     tsv.relative_to(work / "results/benchmarks").as_posix()))
+    end = max(j[0] for j in jobs)
+    print("profile: the last jobs to finish (seconds before the last one ended, their wall s)")
+    for t, sec, name in sorted(jobs, reverse=True)[:6]:
+        print(f"  {end - t:7.1f} {sec:8.1f}  {name}")
+    print("profile: the longest jobs (wall s)")
+    for _, sec, name in sorted(jobs, key=lambda j: -j[1])[:6]:
+        print(f"  {sec:8.1f}  {name}")
 
 
 def main():

@@ -20,8 +20,13 @@ import bouncing_bead as bb
 from bouncing_bead._jit import jit
 from bouncing_bead.sim import records
 from bouncing_bead.sim.motion import contact, safe_start, safe_start_from
+from bouncing_bead.sim import renewal
 from bouncing_bead.sim.renewal import renew
 from bouncing_bead.sim.rng import rng_init, rng_uniform
+
+SKIPS_START = hasattr(renewal, "above_plate")
+"""Whether this code's renewal starts an accepted flight's search at 0 without flight_start
+(from 0.5.0; an older checkout's parts are those of its own path)."""
 
 RENEWAL_STAGES = ("next event drawn", "phase and velocity drawn (renew)", "flight start",
                   "contact search")
@@ -68,14 +73,16 @@ def contact_steps(gamma, eps, n_collisions=200_000, seed=1):
 
 
 @jit
-def _renewals(p, big_h, n, stage, seed):
+def _renewals(p, big_h, n, stage, seed, skip_start):
     """n renewals at energy big_h doing the parts up to ``stage`` (0: the next event's draw;
-    1: + renew; 2: + the flight's start; 3: + its contact search up to the next event).
-    Returns a checksum so that nothing is optimised away."""
+    1: + renew; 2: + the flight's start, which the kernel skips after an accepted draw where
+    ``skip_start``; 3: + its contact search up to the next event). Returns a checksum so that
+    nothing is optimised away."""
     rng = np.zeros(4, dtype=np.uint64)
     rng_init(seed, rng)
     rate = p.nu_c / records.TWO_PI
     theta, h, v = 0.0, big_h - 1.0, 0.0
+    ok = False
     acc = 0.0
     for _ in range(n):
         horizon = -math.log(1.0 - rng_uniform(rng)) / rate
@@ -83,7 +90,8 @@ def _renewals(p, big_h, n, stage, seed):
         if stage >= 1:
             theta, h, v, ok = renew(big_h, p.gamma, theta, h, v, rng)
             acc += h
-        if stage >= 2:
+        s0 = 0.0
+        if stage >= 2 and not (ok and skip_start):
             s0 = safe_start(p, None, h, v, theta)
             acc += s0
         if stage >= 3:
@@ -102,11 +110,11 @@ def renewal_parts(gamma, eps, nu_c, n=2_000_000):
     p[0]["gamma"], p[0]["nu_c"] = gamma, nu_c
     cum = []
     for stage in range(len(RENEWAL_STAGES)):
-        _renewals(p[0], big_h, 10, stage, 1)
+        _renewals(p[0], big_h, 10, stage, 1, SKIPS_START)
         best = math.inf
         for _ in range(3):
             t0 = time.perf_counter()
-            _renewals(p[0], big_h, n, stage, 1)
+            _renewals(p[0], big_h, n, stage, 1, SKIPS_START)
             best = min(best, time.perf_counter() - t0)
         cum.append(1e9 * best / n)
     parts = dict(zip(RENEWAL_STAGES, np.diff([0.0] + cum), strict=True))
