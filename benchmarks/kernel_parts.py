@@ -18,9 +18,8 @@ import numpy as np
 
 import bouncing_bead as bb
 from bouncing_bead._jit import jit
-from bouncing_bead.sim import records
+from bouncing_bead.sim import records, renewal
 from bouncing_bead.sim.motion import contact, safe_start, safe_start_from
-from bouncing_bead.sim import renewal
 from bouncing_bead.sim.renewal import renew
 from bouncing_bead.sim.rng import rng_init, rng_uniform
 
