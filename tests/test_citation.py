@@ -71,13 +71,46 @@ def test_cff_cites_the_paper():
     assert names == AUTHORS
 
 
+#: How the README states the version it documents: "This is bouncing-bead 0.4.1" (or "This is
+#: 0.4.1").
+STATED_VERSION = re.compile(r"\bThis is (?:bouncing-bead )?(?:version )?v?(\d+\.\d+\.\d+)\b")
+RELEASE = re.compile(r"^## \[(\d+\.\d+\.\d+)\](?: - (\d{4}-\d{2}-\d{2}))?", re.M)
+
+
+def stated_versions(text):
+    """Every version a page states as its own ("This is ... X.Y.Z")."""
+    return STATED_VERSION.findall(" ".join(text.split()))
+
+
+def newest_release(changelog):
+    """(version, date) of the changelog's top ``## [X.Y.Z]`` entry."""
+    releases = RELEASE.findall(changelog)
+    assert releases, "CHANGELOG.md has no ## [X.Y.Z] entry"
+    return releases[0]
+
+
 def test_the_version_is_the_same_everywhere():
-    """pyproject.toml, CITATION.cff and the changelog's newest release name one version."""
+    """pyproject.toml, CITATION.cff, the changelog's newest release and the README name one
+    version."""
     version = pyproject()["version"]
+    assert str(load_cff()["version"]) == version
     changelog = (ROOT / "CHANGELOG.md").read_text(encoding="utf-8")
-    releases = re.findall(r"^## \[(\d+\.\d+\.\d+)\] - (\d{4}-\d{2}-\d{2})", changelog, re.M)
-    assert releases and releases[0][0] == version
-    assert str(load_cff()["date-released"]) == releases[0][1]
+    assert newest_release(changelog)[0] == version, "the top ## [X.Y.Z] of CHANGELOG.md"
+    assert str(load_cff()["date-released"]) == newest_release(changelog)[1]
+    stated = stated_versions((ROOT / "README.md").read_text(encoding="utf-8"))
+    assert stated, 'README.md states its version ("This is bouncing-bead X.Y.Z")'
+    assert set(stated) == {version}, f"README.md states {stated}, pyproject.toml {version}"
+    for page in sorted((ROOT / "docs").glob("*.md")):
+        assert set(stated_versions(page.read_text(encoding="utf-8"))) <= {version}, page
+
+
+def test_the_version_checks_can_fail():
+    """The helpers read what a stale README or changelog says, not what the test hopes."""
+    assert stated_versions("the readme.\nThis is bouncing-bead\n0.2.0 (the version") == ["0.2.0"]
+    assert stated_versions("This is 0.4.1. Before (0.2.0) it was not.") == ["0.4.1"]
+    assert stated_versions("no version here") == []
+    log = "# Changelog\n\n## [Unreleased]\n\n## [0.5.0] - 2027-01-02\n\n## [0.4.1] - 2026-12-17\n"
+    assert newest_release(log) == ("0.5.0", "2027-01-02")
 
 
 def test_license_is_mit():
