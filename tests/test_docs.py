@@ -24,6 +24,9 @@ REFERENCE_DEF = re.compile(r"^ {0,3}\[[^\]\n]+\]:[ \t]*<?(\S+?)>?(?:[ \t]+.*)?$"
 HTML_ATTR = re.compile(r"<(?:a|img)\b[^>]*?\b(?:href|src)\s*=\s*[\"']([^\"']+)[\"']", re.I)
 HTML_ANCHOR = re.compile(r"<a\b[^>]*?\b(?:name|id)\s*=\s*[\"']([^\"']+)[\"']", re.I)
 CODE_SPAN = re.compile(r"(`+)(.+?)\1")
+HTML_TAG = re.compile(r"(?<!\\)</?([A-Za-z][A-Za-z0-9-]*)(?:\s[^<>]*)?/?>")
+#: The HTML a git host renders; any other tag (say <E> for a mean energy) is dropped from the page.
+KEPT_TAGS = {"a", "img", "br", "sub", "sup", "details", "summary", "p", "div", "span"}
 EXTERNAL = re.compile(r"^[a-z][a-z0-9+.-]*:", re.I)  # http:, https:, mailto:, ...
 
 
@@ -117,6 +120,33 @@ def broken_links(path, root, pending=frozenset()):
     return problems
 
 
+def dropped_tags(path):
+    """Raw HTML tags outside code that a git host would drop with their text, as messages."""
+    return [f"{path.name}:{number}: {match.group(0)} is read as an HTML tag (escape its <)"
+            for number, line, _ in prose_lines(path.read_text(encoding="utf-8"))
+            for match in HTML_TAG.finditer(line) if match.group(1).lower() not in KEPT_TAGS]
+
+
+PIPE = re.compile(r"(?<!\\)\|")
+
+
+def ragged_tables(path):
+    """Table rows whose number of cells is not their header's (a | in a cell left unescaped,
+    which splits it), as messages."""
+    problems, header = [], None
+    for number, line, raw in prose_lines(path.read_text(encoding="utf-8")):
+        if line and raw.lstrip().startswith("|"):
+            cells = len(PIPE.findall(raw.strip()))
+            if header is None:
+                header = cells
+            elif cells != header:
+                problems.append(f"{path.name}:{number}: {cells - 1} cells, the header "
+                                f"{header - 1} (escape a | inside a cell as \\|)")
+        else:
+            header = None
+    return problems
+
+
 def documents(root=ROOT):
     pages = [root / "README.md", *sorted((root / "docs").glob("*.md"))]
     pages += [p for p in (root / "examples/README.md", root / "config/README.md") if p.exists()]
@@ -126,6 +156,16 @@ def documents(root=ROOT):
 @pytest.mark.parametrize("page", documents(), ids=lambda p: p.relative_to(ROOT).as_posix())
 def test_every_relative_link_resolves(page):
     assert broken_links(page, ROOT, PENDING) == []
+
+
+@pytest.mark.parametrize("page", documents(), ids=lambda p: p.relative_to(ROOT).as_posix())
+def test_no_text_is_lost_as_an_html_tag(page):
+    assert dropped_tags(page) == []
+
+
+@pytest.mark.parametrize("page", documents(), ids=lambda p: p.relative_to(ROOT).as_posix())
+def test_every_table_row_has_its_headers_cells(page):
+    assert ragged_tables(page) == []
 
 
 def test_the_readme_and_the_index_link_every_docs_page():
@@ -188,3 +228,18 @@ def test_the_checker_finds_broken_links(tmp_path):
     assert "points outside the repository" in problems[5]
     assert problems[0].startswith("README.md:7: ")  # the line where the link's target is
     assert "not-a-heading" not in anchors(page)
+
+
+def test_the_checker_finds_text_a_git_host_drops(tmp_path):
+    page = tmp_path / "page.md"
+    page.write_text("The mean <E> of Eq. (5), <H_b>, \\<E>, `<E>` and <img src=\"x.png\">.\n"
+                    "</E> <br/>\n")
+    assert [m.split(": ", 1)[1] for m in dropped_tags(page)] == [
+        "<E> is read as an HTML tag (escape its <)", "</E> is read as an HTML tag (escape its <)"]
+
+
+def test_the_checker_finds_a_split_cell(tmp_path):
+    page = tmp_path / "page.md"
+    page.write_text("| a | b |\n|---|---|\n| 1 | \\|x\\| |\n| 2 | |x| |\n\n| one |\n|---|\n")
+    assert ragged_tables(page) == [
+        "page.md:4: 4 cells, the header 2 (escape a | inside a cell as \\|)"]
