@@ -7,7 +7,7 @@
 # `--default-resources slurm_partition=x` on the command line replaces the
 # entire `default-resources` block below (runtime/mem_mb are then lost), so
 # repeat all of them, or rather edit this file / copy it to your own profile.
-# See the README, section "Running on a SLURM cluster".
+# See docs/slurm.md, "Running on a SLURM cluster".
 
 # Use the SLURM executor: every Snakemake job (or job group) becomes one sbatch job.
 executor: slurm

@@ -103,7 +103,7 @@ def test_discretisation_is_second_order():
 def test_limit_matches_the_event_driven_simulation_at_large_nu_c():
     # nu_c = 1000 bead-bead collisions per period: the chain's <H_b> and its plate collision
     # rate against the exact simulator (8 independent runs; the finite-nu_c shift of the
-    # rate, which falls as 1 / nu_c, is +2 to +3 % at this nu_c: README)
+    # rate, which falls as 1 / nu_c, is +2 to +3 % at this nu_c: docs/results.md)
     eps, gamma, nu_c = 0.7, 1.0, 1000.0
     r = rl.mean_height(eps, gamma)
     runs = [bb.simulate(gamma, eps, nu_c=nu_c, n_periods=3000, n_transient=200, seed=s,

@@ -2,7 +2,7 @@
 temporary copy of the project on a reduced CI config: a run killed with SIGKILL in the middle of
 the simulations and rerun, an unwritable results/tables, a missing or corrupt recording, a point
 that cannot finish within its event budget, experiment-schema violations, and the provenance of
-every table (the README's Troubleshooting section quotes the messages a user sees)."""
+every table (docs/troubleshooting.md quotes the messages a user sees)."""
 
 import base64
 import hashlib
