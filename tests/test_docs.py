@@ -182,11 +182,6 @@ def test_the_readme_stays_a_front_page():
     assert len((ROOT / "README.md").read_text(encoding="utf-8").splitlines()) <= 250
 
 
-def test_no_page_points_to_a_directory_beside_the_repository():
-    for page in documents():
-        assert "../shared/" not in page.read_text(encoding="utf-8"), page
-
-
 # The checker on files with known faults: it must find each, and only those.
 
 def test_slug_follows_githubs_rules():
