@@ -4,7 +4,8 @@ collisions simulated and the precision reached.
     uv run python benchmarks/bench_workflow.py                       # full config, ~5-10 min
     uv run python benchmarks/bench_workflow.py --configfile config/ci.yaml
 
-Runs `snakemake -j CORES` from an empty results/ in a temporary copy of the project, then
+Runs `snakemake -j CORES` from an empty results/ in a temporary copy of the project (its own
+package, compiled anew as in a fresh clone), then
 reads the seconds each simulation job spent inside the kernels (recorded in the metadata of
 its parquet file as kernel_seconds) and the per-job wall times of the `benchmark:` files, and
 prints: total wall time, kernel core-seconds, and the share of the available core-seconds
@@ -136,8 +137,14 @@ def main():
     work = Path(tempfile.mkdtemp(prefix="bench_workflow_"))
     for name in ("Snakefile", "workflow", "config", "profiles", "src"):
         src = ROOT / name
-        (shutil.copytree if src.is_dir() else shutil.copy2)(src, work / name)
-    env = {**os.environ, "SLURM_CONF": "/dev/null"}  # skip the SLURM plugin's scontrol probe
+        if src.is_dir():  # without compiled caches: the kernels compile as in a fresh clone
+            shutil.copytree(src, work / name, ignore=shutil.ignore_patterns("__pycache__"))
+        else:
+            shutil.copy2(src, work / name)
+    # the copy's package, not the one the environment was installed from; and no SLURM probe
+    # (the SLURM plugin asks scontrol at import, which waits ~9 s where SLURM is installed but
+    # not running, as on the CI machine between its runs)
+    env = {**os.environ, "SLURM_CONF": "/dev/null", "PYTHONPATH": str(work / "src")}
     cpu0 = _children_cpu()
     t0 = time.perf_counter()
     subprocess.run([sys.executable, "-m", "snakemake", "-j", str(args.cores), "-q",
