@@ -37,6 +37,7 @@ include: "workflow/rules/figures.smk"
 include: "workflow/rules/experiment.smk"
 include: "workflow/rules/claims.smk"
 include: "workflow/rules/model_variants.smk"
+include: "workflow/rules/attractors.smk"
 include: "workflow/rules/report.smk"
 
 
@@ -53,6 +54,7 @@ localrules:
     cycles,
     orbit_thresholds,
     model_variants,
+    attractors,
     constants,
     figure,
     comparison,

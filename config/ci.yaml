@@ -81,6 +81,13 @@ model_variants:
   combined: true
   gamma_max: 4.0
 
+bifurcation:                # the bifurcation diagram (rule bifurcation): a small grid
+  eps: [0.88, 0.95]
+  gamma: {start: 0.5, stop: 3.0, step: 0.25}
+  n_seeds: 2
+  n_transient: 500
+  n_impacts: 32
+
 figures:
   fig4_eps: 0.80
   fig5_eps: [0.80, 0.90]

@@ -131,6 +131,16 @@ model_variants:
   combined: true
   gamma_max: 4.0
 
+# The bifurcation diagram (rule bifurcation, docs/attractors.md): runs of its own at nu_c = 0,
+# each settled for n_transient periods, then its next n_impacts impacts recorded
+# (results/tables/bifurcation.parquet); impact phase mod 2 pi against Gamma.
+bifurcation:
+  eps: [0.88, 0.95]         # one panel each
+  gamma: {start: 0.5, stop: 3.0, step: 0.01}    # inclusive grid
+  n_seeds: 6                # initial conditions per point (seeds from the point, as the sweeps')
+  n_transient: 2000         # plate periods discarded before recording
+  n_impacts: 100            # impacts recorded per run
+
 # Figures (they read only the tables).
 figures:
   fig4_eps: 0.88                       # eps of Fig. 4

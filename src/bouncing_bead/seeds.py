@@ -30,6 +30,8 @@ RAMP_WAIT_STREAM = 2
 """The kernel's stream (regularised release) while a ramp setting runs unrecorded."""
 RAMP_RECORD_STREAM = 3
 """The kernel's stream while a ramp setting is recorded."""
+BIFURCATION_STREAM = 4
+"""The kernel's stream while a bifurcation run's last impacts are recorded (``bifurcation``)."""
 
 
 def substream_seed(seed, stream):

@@ -178,12 +178,16 @@ FIT_TABLES = [
     for key, path in inputs.items()
     if key != "runs"
 ] + ["results/tables/sensitivity.csv"]
+# The bifurcation diagram's runs (attractors.smk); the atlas reads simulations.parquet.
+BIFURCATION_TABLE = "results/tables/bifurcation.parquet"
 # The input set of each registered figure (bouncing_bead.plots.INPUTS) as files.
 FIGURE_INPUTS = {
     "free": FREE_FIGURE_INPUTS,
     "collisions": COLLISION_FIGURE_INPUTS,
     "cycles": CYCLE_TABLES,
     "claims": CLAIM_FIGURE_INPUTS,
+    "atlas": dict(simulations="results/tables/simulations.parquet"),
+    "bifurcation": dict(bifurcation=BIFURCATION_TABLE),
 }
 
 
@@ -208,6 +212,7 @@ ALL_TABLES = (
     + [CLAIM_FIGURE_INPUTS["limit"]]
     + list(CLAIM_TABLES.values())
     + [THRESHOLD_TABLE, MODEL_VARIANT_TABLE, MODEL_RAMP_TABLE]
+    + [BIFURCATION_TABLE]
     + EXPERIMENT_TABLES
     + list(VARIANT_TABLES.values())
 )

@@ -317,6 +317,46 @@ properties:
         exclusiveMinimum: 0
         default: 4.0
         description: the orbits are followed up to this Gamma (a bound above it reads inf)
+  bifurcation:
+    type: object
+    additionalProperties: false
+    description: >
+      the bifurcation diagram (rule bifurcation, workflow/rules/attractors.smk): runs of their
+      own at nu_c = 0, each settled for n_transient plate periods and then recorded for its
+      next n_impacts impacts (results/tables/bifurcation.parquet); their impact phases mod
+      2 pi against Gamma, with the period-1 and period-2 orbits of sim/orbits.py overlaid
+    default:
+      eps: [0.88, 0.95]
+      gamma: {start: 0.5, stop: 3.0, step: 0.01}
+      n_seeds: 6
+      n_transient: 2000
+      n_impacts: 100
+    properties:
+      eps:
+        $ref: "#/definitions/eps_list"
+        default: [0.88, 0.95]
+        description: restitution coefficients, one panel of the diagram each
+      gamma:
+        $ref: "#/definitions/gamma_grid"
+        default: {start: 0.5, stop: 3.0, step: 0.01}
+        description: the Gamma grid of the diagram (inclusive)
+      n_seeds:
+        type: integer
+        minimum: 1
+        default: 6
+        description: >
+          initial conditions per (eps, Gamma), seeds derived from the point (seeds.point_seed)
+          as in the sweeps; several show coexisting attractors
+      n_transient:
+        type: integer
+        minimum: 0
+        default: 2000
+        description: plate periods run and discarded before the impacts are recorded
+      n_impacts:
+        type: integer
+        minimum: 1
+        default: 100
+        description: impacts recorded per run after the transient (releases are not impacts)
   figures:
     type: object
     additionalProperties: false

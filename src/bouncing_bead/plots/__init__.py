@@ -25,8 +25,12 @@ INPUTS = {
     "cycles": ("convergence", "deterministic"),
     # the tests of the paper's nu_c > 0 statements (claims rule) and the nu_c -> oo limit
     "claims": ("b_nu_c", "comparison", "plateau", "limit", "constants_limit"),
+    # the runs of every sweep (the atlas reads the free sweep's attractor labels)
+    "atlas": ("simulations",),
+    # the bifurcation runs' last impacts (rule bifurcation)
+    "bifurcation": ("bifurcation",),
 }
-SIMULATION_INPUTS = ("free", "collisions", "cycles", "claims")
+SIMULATION_INPUTS = ("free", "collisions", "cycles", "claims", "atlas", "bifurcation")
 
 
 @dataclass(frozen=True)
@@ -56,6 +60,8 @@ FIGURES = {f.name: f for f in (
     Figure("deterministic", "cycles", "deterministic", "cycles"),
     Figure("b_nu_c", "claims", "b_nu_c", "claims"),
     Figure("renewal_limit", "claims", "renewal_limit", "claims"),
+    Figure("atlas", "attractors", "atlas", "atlas"),
+    Figure("bifurcation", "attractors", "bifurcation", "bifurcation"),
     Figure("fig2", "experiment", "fig2", "experiment", paper="Fig. 2"),
     Figure("fig3", "experiment", "fig3", "experiment", paper="Fig. 3"),
     Figure("experiment_detection", "experiment", "detection_figure", "experiment"),
