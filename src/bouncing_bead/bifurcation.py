@@ -3,9 +3,10 @@
 Each point (eps, Gamma, replicate) of the ``bifurcation`` config block is one run of its own:
 ``simulate_columns`` runs ``n_transient`` plate periods from the point's initial state (seed
 ``point_seed(eps, Gamma, 0, replicate)``, as every sweep derives its seeds, so the transient is
-the start of the free sweep's run at a common point), then ``trajectory`` goes on from the run's
-final state (after LABEL_PERIODS more periods, over which its attractor is labelled) and records the next ``n_impacts`` impacts (collisions and the collisions that end
-in a stick; releases are not impacts). The recording draws its release noise from its own
+the start of the free sweep's run at a common point), then LABEL_PERIODS more, over which the
+run's attractor is labelled; ``trajectory`` goes on from the run's final state and records the
+next ``n_impacts`` impacts (collisions, and the collisions that end in a stick; releases are
+not impacts). The recording draws its release noise from its own
 stream of the run's seed (``seeds.BIFURCATION_STREAM``). A run that ends stuck for good (Gamma
 <= 1 on the sinusoid) has no impact to record: it is one row with a NaN phase, so that every
 run of the grid is in the table.

@@ -32,7 +32,8 @@ def spectral_radius(k, eps, gamma):
     """Largest |eigenvalue| of the linearised map about the stable-branch orbit: determinant
     eps^2, trace 1 + eps^2 - (1 + eps)^2 Gamma cos(theta*) (the doc of sim/orbits.py)."""
     c = math.sqrt(1 - (own_gamma_k(k, eps) / gamma) ** 2)
-    jac = np.array([[1.0, gamma * (1 + eps)], [-(1 + eps) * c, eps**2 - gamma * c * (1 + eps) ** 2]])
+    jac = np.array([[1.0, gamma * (1 + eps)],
+                    [-(1 + eps) * c, eps**2 - gamma * c * (1 + eps) ** 2]])
     return max(abs(np.linalg.eigvals(jac)))
 
 

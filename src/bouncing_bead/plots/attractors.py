@@ -7,13 +7,12 @@ from __future__ import annotations
 
 import math
 
+import matplotlib.colors as mcolors  # colours only: the backend is picked by _common
 import numpy as np
 
 from ..analysis.attractors import CATEGORIES, attractor_shares, orbit_bounds, orbit_phases
 from ..analysis.attractors import share_grid as _share_grid
 from ._common import plt
-
-import matplotlib.colors as mcolors  # noqa: E402 - after _common, which picks the backend
 
 COLORS = {"stuck": "#7f7f7f", "periodic k=1": "#1f77b4", "periodic k=2": "#2ca02c",
           "periodic k>=3": "#17becf", "sticking_cycle": "#ff7f0e", "chaotic": "#d62728",
