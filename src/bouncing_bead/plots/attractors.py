@@ -141,8 +141,16 @@ def bifurcation(bifurcation, params=None, eps=None, **_):
         n_rep = int(d["replicate"].nunique()) if len(d) else 0
         ax.set_title(rf"$\epsilon$ = {e:g}: last {n_imp} impacts of {n_rep} runs per $\Gamma$",
                      fontsize=9)
-        ax.legend(fontsize=6.5, loc="lower right", markerscale=1.5)
+    handles, labels = {}, []
+    for ax in axes[0]:
+        for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
+            if lab not in handles:
+                handles[lab] = h
+                labels.append(lab)
+    fig.legend([handles[lab] for lab in labels], labels, loc="lower center", ncol=5,
+               fontsize=7, frameon=False, markerscale=1.5)
     fig.suptitle(r"Bifurcation diagram ($\nu_c = 0$); plate at $\cos\theta$, period-$k$ "
-                 "orbits from sim/orbits.py", fontsize=10)
-    fig.tight_layout()
+                 "orbits from sim/orbits.py (dotted: the branch that is always unstable)",
+                 fontsize=10)
+    fig.tight_layout(rect=(0, 0.12, 1, 1))
     return fig
