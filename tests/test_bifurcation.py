@@ -102,3 +102,34 @@ def test_the_config_files_keep_the_schemas_defaults_as_their_one_home():
 def test_bad_values_name_their_key(ci_config, block, match):
     with pytest.raises(ValueError, match=match):
         bifurcation.job_params(small_config(ci_config, **block))
+
+
+@pytest.mark.parametrize("edit, key, allowed", [
+    (lambda b: b.update(n_impacts=0), "bifurcation.n_impacts", "impacts recorded per run"),
+    (lambda b: b.update(n_seed=3), "bifurcation", "n_seeds"),
+    (lambda b: b.update(eps=[1.5]), "bifurcation.eps", "1.5"),
+])
+def test_the_schema_names_the_key_of_a_bad_value(tmp_path, edit, key, allowed):
+    from bouncing_bead import pipeline
+
+    cfg = yaml.safe_load((ROOT / "config/ci.yaml").read_text())
+    edit(cfg["bifurcation"])
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    with pytest.raises(ValueError) as err:
+        pipeline.check_config_file(path, ROOT / "workflow/schemas")
+    msg = str(err.value)
+    assert f"key {key}" in msg and allowed in msg, msg
+
+
+def test_a_config_without_the_block_takes_the_schemas_defaults(tmp_path):
+    from bouncing_bead import pipeline
+
+    cfg = yaml.safe_load((ROOT / "config/ci.yaml").read_text())
+    del cfg["bifurcation"]
+    path = tmp_path / "nob.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    checked = pipeline.check_config_file(path, ROOT / "workflow/schemas")
+    assert checked["bifurcation"] == bifurcation.schema_defaults()
+    job = bifurcation.job_params(checked)
+    assert len(job["gamma"]) == 251 and job["n_impacts"] == 100
