@@ -2,23 +2,41 @@
 #   uv run snakemake -j2                      full reproduction (config/config.yaml)
 #   uv run snakemake -j2 fig1                 one figure and only what it needs
 #   uv run snakemake --report results/report.html
+import os
+
 from snakemake.utils import min_version
 
 min_version("9.0")
 
 
+# The directory of this Snakefile (the project root). Every file the workflow reads (package
+# sources, schemas, config/config.yaml, captions, scripts) is found from here, so that the
+# workflow also runs as a `module` of another Snakefile (see config/README.md); its outputs stay
+# relative to the directory Snakemake runs in (results/...). workflow.basedir is that of the
+# *main* Snakefile, which in a module is the user's: the Snakefile being parsed is this one.
+BEAD_DIR = os.path.abspath(str(workflow.current_basedir))
+# Used as a module with a `config:` key, that config is the whole config: Snakemake skips the
+# configfile directive then, and so does the check below.
+BEAD_MODULE_CONFIG = getattr(
+    getattr(workflow, "modifier", None), "skip_configfile", False
+)
+
+
 # The full config, unless the user gives their own with --configfile: theirs is then the whole
 # config (it is not merged onto this one), and the keys it leaves out take the schema's
 # defaults (validated in workflow/rules/common.smk).
-if not workflow.overwrite_configfiles:
+if not workflow.overwrite_configfiles and not BEAD_MODULE_CONFIG:
     import bouncing_bead.pipeline
 
+    _shipped_config = bouncing_bead.pipeline.shown_path(
+        os.path.join(BEAD_DIR, "config", "config.yaml"), os.getcwd()
+    )
     try:  # a YAML syntax error named with its file and line
-        bouncing_bead.pipeline.load_config_file("config/config.yaml")
+        bouncing_bead.pipeline.load_config_file(_shipped_config)
     except ValueError as err:
         raise WorkflowError(str(err)) from None
 
-    configfile: "config/config.yaml"
+    configfile: _shipped_config
 
 
 include: "workflow/rules/common.smk"

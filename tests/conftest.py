@@ -29,3 +29,13 @@ def project_copy(tmp_path):
     """A copy of the project (Snakefile, workflow, config, profiles, src) in a temporary
     directory, to run Snakemake in without touching the checkout."""
     return support.copy_project(tmp_path / "project")
+
+
+@pytest.fixture(scope="session")
+def ci_run(tmp_path_factory):
+    """A copy of the project in which the workflow has run on config/ci.yaml (once per test
+    session: the end-to-end tests, the module test and the report's browser test read it; none
+    may change its results)."""
+    work = support.copy_project(tmp_path_factory.mktemp("ci_run"))
+    support.snakemake(work, "-j2", "--configfile", "config/ci.yaml")
+    return work

@@ -53,6 +53,45 @@ def snakemake(cwd, *args, check=True, timeout=600, env=None):
 
 
 
+def wait_until(condition, timeout, what, proc=None, poll=0.01):
+    """Wait until ``condition()`` is true, at most ``timeout`` seconds; fail naming ``what`` was
+    awaited (and, if ``proc`` is given, as soon as that process has ended without it). Returns
+    the condition's value. No fixed sleep: it returns as soon as the condition holds."""
+    import time
+
+    deadline = time.monotonic() + timeout
+    while True:
+        value = condition()
+        if value:
+            return value
+        if proc is not None and proc.poll() is not None:
+            raise AssertionError(f"the process ended (exit status {proc.returncode}) before "
+                                 f"{what}")
+        if time.monotonic() > deadline:
+            raise AssertionError(f"timed out after {timeout} s waiting for {what}")
+        time.sleep(poll)
+
+
+def read_line(stream, timeout, what):
+    """The next line of the pipe ``stream`` (a process's stdout), at most ``timeout`` seconds:
+    fails naming ``what`` was awaited if none comes, or if the pipe closes first."""
+    import selectors
+    import time
+
+    deadline = time.monotonic() + timeout
+    with selectors.DefaultSelector() as sel:
+        sel.register(stream, selectors.EVENT_READ)
+        while True:
+            left = deadline - time.monotonic()
+            if left <= 0:
+                raise AssertionError(f"timed out after {timeout} s waiting for {what}")
+            if sel.select(left):
+                line = stream.readline()
+                if not line:
+                    raise AssertionError(f"the pipe closed before {what}")
+                return line
+
+
 def gap(gamma, h, v, theta, s):
     return h + v * s - 0.5 * s * s / gamma - np.cos(theta + s)
 

@@ -241,34 +241,41 @@ def test_ctrl_c_stops_a_run_that_would_take_years():
     """simulate(n_periods=1e12) in a fresh process: one SIGINT stops it within a few seconds
     (the kernel looks at the stop flag every ~10 ms of work) with SimulationInterrupted. The
     child says when its kernels are compiled (a signal during a compilation waits for it to
-    end), and the parent waits for that line, with a bound, instead of a fixed time."""
+    end), then, from a thread of its own, when the long run's kernel thread has started (the
+    runner's worker: the main thread then waits on it, where Ctrl-C arrives); the parent waits
+    for each line, with a bound, instead of a fixed time."""
     import signal
-    import threading
     import time
+
+    from tests.support import read_line
 
     # The child starts with SIGINT handled and unblocked whatever it inherits from this
     # process (in the full suite it inherited a disposition that kept SIGINT from it).
-    code = ("import signal; signal.signal(signal.SIGINT, signal.default_int_handler); "
-            "signal.pthread_sigmask(signal.SIG_UNBLOCK, [signal.SIGINT]); "
-            "import bouncing_bead as bb; bb.simulate(2.0, 0.95, n_periods=10); "
-            "print('ready', flush=True); "
-            "bb.simulate(2.0, 0.95, n_periods=10**12, max_events_per_period=100)")
+    code = ("import signal, threading, time\n"
+            "signal.signal(signal.SIGINT, signal.default_int_handler)\n"
+            "signal.pthread_sigmask(signal.SIG_UNBLOCK, [signal.SIGINT])\n"
+            "import bouncing_bead as bb\n"
+            "bb.simulate(2.0, 0.95, n_periods=10)\n"
+            "print('ready', flush=True)\n"
+            "def announce(base=threading.active_count() + 1, deadline=time.monotonic() + 60):\n"
+            "    while threading.active_count() <= base and time.monotonic() < deadline:\n"
+            "        time.sleep(0.001)\n"
+            "    print('running' if threading.active_count() > base else 'no kernel thread',\n"
+            "          flush=True)\n"
+            "threading.Thread(target=announce, daemon=True).start()\n"
+            "bb.simulate(2.0, 0.95, n_periods=10**12, max_events_per_period=100)\n")
     proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
-    watchdog = threading.Timer(300, proc.kill)  # the bound on the wait for "ready"
-    watchdog.start()
     try:
-        assert proc.stdout.readline().strip() == "ready"
-        watchdog.cancel()
-        time.sleep(0.2)  # into the long run (it cannot end by itself: 10^12 periods)
-        assert proc.poll() is None
+        assert read_line(proc.stdout, 300, "the child's 'ready'").strip() == "ready"
+        assert read_line(proc.stdout, 60, "the long run's start").strip() == "running"
+        assert proc.poll() is None  # it cannot end by itself: 10^12 periods
         t0 = time.monotonic()
         proc.send_signal(signal.SIGINT)
         _, err = proc.communicate(timeout=60)
         assert time.monotonic() - t0 < 5.0
         assert proc.returncode != 0 and "SimulationInterrupted" in err
     finally:  # a failed assertion must not leave a run of 10^12 periods behind
-        watchdog.cancel()
         if proc.poll() is None:
             proc.kill()
             proc.wait(timeout=30)
@@ -284,19 +291,45 @@ def test_progress_bar_counts_the_finished_runs(capsys):
 
 
 @pytest.mark.slow
-def test_a_stopped_batch_keeps_the_runs_that_finished():
+def test_a_stopped_batch_keeps_the_runs_that_finished(monkeypatch):
     """request_stop from another thread while simulate_many runs one long run after short
     ones, serially: the short runs' rows come back in the exception, equal to running them
     alone."""
     import threading
 
+    from bouncing_bead.sim import simulate as simulate_module
+    from tests.support import wait_until
+
     table = pd.DataFrame({"gamma": [1.5, 2.0, 2.0], "eps": [0.9, 0.9, 0.95],
                           "n_periods": [500, 500, 10**11], "seed": [1, 2, 3]})
-    timer = threading.Timer(2.0, bb.request_stop)
-    timer.start()
+    # The batch's progress counter (the kernel marks each finished run in ``done``), seen
+    # through the runner call: the stop is asked once both short runs have finished, so while
+    # the long one runs, not after a fixed time.
+    counters = []
+    call_kernel = simulate_module._call_kernel
+
+    def watched(work, n_runs=1, done=None, progress=None):
+        counters.append(done)
+        return call_kernel(work, n_runs, done, progress)
+
+    failure = []
+
+    def stop_after_the_short_runs():
+        try:
+            wait_until(lambda: counters and counters[-1] is not None
+                       and int(counters[-1].sum()) >= 2, 120, "the two short runs to finish")
+        except AssertionError as err:
+            failure.append(err)
+        bb.request_stop()  # also on failure: the long run must not go on for 10^11 periods
+
+    monkeypatch.setattr(simulate_module, "_call_kernel", watched)
+    stopper = threading.Thread(target=stop_after_the_short_runs)
+    stopper.start()
     with pytest.raises(bb.SimulationInterrupted) as info:
         bb.simulate_many(table, threads=1, progress=False, max_events_per_period=100)
-    timer.join()
+    stopper.join()
+    assert not failure, failure[0]
+    assert int(counters[-1].sum()) == 2  # the long run had not finished
     kept = info.value.partial
     assert list(kept["seed"]) == [1, 2]
     alone = bb.simulate_many(table.iloc[:2], threads=1)

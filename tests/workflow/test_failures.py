@@ -24,7 +24,7 @@ import yaml
 import bouncing_bead as bb
 from bouncing_bead import io, pipeline
 from bouncing_bead.analysis import thresholds
-from tests.support import CI_CONFIG, LOCAL_ENV, ROOT, copy_project
+from tests.support import CI_CONFIG, LOCAL_ENV, ROOT, copy_project, wait_until
 
 SMALL = "config/small.yaml"
 PROVENANCE_FIELDS = ("bouncing_bead_version", "git_commit", "config_hash", "snakemake_version")
@@ -120,12 +120,8 @@ def test_sigkill_during_simulations_then_rerun_gives_the_uninterrupted_tables(
     proc = subprocess.Popen(smk_cmd("-j2", target), cwd=work, env=env, start_new_session=True,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
-        deadline = time.monotonic() + 120
-        while time.monotonic() < deadline and proc.poll() is None:
-            if any(recorded_complete(work, s) for s in sims):
-                break
-            time.sleep(0.02)
-        assert proc.poll() is None, "the run ended before it could be killed"
+        wait_until(lambda: any(recorded_complete(work, s) for s in sims), 120,
+                   "a simulation job recorded as finished", proc=proc, poll=0.005)
         os.killpg(proc.pid, signal.SIGKILL)
     finally:
         if proc.poll() is None:
@@ -425,11 +421,18 @@ def test_ctrl_c_stops_the_simulations_at_once_and_keeps_the_finished_jobs(tmp_pa
     proc = subprocess.Popen(smk_cmd("-j1", target), cwd=work, env=env, text=True,
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
     sims = work / "results/sims/free"
-    deadline = time.monotonic() + 240
-    while not (sims.exists() and list(sims.glob("*.parquet"))):
-        assert proc.poll() is None and time.monotonic() < deadline, "no job finished"
-        time.sleep(0.2)
-    time.sleep(2.0)  # the second job is running now
+    logs = work / "results/logs/simulate/free"
+    try:
+        # the first job has finished, and the second has started: its log file is open
+        wait_until(lambda: sims.exists() and list(sims.glob("*.parquet")), 240,
+                   "the first simulation job to finish", proc=proc, poll=0.05)
+        wait_until(lambda: len(list(logs.glob("*.log"))) >= 2, 60,
+                   "the second simulation job to start (its log file)", proc=proc)
+    except AssertionError:
+        proc.kill()
+        proc.communicate(timeout=60)
+        raise
+    assert len(list(sims.glob("*.parquet"))) == 1, "the second job ended before the signal"
     t0 = time.monotonic()
     proc.send_signal(signal.SIGINT)
     proc.communicate(timeout=60)

@@ -17,13 +17,6 @@ from bouncing_bead.analysis import fit
 from tests.support import CI_CONFIG, ROOT, copy_project, edited_ci_config, snakemake
 
 
-@pytest.fixture(scope="module")
-def ci_run(tmp_path_factory):
-    work = copy_project(tmp_path_factory.mktemp("ci_run"))
-    snakemake(work, "-j2", "--configfile", "config/ci.yaml")
-    return work
-
-
 def expected_runs(config, sweep):
     s = config["sweeps"][sweep]
     return (len(s["eps"]) * len(s["nu_c"]) * len(pipeline.gamma_grid(s["gamma"]))

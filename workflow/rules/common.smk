@@ -13,13 +13,28 @@ import bouncing_bead.pipeline as pipeline
 from bouncing_bead import io, plots
 from bouncing_bead.sim.runner import request_stop
 
+
 # --- config --------------------------------------------------------------------------------
+def bead_path(*parts):
+    """A file of this workflow (BEAD_DIR, the Snakefile's directory), as Snakemake and the
+    messages should name it: relative when it lies under the directory Snakemake runs in (a
+    run in the checkout: 'src/bouncing_bead/io.py', as before), else absolute (a `module`
+    elsewhere: rule inputs are relative to the working directory)."""
+    return pipeline.shown_path(os.path.join(BEAD_DIR, *parts), os.getcwd())
+
+
 # The file(s) the config came from (config/config.yaml unless --configfile), for every message
 # and for the provenance of the tables.
-CONFIG_FILES = [
-    pipeline.shown_path(f, workflow.basedir) for f in workflow.configfiles
-] or ["config/config.yaml"]
-SCHEMA_DIR = os.path.join(workflow.basedir, "workflow", "schemas")
+CONFIG_FILES = [pipeline.shown_path(f, os.getcwd()) for f in workflow.configfiles] or [
+    (
+        "the config of the module directive"
+        if BEAD_MODULE_CONFIG
+        else bead_path("config", "config.yaml")
+    )
+]
+SCHEMA_DIR = os.path.join(BEAD_DIR, "workflow", "schemas")
+# The shipped full config: provenance.json records whether a run's sweeps are its own.
+REFERENCE_CONFIG = os.path.join(BEAD_DIR, "config", "config.yaml")
 try:
     validate(config, "../schemas/config.schema.yaml")
     validate(config["experiment"], "../schemas/experiment.schema.yaml")
@@ -63,7 +78,7 @@ except ValueError:  # not the main thread of the interpreter: nothing to install
 # are inputs of its rules, so a changed kernel reruns the simulations. A stage is a subpackage
 # of src/bouncing_bead (all its modules, its subpackages' too, by recursive glob) or one
 # top-level module.
-SRC = "src/bouncing_bead"
+SRC = bead_path("src", "bouncing_bead")
 # Used only with --sdm conda; the default is the uv environment (see the env file).
 CONDA_ENV = "../envs/bouncing_bead.yaml"
 # Top-level modules every stage imports.

@@ -18,7 +18,7 @@ rule provenance:
         CONDA_ENV
     params:
         configfiles=CONFIG_FILES,
-        reference=os.path.join(workflow.basedir, "config", "config.yaml"),
+        reference=REFERENCE_CONFIG,
     script:
         "../scripts/provenance.py"
 

@@ -52,9 +52,9 @@ definitions:
         properties:
           release_noise: {$ref: "#/definitions/release_noise"}
           eps_noise: {$ref: "#/definitions/eps_noise"}
-          extrapolate_cycles: {type: boolean}
+          extrapolate_cycles: {type: boolean, description: as simulation.extrapolate_cycles}
           target_rel_se: {$ref: "#/definitions/target_rel_se"}
-          max_periods: {type: [integer, "null"], minimum: 1}
+          max_periods: {type: [integer, "null"], minimum: 1, description: as simulation.max_periods}
     required: [eps, nu_c, gamma, n_periods, n_seeds]
   release_noise:
     type: number
@@ -103,8 +103,17 @@ definitions:
           rule, whose period search found cycles of up to 512 events); default 0
       weights: {enum: [relative, absolute], description: residuals of the fit of Eq. (3)}
       n_bootstrap: {type: integer, minimum: 2, description: bootstrap resamples of the seeds}
-      confidence: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
-      agreement_sigmas: {type: number, exclusiveMinimum: 0}
+      confidence:
+        type: number
+        exclusiveMinimum: 0
+        exclusiveMaximum: 1
+        description: level of the bootstrap intervals (ci_low, ci_high)
+      agreement_sigmas:
+        type: number
+        exclusiveMinimum: 0
+        description: >
+          a constant agrees with the paper within this many combined errors,
+          sqrt(se^2 + paper_error^2)
 properties:
   seed:
     type: integer
@@ -115,6 +124,9 @@ properties:
     type: object
     additionalProperties: false
     default: {}
+    description: >
+      how every run is simulated (each sweep may override some keys in its own
+      `simulation:`); the keys left out take the defaults below
     properties:
       n_transient: {type: integer, minimum: 0, default: 1000, description: periods discarded first}
       cutoff: {type: number, exclusiveMinimum: 0, default: 1.0e-4, description: sticking cutoff}
@@ -126,7 +138,13 @@ properties:
         items: {type: number, minimum: -1}
         default: [1.0, 10.0]
         description: initial heights drawn uniformly in [low, high] (units of A)
-      max_events_per_period: {type: number, minimum: 1, default: 2000}
+      max_events_per_period:
+        type: number
+        minimum: 1
+        default: 2000
+        description: >
+          event budget of a run, per plate period (transient included): a run that needs more
+          (a bead chattering without sticking) stops with its status saying so
       release_noise: {$ref: "#/definitions/release_noise", default: 1.0e-3}
       eps_noise: {$ref: "#/definitions/eps_noise", default: 0.0}
       extrapolate_cycles:
@@ -168,7 +186,10 @@ properties:
           Brilliantov and Schwager 1999), u the impact speed relative to the plate, anchored
           at each point's eps: eps(u_ref) = eps
         properties:
-          law: {enum: [constant, viscoelastic], default: constant}
+          law:
+            enum: [constant, viscoelastic]
+            default: constant
+            description: "constant: the paper's eps; viscoelastic: eps(u) as above"
           u_ref:
             type: [number, "null"]
             exclusiveMinimum: 0
@@ -184,10 +205,20 @@ properties:
       g: {type: number, exclusiveMinimum: 0, default: 9.81, description: gravity (m/s^2)}
   sweeps:
     type: object
+    description: >
+      the simulation sweeps, each a grid of eps x nu_c x Gamma with n_seeds runs per point:
+      free (nu_c = 0; Fig. 1, Eq. 3), collisions (nu_c > 0; Figs. 4-5, Eqs. 7-8), and the
+      optional deterministic and limit sweeps
     additionalProperties: false
     properties:
-      free: {$ref: "#/definitions/sweep"}
-      collisions: {$ref: "#/definitions/sweep"}
+      free:
+        $ref: "#/definitions/sweep"
+        description: the nu_c = 0 sweep (Fig. 1, the fit of Eq. 3)
+      collisions:
+        $ref: "#/definitions/sweep"
+        description: >
+          the sweep with bead-bead collisions (Figs. 4-5, the fits of Eqs. 7-8); its nu_c = 0
+          runs are copied from the free sweep when their settings are the same
       deterministic:
         $ref: "#/definitions/sweep"
         description: >
@@ -207,12 +238,13 @@ properties:
       points:
         type: array
         minItems: 1
+        description: the (eps, Gamma) points of the study
         items:
           type: object
           additionalProperties: false
           properties:
-            eps: {type: number, minimum: 0, exclusiveMaximum: 1}
-            gamma: {type: number, exclusiveMinimum: 0}
+            eps: {type: number, minimum: 0, exclusiveMaximum: 1, description: restitution coefficient}
+            gamma: {type: number, exclusiveMinimum: 0, description: peak acceleration Gamma}
           required: [eps, gamma]
       release_noise:
         type: array
@@ -228,12 +260,16 @@ properties:
       n_periods: {type: integer, minimum: 1, description: plate periods averaged per run}
     required: [points, release_noise, eps_noise, n_seeds, n_periods]
   fit:
+    description: the fit choices of the constants (Eqs. 3, 7, 8) and of their verdicts
     allOf:
       - {$ref: "#/definitions/fit_choices"}
       - required: [gamma_range, exclude_attractors, ensemble, weights, n_bootstrap, confidence,
                    agreement_sigmas]
   sensitivity:
     type: array
+    description: >
+      variants of the fit choices, each refitting every constant (sensitivity.csv); each
+      entry names itself and overrides keys of `fit`
     default: []
     items:
       allOf:
@@ -296,13 +332,18 @@ properties:
             uniqueItems: true
             items: {type: integer, minimum: 2}
             default: [2, 3]
+            description: orders k of the harmonic
           amplitudes:
             type: array
             uniqueItems: true
             items: {type: number, exclusiveMinimum: 0}
             default: [0.01, 0.02, 0.03, 0.05]
             description: displacement amplitudes relative to the fundamental's (k^2 a < 1)
-          n_phases: {type: integer, minimum: 1, default: 12}
+          n_phases:
+            type: integer
+            minimum: 1
+            default: 12
+            description: phases tried per order and amplitude
       anchors:
         type: array
         uniqueItems: true
@@ -320,10 +361,19 @@ properties:
   figures:
     type: object
     additionalProperties: false
+    description: what the simulation figures draw
     properties:
-      fig4_eps: {type: number, minimum: 0, exclusiveMaximum: 1}
+      fig4_eps:
+        type: number
+        minimum: 0
+        exclusiveMaximum: 1
+        description: the eps of Fig. 4
       fig5_eps: {$ref: "#/definitions/eps_list"}
-      fig5_nu_c: {type: array, minItems: 1, items: {type: number, minimum: 0}}
+      fig5_nu_c:
+        type: array
+        minItems: 1
+        items: {type: number, minimum: 0}
+        description: the nu_c / nu of Fig. 5
     required: [fig4_eps, fig5_eps, fig5_nu_c]
   experiment:
     type: object
