@@ -241,9 +241,9 @@ def test_ctrl_c_stops_a_run_that_would_take_years():
     """simulate(n_periods=1e12) in a fresh process: one SIGINT stops it within a few seconds
     (the kernel looks at the stop flag every ~10 ms of work) with SimulationInterrupted. The
     child says when its kernels are compiled (a signal during a compilation waits for it to
-    end), then, from a thread of its own, when the long run's kernel thread has started (the
-    runner's worker: the main thread then waits on it, where Ctrl-C arrives); the parent waits
-    for each line, with a bound, instead of a fixed time."""
+    end), then, from a thread of its own, when its main thread waits in Thread.join on the long
+    run's kernel thread (the runner's worker: where Ctrl-C becomes SimulationInterrupted); the
+    parent waits for each line, with a bound, instead of a fixed time."""
     import signal
     import time
 
@@ -257,11 +257,16 @@ def test_ctrl_c_stops_a_run_that_would_take_years():
             "import bouncing_bead as bb\n"
             "bb.simulate(2.0, 0.95, n_periods=10)\n"
             "print('ready', flush=True)\n"
-            "def announce(base=threading.active_count() + 1, deadline=time.monotonic() + 60):\n"
-            "    while threading.active_count() <= base and time.monotonic() < deadline:\n"
+            "import sys\n"
+            "def waiting(main=threading.main_thread().ident):\n"
+            "    f = sys._current_frames().get(main)\n"
+            "    while f is not None and f.f_code.co_name != 'join':\n"
+            "        f = f.f_back\n"
+            "    return f is not None\n"
+            "def announce(deadline=time.monotonic() + 60):\n"
+            "    while not waiting() and time.monotonic() < deadline:\n"
             "        time.sleep(0.001)\n"
-            "    print('running' if threading.active_count() > base else 'no kernel thread',\n"
-            "          flush=True)\n"
+            "    print('running' if waiting() else 'no kernel thread', flush=True)\n"
             "threading.Thread(target=announce, daemon=True).start()\n"
             "bb.simulate(2.0, 0.95, n_periods=10**12, max_events_per_period=100)\n")
     proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE,
@@ -297,8 +302,11 @@ def test_a_stopped_batch_keeps_the_runs_that_finished(monkeypatch):
     alone."""
     import threading
 
-    from bouncing_bead.sim import simulate as simulate_module
+    import importlib
+
     from tests.support import wait_until
+
+    simulate_module = importlib.import_module("bouncing_bead.sim.simulate")
 
     table = pd.DataFrame({"gamma": [1.5, 2.0, 2.0], "eps": [0.9, 0.9, 0.95],
                           "n_periods": [500, 500, 10**11], "seed": [1, 2, 3]})
