@@ -9,11 +9,7 @@ rule renewal_limit:
     input:
         sources("analysis", "pipeline.py"),
     output:
-        report(
-            CLAIM_FIGURE_INPUTS["limit"],
-            caption="../report/renewal_limit.rst",
-            category="nu_c claims",
-        ),
+        CLAIM_FIGURE_INPUTS["limit"],
     log:
         "results/logs/renewal_limit.log",
     benchmark:
@@ -40,11 +36,7 @@ rule claims:
         comparison=CLAIM_TABLES["comparison"],
         plateau=CLAIM_TABLES["plateau"],
         constants_limit=CLAIM_TABLES["constants_limit"],
-        claims=report(
-            CLAIM_TABLES["claims"],
-            caption="../report/claims.rst",
-            category="nu_c claims",
-        ),
+        claims=CLAIM_TABLES["claims"],
     log:
         "results/logs/claims.log",
     benchmark:
@@ -66,11 +58,7 @@ rule orbit_thresholds:
     input:
         sources("analysis", "sim", "paper.py"),
     output:
-        report(
-            THRESHOLD_TABLE,
-            caption="../report/orbit_thresholds.rst",
-            category="nu_c claims",
-        ),
+        THRESHOLD_TABLE,
     log:
         "results/logs/orbit_thresholds.log",
     conda:
@@ -93,7 +81,18 @@ if THRESHOLD_VARIANT:
             unpack(lambda w: MODEL_CONSTANTS),
         output:
             **VARIANT_TABLES,
-            fig3=VARIANT_FIGURES,
+            fig3=[
+                report(
+                    VARIANT_FIGURES[0],
+                    caption="../report/experiment_fig3_threshold_eps.rst",
+                    category="Experiment",
+                    labels={
+                        "figure": "fig3_threshold_eps",
+                        "content": "Fig. 3 at best eps",
+                    },
+                ),
+                VARIANT_FIGURES[1],
+            ],
         log:
             "results/logs/experiment/threshold_variant.log",
         benchmark:

@@ -186,6 +186,66 @@ VARIANT_FIGURES = (
     if THRESHOLD_VARIANT
     else []
 )
+# The tables the report shows, each as an HTML page of its own, results/report/<name>.html
+# (rules table_page_<name> in report.smk): the table, the caption (workflow/report/<caption>.rst)
+# and category of its report entry, and the page's title.
+TABLE_PAGES = {
+    "constants": dict(
+        table="results/tables/constants.csv",
+        caption="constants",
+        category="Constants",
+        title="Constants of Eqs. (3), (7), (8) beside the paper's (constants.csv)",
+    ),
+    "sensitivity": dict(
+        table="results/tables/sensitivity.csv",
+        caption="sensitivity",
+        category="Constants",
+        title="Sensitivity of the constants to the open choices (sensitivity.csv)",
+    ),
+    "provenance": dict(
+        table="results/tables/provenance.json",
+        caption="provenance",
+        category="Constants",
+        title="Provenance of the tables (provenance.json)",
+    ),
+    "claims": dict(
+        table=CLAIM_TABLES["claims"],
+        caption="claims",
+        category="nu_c claims",
+        title="The paper's nu_c claims, tested (claims.csv)",
+    ),
+    "renewal_limit": dict(
+        table=CLAIM_FIGURE_INPUTS["limit"],
+        caption="renewal_limit",
+        category="nu_c claims",
+        title="The nu_c -> infinity limit as a Markov chain (renewal_limit.csv)",
+    ),
+    "orbit_thresholds": dict(
+        table=THRESHOLD_TABLE,
+        caption="orbit_thresholds",
+        category="nu_c claims",
+        title="The Fig. 3 thresholds against the periodic orbits' bounds (orbit_thresholds.csv)",
+    ),
+    "convergence": dict(
+        table=CYCLE_TABLES["convergence"],
+        caption="convergence",
+        category="Sticking cycles",
+        title="Convergence of the regularised release (convergence.csv)",
+    ),
+    "deterministic_cycles": dict(
+        table=CYCLE_TABLES["deterministic"],
+        caption="deterministic",
+        category="Sticking cycles",
+        title="The deterministic release beside the regularised one (deterministic_cycles.csv)",
+    ),
+    "experiment_thresholds": dict(
+        table="results/tables/experiment_thresholds.csv",
+        caption="experiment_thresholds",
+        category="Experiment",
+        title="Thresholds of the synthetic experiment against Fig. 3 (experiment_thresholds.csv)",
+    ),
+}
+TABLE_PAGE_FILES = [f"results/report/{name}.html" for name in TABLE_PAGES]
 # What the two fit rules write: the figures' tables but the runs, and the sensitivity table.
 FIT_TABLES = [
     path
@@ -273,6 +333,7 @@ def final_outputs():
         + VARIANT_FIGURES
         + MODEL_VARIANT_FIGURES
         + ["results/report/comparison.html"]
+        + TABLE_PAGE_FILES
     )
 
 

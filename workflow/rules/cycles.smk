@@ -36,16 +36,8 @@ rule cycles:
         ),
         simulations="results/tables/simulations.parquet",
     output:
-        convergence=report(
-            CYCLE_TABLES["convergence"],
-            caption="../report/convergence.rst",
-            category="Sticking cycles",
-        ),
-        deterministic=report(
-            CYCLE_TABLES["deterministic"],
-            caption="../report/deterministic.rst",
-            category="Sticking cycles",
-        ),
+        convergence=CYCLE_TABLES["convergence"],
+        deterministic=CYCLE_TABLES["deterministic"],
     log:
         "results/logs/cycles.log",
     conda:

@@ -103,11 +103,7 @@ rule experiment_tables:
     output:
         events="results/tables/experiment_events.parquet",
         energy="results/tables/experiment_energy.parquet",
-        thresholds=report(
-            "results/tables/experiment_thresholds.csv",
-            caption="../report/experiment_thresholds.rst",
-            category="Experiment",
-        ),
+        thresholds="results/tables/experiment_thresholds.csv",
     log:
         "results/logs/experiment/tables.log",
     conda:
@@ -130,31 +126,60 @@ rule experiment_figures:
         recordings=EXP_RECORDINGS,
         injections=rules.experiment_analyse.output.injections,
     output:
-        fig2=report(
-            multiext("results/figures/fig2", ".png", ".pdf"),
-            caption="../report/experiment_fig2.rst",
-            category="Experiment",
-        ),
-        fig3=report(
-            multiext("results/figures/fig3", ".png", ".pdf"),
-            caption="../report/experiment_fig3.rst",
-            category="Experiment",
-        ),
-        detection=report(
-            multiext("results/figures/experiment_detection", ".png", ".pdf"),
-            caption="../report/experiment_detection.rst",
-            category="Experiment",
-        ),
-        efficiency=report(
-            multiext("results/figures/experiment_efficiency", ".png", ".pdf"),
-            caption="../report/experiment_efficiency.rst",
-            category="Experiment",
-        ),
-        worst_flights=report(
-            multiext("results/figures/experiment_worst_flights", ".png", ".pdf"),
-            caption="../report/experiment_worst_flights.rst",
-            category="Experiment",
-        ),
+        fig2=[
+            report(
+                "results/figures/fig2.png",
+                caption="../report/experiment_fig2.rst",
+                category="Experiment",
+                labels={"figure": "fig2", "content": "Fig. 2: flight times"},
+            ),
+            "results/figures/fig2.pdf",
+        ],
+        fig3=[
+            report(
+                "results/figures/fig3.png",
+                caption="../report/experiment_fig3.rst",
+                category="Experiment",
+                labels={"figure": "fig3", "content": "Fig. 3: energy vs Gamma"},
+            ),
+            "results/figures/fig3.pdf",
+        ],
+        detection=[
+            report(
+                "results/figures/experiment_detection.png",
+                caption="../report/experiment_detection.rst",
+                category="Experiment",
+                labels={
+                    "figure": "experiment_detection",
+                    "content": "detection on the raw signal",
+                },
+            ),
+            "results/figures/experiment_detection.pdf",
+        ],
+        efficiency=[
+            report(
+                "results/figures/experiment_efficiency.png",
+                caption="../report/experiment_efficiency.rst",
+                category="Experiment",
+                labels={
+                    "figure": "experiment_efficiency",
+                    "content": "detection efficiency",
+                },
+            ),
+            "results/figures/experiment_efficiency.pdf",
+        ],
+        worst_flights=[
+            report(
+                "results/figures/experiment_worst_flights.png",
+                caption="../report/experiment_worst_flights.rst",
+                category="Experiment",
+                labels={
+                    "figure": "experiment_worst_flights",
+                    "content": "worst flights",
+                },
+            ),
+            "results/figures/experiment_worst_flights.pdf",
+        ],
     log:
         "results/logs/experiment/figures.log",
     benchmark:

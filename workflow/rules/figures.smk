@@ -11,6 +11,7 @@ rule figure:
             "results/figures/{name}.png",
             caption="../report/figure.rst",
             category="Figures",
+            labels={"figure": "{name}"},
         ),
         pdf="results/figures/{name}.pdf",
     log:

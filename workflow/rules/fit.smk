@@ -30,19 +30,11 @@ rule fit:
         FIT_SOURCES,
         runs="results/tables/simulations.parquet",
     output:
-        constants=report(
-            "results/tables/constants.csv",
-            caption="../report/constants.rst",
-            category="Constants",
-        ),
+        constants="results/tables/constants.csv",
         lines="results/tables/lines.csv",
         per_eps="results/tables/nu_c_star.csv",
         points="results/tables/points.csv",
-        sensitivity=report(
-            "results/tables/sensitivity.csv",
-            caption="../report/sensitivity.rst",
-            category="Constants",
-        ),
+        sensitivity="results/tables/sensitivity.csv",
     log:
         "results/logs/fit.log",
     benchmark:

@@ -1,5 +1,7 @@
 # The comparison page of the HTML report: our constants beside the paper's, the sensitivity
-# table, the verdicts on the nu_c claims, the experiment's settings that warn, the provenance.
+# table, the verdicts on the nu_c claims, the experiment's settings that warn, the provenance;
+# and each table of the report as an HTML page of its own (a CSV in the report is only a
+# download link), registered with the table's caption.
 
 
 rule provenance:
@@ -7,11 +9,7 @@ rule provenance:
         FIT_SOURCES,
         tables=ALL_TABLES,
     output:
-        report(
-            "results/tables/provenance.json",
-            caption="../report/provenance.rst",
-            category="Constants",
-        ),
+        "results/tables/provenance.json",
     log:
         "results/logs/provenance.log",
     conda:
@@ -32,11 +30,13 @@ rule comparison:
         claims=CLAIM_TABLES["claims"],
         energy="results/tables/experiment_energy.parquet",
         provenance=rules.provenance.output[0],
+        constants_limit=CLAIM_TABLES["constants_limit"],
     output:
         report(
             "results/report/comparison.html",
             caption="../report/comparison.rst",
             category="Constants",
+            labels={"page": "paper vs reproduction"},
         ),
     log:
         "results/logs/comparison.log",
@@ -44,3 +44,28 @@ rule comparison:
         CONDA_ENV
     script:
         "../scripts/comparison.py"
+
+
+for _name, _page in TABLE_PAGES.items():
+
+    rule:
+        name:
+            f"table_page_{_name}"
+        input:
+            sources("report.py"),
+            table=_page["table"],
+        output:
+            report(
+                f"results/report/{_name}.html",
+                caption=f"../report/{_page['caption']}.rst",
+                category=_page["category"],
+                labels={"table": os.path.basename(_page["table"])},
+            ),
+        log:
+            f"results/logs/report/{_name}.log",
+        conda:
+            CONDA_ENV
+        params:
+            title=_page["title"],
+        script:
+            "../scripts/table_page.py"

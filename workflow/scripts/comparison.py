@@ -9,7 +9,8 @@ def main(smk):
         write_comparison(constants=smk.input.constants, sensitivity=smk.input.sensitivity,
                          per_eps=smk.input.per_eps, provenance=smk.input.provenance,
                          output=smk.output[0], claims=smk.input.claims,
-                         energy=smk.input.energy)
+                         energy=smk.input.energy,
+                         limit_constants=smk.input.get("constants_limit"))
 
 
 if __name__ == "__main__":

@@ -25,7 +25,8 @@ def b_nu_c(b_nu_c, constants_limit, **_):
     nz = t.loc[t["nu_c"] > 0, "nu_c"]
     zero_at = nz.min() / 5 if len(nz) else 1e-3
     x = _x(t["nu_c"], zero_at)
-    fig, axes = plt.subplots(1, 3, figsize=(13.0, 4.0))
+    # three panels side by side, shown ~1000 px wide in the report: large text and legends
+    fig, axes = plt.subplots(1, 3, figsize=(13.0, 4.6))
     panels = (("b", "b (free)", r"$b$", "b"), ("a", "a (b free)", r"$a$", "a_star"),
               ("gamma_s", "Gamma_s (b free)", r"$\Gamma_s$", None))
     for ax, (col, qty, ylabel, pname) in zip(axes, panels, strict=True):
@@ -43,9 +44,10 @@ def b_nu_c(b_nu_c, constants_limit, **_):
             ax.axhspan(c.value - c.error, c.value + c.error, color="0.85",
                        label=f"paper's {'a*' if pname == 'a_star' else 'b'}: {c.value:g}")
         ax.set_xscale("log")
-        ax.set_xlabel(r"$\nu_c / \nu$  ($\nu_c$ = 0 at the left)")
-        ax.set_ylabel(ylabel)
-        ax.legend(fontsize=7)
+        ax.set_xlabel(r"$\nu_c / \nu$  ($\nu_c$ = 0 at the left)", fontsize=12)
+        ax.set_ylabel(ylabel, fontsize=13)
+        ax.tick_params(labelsize=11)
+        ax.legend(fontsize=10.5, framealpha=0.9)
     fig.tight_layout()
     return fig
 

@@ -154,9 +154,22 @@ def nu_c_star(per_eps, constants, **_):
     ax.loglog(xx, pc * xx**pp, "k:", label=f"{pc:g} $(1-\\epsilon)^{{{pp:g}}}$ (paper)")
     ax.set_xlabel(r"$1 - \epsilon$")
     ax.set_ylabel(r"$\nu_c^* / \nu$")
-    ax.legend(fontsize=7)
+    for axis in (ax.xaxis, ax.yaxis):
+        _decimal_log_ticks(axis)
+    ax.legend(fontsize=8)
     fig.tight_layout()
     return fig
+
+
+def _decimal_log_ticks(axis):
+    """Ticks of a log axis at 1, 2 and 5 per decade, labelled as decimals (0.05, 0.1, 0.2),
+    no minor labels: matplotlib's default labels each minor tick as 4 x 10^-2 on a short range,
+    where they overlap."""
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+
+    axis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+    axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    axis.set_minor_formatter(NullFormatter())
 
 
 def gamma_s_eps(lines, constants, **_):
