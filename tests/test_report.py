@@ -78,7 +78,8 @@ def test_page_shows_the_claims_and_the_settings_that_warn(tmp_path):
     assert "unchanged" in shown and "p = 0.3" in shown
     assert any(c.startswith("warn: lost fraction 1.41 %") for c in shown)
     quality = html[html.index("how far each recording"):]
-    assert ">ok</td>" not in quality and quality.count('<td class="text">warn') == 1  # only those that warn
+    # only those that warn
+    assert ">ok</td>" not in quality and quality.count('<td class="text">warn') == 1
     assert "2 of 3 settings are ok" in html
 
 

@@ -300,9 +300,8 @@ def test_a_stopped_batch_keeps_the_runs_that_finished(monkeypatch):
     """request_stop from another thread while simulate_many runs one long run after short
     ones, serially: the short runs' rows come back in the exception, equal to running them
     alone."""
-    import threading
-
     import importlib
+    import threading
 
     from tests.support import wait_until
 
