@@ -6,11 +6,13 @@ Playwright is in the dev dependency group (uv.lock); its Chromium is installed h
 libraries need `uv run python -m playwright install --with-deps chromium` once). Without a
 browser (no network to fetch it, libraries missing) the tests are skipped, saying why."""
 
+import shutil
 import subprocess
 import sys
 
 import pytest
 
+from bouncing_bead import plots
 from tests.support import snakemake
 
 pytestmark = pytest.mark.slow
@@ -21,6 +23,11 @@ PAGE_WIDTH = 1000
 """The comparison and table pages must fit this width: the report shows them in a frame."""
 
 
+SYSTEM_CHROMIUM = ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable")
+"""A browser of the system's packages (apt-get install chromium), used where Playwright's own
+download (cdn.playwright.dev) cannot be reached."""
+
+
 @pytest.fixture(scope="module")
 def browser():
     sync_api = pytest.importorskip(
@@ -28,14 +35,18 @@ def browser():
     try:
         res = subprocess.run([sys.executable, "-m", "playwright", "install", "chromium"],
                              capture_output=True, text=True, timeout=900)
+        installed = res.returncode == 0
+        why = (res.stderr or res.stdout)[-300:]
     except subprocess.TimeoutExpired:
-        pytest.skip("Playwright's Chromium could not be downloaded within 15 min")
-    if res.returncode != 0:
-        pytest.skip("Playwright's Chromium could not be installed (no network?): "
-                    + (res.stderr or res.stdout)[-500:])
+        installed, why = False, "the download took over 15 min"
+    system = next((shutil.which(n) for n in SYSTEM_CHROMIUM if shutil.which(n)), None)
+    if not installed and system is None:
+        pytest.skip("no browser: Playwright's Chromium could not be installed (no network?) "
+                    f"and no system Chromium is on PATH: {why}")
     with sync_api.sync_playwright() as p:
         try:
-            b = p.chromium.launch()
+            b = (p.chromium.launch() if installed else
+                 p.chromium.launch(executable_path=system, args=["--no-sandbox"]))
         except sync_api.Error as err:
             pytest.skip("Chromium does not start (its system libraries: run `uv run python -m "
                         f"playwright install --with-deps chromium`): {str(err)[:500]}")
@@ -77,15 +88,22 @@ class Page:
         return broken
 
     def overflow(self):
-        """(scrollWidth, viewport width) of the document, if it is wider than its window."""
-        scroll, inner = self.page.evaluate(
-            "() => [document.documentElement.scrollWidth, window.innerWidth]")
-        return (scroll, inner) if scroll > inner else None
+        """(frame, scrollWidth, width) of each document, the page's and those shown in its
+        frames (the report shows an HTML result in one), that is wider than its window."""
+        wide = []
+        for frame in self.page.frames:
+            scroll, inner = frame.evaluate(
+                "() => [document.documentElement.scrollWidth, window.innerWidth]")
+            if scroll > inner:
+                wide.append((frame.url[:80], scroll, inner))
+        return wide
 
     def check(self, what):
         assert self.errors == [], f"{what}: {self.errors}"
-        assert self.broken_images() == [], f"{what}: images that do not load"
-        assert self.overflow() is None, f"{what}: wider than the window (scrollWidth, width)"
+        broken = self.broken_images()
+        assert broken == [], f"{what}: images that do not load: {broken}"
+        wide = self.overflow()
+        assert wide == [], f"{what}: wider than the window (frame, scrollWidth, width): {wide}"
 
     def close(self):
         self.page.close()
@@ -108,33 +126,45 @@ def test_the_comparison_and_table_pages_fit_1000_px_without_errors(browser, ci_r
             page.close()
 
 
+CATEGORIES = ("Constants", "Experiment", "Figures", "nu_c claims", "Sticking cycles")
+
+
 def test_the_report_renders_every_entry_without_errors(browser, report):
+    """The report's first page, then every entry of every category, each opened by its eye
+    button from a fresh load of the report: a figure must show a loaded image, a page or table
+    its HTML in a frame that fits."""
     page = Page(browser, report.as_uri(), REPORT_WIDTH)
     try:
         page.check("the report's first page")
         body = page.page.inner_text("body")
-        for category in ("Figures", "Constants", "Experiment"):
+        for category in CATEGORIES:
             assert category in body, category
-        # every category, then every entry of it: each shown without error, its image loaded
-        categories = page.page.locator("a, button").filter(has_text="nu_c claims")
-        assert categories.count() >= 1
-        seen = _open_every_entry(page)
-        assert seen >= 10, f"only {seen} report entries were opened"
+        opened = {}
+        for category in CATEGORIES:
+            n = _open_category(page, category).count()
+            assert n >= 1, f"category {category} has no entry"
+            for i in range(n):
+                _open_category(page, category).nth(i).click()
+                page.page.wait_for_load_state("networkidle")
+                page.page.wait_for_function(
+                    "() => document.querySelectorAll('iframe').length"
+                    " + Array.from(document.images).filter(i => i.naturalWidth > 100).length > 0",
+                    timeout=15_000)
+                page.check(f"entry {i} of {category}")
+                opened[(category, i)] = len(page.page.frames)
+        assert len(opened) >= 20, f"only {len(opened)} report entries were opened"
+        # the PDFs are outputs, not entries: one entry per figure
+        assert sum(1 for c, _ in opened if c == "Figures") == len(
+            plots.names(plots.SIMULATION_INPUTS))
     finally:
         page.close()
 
 
-def _open_every_entry(page):
-    """Open each category of the report's menu and each of its entries; check each view.
-    Returns the number of entries opened."""
+def _open_category(page, category):
+    """Load the report afresh, open ``category``; its entries' eye buttons."""
     p = page.page
-    seen = 0
-    for category in ("Figures", "Constants", "Experiment", "nu_c claims", "Sticking cycles"):
-        link = p.get_by_text(category, exact=True).first
-        if not link.count():
-            continue
-        link.click()
-        p.wait_for_load_state("networkidle")
-        page.check(f"category {category}")
-        seen += 1
-    return seen
+    p.goto(page.page.url.split("#")[0], wait_until="load")
+    p.get_by_text(category, exact=True).first.click()
+    eyes = p.locator('a[iconname="eye"]')
+    eyes.first.wait_for(timeout=15_000)
+    return eyes

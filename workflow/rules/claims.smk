@@ -86,10 +86,7 @@ if THRESHOLD_VARIANT:
                     VARIANT_FIGURES[0],
                     caption="../report/experiment_fig3_threshold_eps.rst",
                     category="Experiment",
-                    labels={
-                        "figure": "fig3_threshold_eps",
-                        "content": "Fig. 3 at best eps",
-                    },
+                    labels={"name": "fig3_threshold_eps", "kind": "figure"},
                 ),
                 VARIANT_FIGURES[1],
             ],

@@ -11,7 +11,7 @@ rule figure:
             "results/figures/{name}.png",
             caption="../report/figure.rst",
             category="Figures",
-            labels={"figure": "{name}"},
+            labels={"name": "{name}", "kind": "figure"},
         ),
         pdf="results/figures/{name}.pdf",
     log:

@@ -36,7 +36,7 @@ rule comparison:
             "results/report/comparison.html",
             caption="../report/comparison.rst",
             category="Constants",
-            labels={"page": "paper vs reproduction"},
+            labels={"name": "paper vs reproduction", "kind": "page"},
         ),
     log:
         "results/logs/comparison.log",
@@ -59,7 +59,7 @@ for _name, _page in TABLE_PAGES.items():
                 f"results/report/{_name}.html",
                 caption=f"../report/{_page['caption']}.rst",
                 category=_page["category"],
-                labels={"table": os.path.basename(_page["table"])},
+                labels={"name": os.path.basename(_page["table"]), "kind": "table"},
             ),
         log:
             f"results/logs/report/{_name}.log",
