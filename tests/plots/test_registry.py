@@ -35,8 +35,9 @@ def test_each_entry_names_a_drawing_function_that_takes_its_input_set():
 def test_the_experiment_rule_writes_the_registered_experiment_figures():
     # its outputs are spelled in workflow/rules/experiment.smk, not read from the registry
     text = (ROOT / "workflow/rules/experiment.smk").read_text()
-    for name in EXPERIMENT:
-        assert f'multiext("results/figures/{name}", ".png", ".pdf")' in text, name
+    for name in EXPERIMENT:  # the PNG in the report, the PDF an output beside it
+        assert f'"results/figures/{name}.png"' in text, name
+        assert f'"results/figures/{name}.pdf"' in text, name
 
 
 def test_importing_the_registry_imports_no_plotting_library():
