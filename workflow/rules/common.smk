@@ -13,13 +13,28 @@ import bouncing_bead.pipeline as pipeline
 from bouncing_bead import io, plots
 from bouncing_bead.sim.runner import request_stop
 
+
 # --- config --------------------------------------------------------------------------------
+def bead_path(*parts):
+    """A file of this workflow (BEAD_DIR, the Snakefile's directory), as Snakemake and the
+    messages should name it: relative when it lies under the directory Snakemake runs in (a
+    run in the checkout: 'src/bouncing_bead/io.py', as before), else absolute (a `module`
+    elsewhere: rule inputs are relative to the working directory)."""
+    return pipeline.shown_path(os.path.join(BEAD_DIR, *parts), os.getcwd())
+
+
 # The file(s) the config came from (config/config.yaml unless --configfile), for every message
 # and for the provenance of the tables.
-CONFIG_FILES = [
-    pipeline.shown_path(f, workflow.basedir) for f in workflow.configfiles
-] or ["config/config.yaml"]
-SCHEMA_DIR = os.path.join(workflow.basedir, "workflow", "schemas")
+CONFIG_FILES = [pipeline.shown_path(f, os.getcwd()) for f in workflow.configfiles] or [
+    (
+        "the config of the module directive"
+        if BEAD_MODULE_CONFIG
+        else bead_path("config", "config.yaml")
+    )
+]
+SCHEMA_DIR = os.path.join(BEAD_DIR, "workflow", "schemas")
+# The shipped full config: provenance.json records whether a run's sweeps are its own.
+REFERENCE_CONFIG = os.path.join(BEAD_DIR, "config", "config.yaml")
 try:
     validate(config, "../schemas/config.schema.yaml")
     validate(config["experiment"], "../schemas/experiment.schema.yaml")
@@ -63,7 +78,7 @@ except ValueError:  # not the main thread of the interpreter: nothing to install
 # are inputs of its rules, so a changed kernel reruns the simulations. A stage is a subpackage
 # of src/bouncing_bead (all its modules, its subpackages' too, by recursive glob) or one
 # top-level module.
-SRC = "src/bouncing_bead"
+SRC = bead_path("src", "bouncing_bead")
 # Used only with --sdm conda; the default is the uv environment (see the env file).
 CONDA_ENV = "../envs/bouncing_bead.yaml"
 # Top-level modules every stage imports.
@@ -171,6 +186,66 @@ VARIANT_FIGURES = (
     if THRESHOLD_VARIANT
     else []
 )
+# The tables the report shows, each as an HTML page of its own, results/report/<name>.html
+# (rules table_page_<name> in report.smk): the table, the caption (workflow/report/<caption>.rst)
+# and category of its report entry, and the page's title.
+TABLE_PAGES = {
+    "constants": dict(
+        table="results/tables/constants.csv",
+        caption="constants",
+        category="Constants",
+        title="Constants of Eqs. (3), (7), (8) beside the paper's (constants.csv)",
+    ),
+    "sensitivity": dict(
+        table="results/tables/sensitivity.csv",
+        caption="sensitivity",
+        category="Constants",
+        title="Sensitivity of the constants to the open choices (sensitivity.csv)",
+    ),
+    "provenance": dict(
+        table="results/tables/provenance.json",
+        caption="provenance",
+        category="Constants",
+        title="Provenance of the tables (provenance.json)",
+    ),
+    "claims": dict(
+        table=CLAIM_TABLES["claims"],
+        caption="claims",
+        category="nu_c claims",
+        title="The paper's nu_c claims, tested (claims.csv)",
+    ),
+    "renewal_limit": dict(
+        table=CLAIM_FIGURE_INPUTS["limit"],
+        caption="renewal_limit",
+        category="nu_c claims",
+        title="The nu_c -> infinity limit as a Markov chain (renewal_limit.csv)",
+    ),
+    "orbit_thresholds": dict(
+        table=THRESHOLD_TABLE,
+        caption="orbit_thresholds",
+        category="nu_c claims",
+        title="The Fig. 3 thresholds against the periodic orbits' bounds (orbit_thresholds.csv)",
+    ),
+    "convergence": dict(
+        table=CYCLE_TABLES["convergence"],
+        caption="convergence",
+        category="Sticking cycles",
+        title="Convergence of the regularised release (convergence.csv)",
+    ),
+    "deterministic_cycles": dict(
+        table=CYCLE_TABLES["deterministic"],
+        caption="deterministic",
+        category="Sticking cycles",
+        title="The deterministic release beside the regularised one (deterministic_cycles.csv)",
+    ),
+    "experiment_thresholds": dict(
+        table="results/tables/experiment_thresholds.csv",
+        caption="experiment_thresholds",
+        category="Experiment",
+        title="Thresholds of the synthetic experiment against Fig. 3 (experiment_thresholds.csv)",
+    ),
+}
+TABLE_PAGE_FILES = [f"results/report/{name}.html" for name in TABLE_PAGES]
 # What the two fit rules write: the figures' tables but the runs, and the sensitivity table.
 FIT_TABLES = [
     path
@@ -263,6 +338,7 @@ def final_outputs():
         + VARIANT_FIGURES
         + MODEL_VARIANT_FIGURES
         + ["results/report/comparison.html"]
+        + TABLE_PAGE_FILES
     )
 
 

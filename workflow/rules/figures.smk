@@ -12,6 +12,7 @@ rule figure:
             "results/figures/{name}.png",
             caption="../report/figure.rst",
             category="Figures",
+            labels={"name": "{name}", "kind": "figure"},
         ),
         pdf="results/figures/{name}.pdf",
     log:
