@@ -544,6 +544,19 @@ def aggregate_logged(inputs, output, config, directory, log_path):
     _logged(step, log_path)
 
 
+def table_page_logged(table, output, title, log_path):
+    """``report.write_table_page`` for the workflow's ``run:`` block (as
+    ``run_sweep_job_logged``)."""
+
+    def step(log):
+        from .report import write_table_page
+
+        write_table_page(table, output, title)
+        log(f"{table} -> {output}")
+
+    _logged(step, log_path)
+
+
 def _logged(step, log_path, *args, **kwargs):
     """Run ``step(*args, log=..., **kwargs)`` with its messages, or the traceback of its
     failure, in the file ``log_path``."""

@@ -53,6 +53,7 @@ rule comparison:
 for _name, _page in TABLE_PAGES.items():
 
     rule:
+        # a thread of Snakemake itself, as rule figure: no interpreter start per page
         name:
             f"table_page_{_name}"
         input:
@@ -67,9 +68,8 @@ for _name, _page in TABLE_PAGES.items():
             ),
         log:
             f"results/logs/report/{_name}.log",
-        conda:
-            CONDA_ENV
+        localrule: True
         params:
             title=_page["title"],
-        script:
-            "../scripts/table_page.py"
+        run:
+            pipeline.table_page_logged(input.table, output[0], params.title, log[0])

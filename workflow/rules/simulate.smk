@@ -39,7 +39,7 @@ rule aggregate_sweep:
     benchmark:
         "results/benchmarks/aggregate/{sweep}.tsv"
     run:
-        pipeline.aggregate_logged(input, output[0], config, workflow.basedir, log[0])
+        pipeline.aggregate_logged(input, output[0], config, BEAD_DIR, log[0])
 
 
 rule aggregate:
@@ -52,4 +52,4 @@ rule aggregate:
     benchmark:
         "results/benchmarks/aggregate/all.tsv"
     run:
-        pipeline.aggregate_logged(input, output[0], config, workflow.basedir, log[0])
+        pipeline.aggregate_logged(input, output[0], config, BEAD_DIR, log[0])
