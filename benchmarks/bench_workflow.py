@@ -17,12 +17,15 @@ sweep, fit range) against simulation.target_rel_se.
 Then the profile: core-seconds by sweep (the kernels' own seconds), by Gamma band (each job's
 kernel seconds shared over its runs in proportion to their events, plate collisions and
 bead-bead renewals, with the events of each band), and by rule kind: simulation, analysis,
-experiment, figures (the CPU seconds of each job's process from its `benchmark:` file),
-Snakemake itself (the CPU of its own process, the simulation jobs' Python side included,
-which run in its threads) and idle cores (wall x cores - all CPU seconds). Asserts nothing.
+experiment, figures (from each job's `benchmark:` file: the CPU seconds of a job in its own
+process, the wall seconds of one in a thread of Snakemake, whose file gives the CPU of the
+whole process), Snakemake itself (what is left of all the CPU seconds) and idle cores
+(wall x cores - all CPU seconds); the jobs that finished last and the longest. A run kept with
+--keep can be printed again: --from DIR. Asserts nothing.
 """
 
 import argparse
+import json
 import os
 import resource
 import shutil
@@ -97,14 +100,15 @@ def profile(work, runs, sims, wall, cpu, cores):
     kinds = {k: 0.0 for k in ("simulation", "analysis", "experiment", "figures")}
     for tsv in (work / "results/benchmarks").rglob("*.tsv"):
         rel = tsv.relative_to(work / "results/benchmarks").as_posix()
-        kind = rule_kind(rel)
-        if kind == "simulation" and rel.startswith("simulate/"):
-            continue  # in Snakemake's own threads: counted with it below
-        kinds[kind] += float(pd.read_csv(tsv, sep="\t")["cpu_time"].iloc[0])
+        row = pd.read_csv(tsv, sep="\t").iloc[0]
+        # a job in a thread of Snakemake (a run: block) is given the CPU time of the whole
+        # process, more than its own wall time allows: it counts its wall time (one thread)
+        sec = float(row["cpu_time"])
+        kinds[rule_kind(rel)] += float(row["s"]) if sec > float(row["s"]) + 1.0 else sec
     kern = sum(kernel.values())
-    own = cpu - sum(kinds.values()) - kern
-    kinds["simulation"] += kern
-    print("profile: core-s by kind (CPU seconds; simulation = kernels + convergence jobs)")
+    own = cpu - sum(kinds.values())
+    print("profile: core-s by kind (a job in its own process: its CPU seconds; in a thread of "
+          f"Snakemake: its wall seconds; the kernels: {kern:.1f} of the simulation's)")
     rows = list(kinds.items()) + [("Snakemake itself", own),
                                   ("idle cores", wall * cores - cpu)]
     for kind, sec in rows:
@@ -133,7 +137,13 @@ def main():
     ap.add_argument("--configfile", default="config/config.yaml")
     ap.add_argument("--cores", type=int, default=2)
     ap.add_argument("--keep", action="store_true", help="keep the temporary directory")
+    ap.add_argument("--from", dest="kept", type=Path, metavar="DIR",
+                    help="print the figures of a run kept with --keep (its bench.json) again")
     args = ap.parse_args()
+    if args.kept is not None:
+        done = json.loads((args.kept / "bench.json").read_text())
+        report(args.kept, args, done["wall"], done["cpu"])
+        return
     work = Path(tempfile.mkdtemp(prefix="bench_workflow_"))
     for name in ("Snakefile", "workflow", "config", "profiles", "src"):
         src = ROOT / name
@@ -152,6 +162,16 @@ def main():
                    stdout=subprocess.DEVNULL)
     wall = time.perf_counter() - t0
     cpu = _children_cpu() - cpu0
+    (work / "bench.json").write_text(json.dumps({"wall": wall, "cpu": cpu, "cores": args.cores}))
+    report(work, args, wall, cpu)
+    if args.keep:
+        print(f"kept {work}")
+    else:
+        shutil.rmtree(work)
+
+
+def report(work, args, wall, cpu):
+    """Print every figure of the run in ``work`` (wall and CPU seconds given)."""
     sims = list((work / "results/sims").rglob("*.parquet"))
     kernel = sum(float((pq.read_schema(p).metadata or {}).get(b"kernel_seconds", 0.0))
                  for p in sims)
@@ -185,10 +205,6 @@ def main():
     print("per rule (jobs, sum of job wall seconds):")
     print(jobs.agg(["count", "sum"]).to_string())
     profile(work, runs, sims, wall, cpu, args.cores)
-    if args.keep:
-        print(f"kept {work}")
-    else:
-        shutil.rmtree(work)
 
 
 if __name__ == "__main__":

@@ -12,10 +12,6 @@ import pytest
 
 from tests.support import ROOT
 
-#: Pages written on other branches that this one links before they are merged: a link to one of
-#: them may not resolve yet. Empty this set once they are in (the test then holds them too).
-PENDING = {"config/README.md"}
-
 FENCE = re.compile(r"^ {0,3}(```|~~~)")
 HEADING = re.compile(r"^ {0,3}(#{1,6})[ \t]+(.*?)[ \t#]*$")
 INLINE_LINK = re.compile(
@@ -96,7 +92,7 @@ def links(path):
     return [(number, target) for number, _, target in sorted(found)]
 
 
-def broken_links(path, root, pending=frozenset()):
+def broken_links(path, root):
     """Every relative link of ``path`` that does not resolve inside ``root``, as messages."""
     path, root = Path(path).resolve(), Path(root).resolve()
     problems = []
@@ -111,8 +107,7 @@ def broken_links(path, root, pending=frozenset()):
             problems.append(f"{where}: points outside the repository")
             continue
         if not dest.exists():
-            if dest.relative_to(root).as_posix() not in pending:
-                problems.append(f"{where}: no such file")
+            problems.append(f"{where}: no such file")
             continue
         if fragment and dest.suffix.lower() == ".md" and fragment not in anchors(dest):
             problems.append(f"{where}: no heading with the anchor #{fragment} in "
@@ -149,13 +144,13 @@ def ragged_tables(path):
 
 def documents(root=ROOT):
     pages = [root / "README.md", *sorted((root / "docs").glob("*.md"))]
-    pages += [p for p in (root / "examples/README.md", root / "config/README.md") if p.exists()]
+    pages += [root / "examples/README.md", root / "config/README.md"]
     return pages
 
 
 @pytest.mark.parametrize("page", documents(), ids=lambda p: p.relative_to(ROOT).as_posix())
 def test_every_relative_link_resolves(page):
-    assert broken_links(page, ROOT, PENDING) == []
+    assert broken_links(page, ROOT) == []
 
 
 @pytest.mark.parametrize("page", documents(), ids=lambda p: p.relative_to(ROOT).as_posix())
@@ -210,11 +205,10 @@ def test_the_checker_finds_broken_links(tmp_path):
         "[broken local anchor](#nothing)\n"
         "[outside](../elsewhere/file.md)\n"
         "<img src=\"gone.png\">\n"
-        "[pending](docs/later.md)\n"
         "`[in code](not/checked.md)`\n\n"
         "```\n[in a fence](not/checked.md)\n# not a heading\n```\n\n"
         "[ref]: docs/also-missing.md\n")
-    problems = broken_links(page, tmp_path, pending={"docs/later.md"})
+    problems = broken_links(page, tmp_path)
     assert [p.split(": ")[1] for p in problems] == [
         "docs/gone.md", "docs/missing.md", "docs/figures/none.png",
         "docs/other.md#no-such-heading", "#nothing", "../elsewhere/file.md", "gone.png",
