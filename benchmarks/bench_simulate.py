@@ -132,10 +132,13 @@ def main():
                                                       else ["this"]))
     head += "  ratio" if len(sources) == 2 else ""
     best = "best of 3" if len(sources) == 1 else "best of 3 rounds of 3, alternating"
-    print(f"\none core, nu_c = 0, {n_periods:.0e} periods ({best})")
+    print(f"\none core, nu_c = 0, {n_periods:.0e} periods, no cycle extrapolated ({best})")
     print(f"{'gamma':>6} {'eps':>5} {'collisions':>11}{head} {'Mcoll/s':>8} {'Mperiods/s':>10}")
     for gamma, eps in POINTS:
-        kwargs = dict(gamma=gamma, eps=eps, n_periods=n_periods, seed=1)
+        # every collision simulated: an exact cycle's extrapolation would count collisions
+        # that were never computed (the chattering points end on such cycles)
+        kwargs = dict(gamma=gamma, eps=eps, n_periods=n_periods, seed=1,
+                      extrapolate_cycles=False)
         times, coll, _ = one_core(kwargs, sources)
         dt = times[-1]
         print(f"{gamma:6.2f} {eps:5.2f} {coll:11d}{columns(times)} {coll / dt / 1e6:8.2f} "
