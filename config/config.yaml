@@ -18,7 +18,7 @@ simulation:
   # leads to the same state, so a run that sticks ends on one cycle picked by round-off and the
   # seeds collapse onto it. Delaying each release by a phase uniform in [0, release_noise]
   # (radians) makes the replicates independent. The convergence study below
-  # (results/tables/convergence.csv, README "Sticking cycles") finds a plateau from 1e-5 to
+  # (results/tables/convergence.csv, docs/model.md "Sticking cycles") finds a plateau from 1e-5 to
   # 1e-1 rad, where the impact-noise form agrees; 1e-9 and 1e-7 are too small to decorrelate
   # a run within 1e5 periods. 1e-3 rad sits two decades inside the plateau on both sides, and is
   # 2.7 microseconds at 60 Hz, far below any lab's control of the release.
@@ -47,7 +47,7 @@ sweeps:
     n_seeds: 8
     # fixed length: Figs. 4-5 and Eqs. (7)-(8) need no 0.5 % points, and at nu_c ~ 0.003-0.01
     # the runs hop between attractors at each rare renewal, so an adaptive length would run to
-    # its cap (see README, Speed). Its nu_c = 0 runs are copied from the free sweep (same
+    # its cap (see docs/development.md, Speed). Its nu_c = 0 runs are copied from the free sweep (same
     # points, seeds and physics, longer runs), not simulated again.
     simulation: {target_rel_se: null}
   deterministic:            # the paper's deterministic release, for comparison (sensitivity, cycles)
@@ -61,7 +61,7 @@ sweeps:
     eps: [0.70, 0.80, 0.88, 0.90, 0.95]
     nu_c: [30.0, 100.0, 300.0, 1000.0]
     gamma: {start: 1.0, stop: 2.5, step: 0.5}   # coarse: at nu_c = 1000 a plate collision
-                            # costs ~3000-8000 renewals (README, Speed)
+                            # costs ~3000-8000 renewals (docs/development.md, Speed)
     n_periods: 5000         # shortest run; then adaptive up to max_periods
     n_seeds: 8
     # each point aims at 3 % (its runs at 0.5 x 3 % x sqrt(8), so the points land near 1.5 %)
@@ -91,7 +91,7 @@ fit:
                             # averages at nu_c = 0. Eq. (3) describes the bead "experiencing a
                             # complicated motion" above Gamma_s, so runs locked on a periodic
                             # orbit, a (stable) sticking cycle, or stuck are left out; the
-                            # variant "all attractors" below keeps them (see README)
+                            # variant "all attractors" below keeps them (see docs/choices.md)
   ensemble: mean            # statistic over the seeds at one point: mean or median
   weights: relative         # residuals of Eq. (3): relative (each point counts alike) or absolute
   n_bootstrap: 400          # bootstrap resamples of the seeds for the confidence intervals

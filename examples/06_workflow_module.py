@@ -82,10 +82,8 @@ def main(argv=None):
         res = subprocess.run(cmd, cwd=directory, capture_output=True, text=True)
         print(res.stdout[-2000:] + res.stderr[-2000:])
         if res.returncode != 0:
-            print(f"the wrapper's run failed (exit {res.returncode}): the workflow may not yet "
-                  "be usable as a module from another directory (paths relative to the working "
-                  "directory rather than to workflow.basedir); the wrapper is in "
-                  + str(directory))
+            sys.exit(f"the wrapper's run failed (exit {res.returncode}); the wrapper is in "
+                     f"{directory}")
         table = re.search(r"job\s+count\n[-\s]+\n(.*?)\n\s*total", res.stdout + res.stderr,
                           re.S)
         if table:

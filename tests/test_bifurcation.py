@@ -133,3 +133,5 @@ def test_a_config_without_the_block_takes_the_schemas_defaults(tmp_path):
     assert checked["bifurcation"] == bifurcation.schema_defaults()
     job = bifurcation.job_params(checked)
     assert len(job["gamma"]) == 251 and job["n_impacts"] == 100
+    # the block's transient (the schema's 2000 here), not simulation.n_transient
+    assert job["n_transient"] == 2000 != checked["simulation"]["n_transient"]

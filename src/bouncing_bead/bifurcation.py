@@ -84,13 +84,14 @@ def job_params(config):
     check_config(config)
     block = block_of(config)
     sim = config["simulation"]
+    # the block's own keys after the shared settings: its n_transient, not simulation's, wins
     return {
+        **_common_settings(config, sim),
         "eps": [float(e) for e in block["eps"]],
         "gamma": [float(g) for g in gamma_grid(block["gamma"])],
         "n_seeds": int(block["n_seeds"]),
         "n_transient": int(block["n_transient"]),
         "n_impacts": int(block["n_impacts"]),
-        **_common_settings(config, sim),
         "release_noise": float(sim.get("release_noise", 0.0)),
         "eps_noise": float(sim.get("eps_noise", 0.0)),
     }

@@ -522,10 +522,15 @@ def draw_figure_logged(name, inputs, params, outputs, log_path):
     start nor matplotlib and the package to import for each figure (~1.5 s each)."""
 
     def step(log):
+        import matplotlib.pyplot as plt
+
         from .plots.paper import draw
 
         with _FIGURE_LOCK:
-            draw(name=name, inputs=inputs, params=params, outputs=outputs)
+            try:
+                draw(name=name, inputs=inputs, params=params, outputs=outputs)
+            finally:  # a drawing that failed leaves no figure in this long-lived process
+                plt.close("all")
         log(f"figure {name}: {', '.join(outputs)}")
 
     _logged(step, log_path)

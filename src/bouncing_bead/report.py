@@ -132,7 +132,7 @@ def _claims_section(claims_csv):
         return ""
     claims = pd.read_csv(claims_csv)
     return ("<h2>The paper's nu_c claims, tested</h2><p>Each statement of the paper about "
-            "bead-bead collisions, our test and what we find (table claims.csv; README, "
+            "bead-bead collisions, our test and what we find (table claims.csv; docs/results.md, "
             "\"What the paper's \u03bd_c claims become\").</p>" + html_table(claims))
 
 

@@ -58,6 +58,8 @@ else:
             EXP_MANIFEST,
         log:
             "results/logs/experiment/manifest.log",
+        benchmark:
+            "results/benchmarks/experiment/manifest.tsv"
         conda:
             CONDA_ENV
         params:

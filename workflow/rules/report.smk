@@ -68,6 +68,8 @@ for _name, _page in TABLE_PAGES.items():
             ),
         log:
             f"results/logs/report/{_name}.log",
+        benchmark:
+            f"results/benchmarks/report/{_name}.tsv"
         localrule: True
         params:
             title=_page["title"],

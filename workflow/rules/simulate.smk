@@ -5,7 +5,7 @@
 rule simulate:
     # A one-call run: block, not a script: with force-use-threads (profiles/default) it runs in
     # a thread of Snakemake itself, which saves the ~2 s of interpreter start and imports that a
-    # script job pays, 52 times in the full config (see README, Speed).
+    # script job pays, 52 times in the full config (see docs/development.md, Speed).
     input:
         unpack(reused_runs),
         sources=SIM_SOURCES,

@@ -62,7 +62,7 @@ definitions:
     maximum: 1
     description: >
       each release of a stuck bead is delayed by a plate phase uniform in [0, release_noise]
-      (radians); default 1e-3, the recommended regularised release (README, "Sticking
+      (radians); default 1e-3, the recommended regularised release (docs/model.md, "Sticking
       cycles"); 0 is the paper's deterministic release, an explicit choice
   eps_noise:
     type: number

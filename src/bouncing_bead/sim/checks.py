@@ -142,7 +142,8 @@ def check_model(plate_harmonics=(), restitution=None, nu=None, g=SIM["g"]):
     peak = plate.peak_acceleration_ratio() if rows else 1.0
     # the sinusoid's bounds without the compiled function (loading it costs ~1 s at every
     # Snakemake start): its Python body, whose loop over no harmonics returns its start values
-    bounds = plate_bounds(harm, len(rows)) if rows else plate_bounds.py_func(harm, 0)
+    bounds = (plate_bounds(harm, len(rows)) if rows
+              else getattr(plate_bounds, "py_func", plate_bounds)(harm, 0))  # NUMBA_DISABLE_JIT
     return Model(plate, harm, len(rows), bounds, peak, spec, nu, g)
 
 
