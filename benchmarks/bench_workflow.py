@@ -69,13 +69,31 @@ def rule_kind(rel):
     return "analysis"
 
 
-def profile(work, runs, sims, wall, cpu, cores):
-    """Print core-seconds by sweep, by Gamma band and by rule kind (see the module's doc)."""
+def kernel_seconds(work):
+    """{sweep/job: the seconds its simulations spent in the kernels} (each job's parquet
+    metadata)."""
     kernel = {}
-    for p in sims:
+    for p in (work / "results/sims").rglob("*.parquet"):
         meta = pq.read_schema(p).metadata or {}
         kernel[p.relative_to(work / "results/sims").with_suffix("").as_posix()] = float(
             meta.get(b"kernel_seconds", 0.0))
+    return kernel
+
+
+def benchmark_files(work):
+    """One row per job's `benchmark:` file: its path under results/benchmarks, wall and CPU
+    seconds, and when it was written (as the job ended)."""
+    rows = []
+    for tsv in (work / "results/benchmarks").rglob("*.tsv"):
+        row = pd.read_csv(tsv, sep="\t").iloc[0]
+        rows.append((tsv.relative_to(work / "results/benchmarks").as_posix(), float(row["s"]),
+                     float(row["cpu_time"]), tsv.stat().st_mtime))
+    return pd.DataFrame(rows, columns=["path", "seconds", "cpu", "ended"])
+
+
+def profile(runs, kernel, jobs, wall, cpu, cores):
+    """Print core-seconds by sweep, by Gamma band and by rule kind (see the module's doc);
+    ``kernel`` and ``jobs`` as ``kernel_seconds`` and ``benchmark_files`` give them."""
     by_sweep = pd.Series(kernel).groupby(lambda k: k.split("/")[0]).sum()
     print("\nprofile: kernel core-s by sweep")
     for sweep, sec in by_sweep.sort_values(ascending=False).items():
@@ -98,13 +116,10 @@ def profile(work, runs, sims, wall, cpu, cores):
               f"{100 * band['n_collisions'].sum() / max(coll, 1):5.1f}% "
               f"{band['n_bead_events'].sum():10.3e}")
     kinds = {k: 0.0 for k in ("simulation", "analysis", "experiment", "figures")}
-    for tsv in (work / "results/benchmarks").rglob("*.tsv"):
-        rel = tsv.relative_to(work / "results/benchmarks").as_posix()
-        row = pd.read_csv(tsv, sep="\t").iloc[0]
+    for job in jobs.itertuples():
         # a job in a thread of Snakemake (a run: block) is given the CPU time of the whole
         # process, more than its own wall time allows: it counts its wall time (one thread)
-        sec = float(row["cpu_time"])
-        kinds[rule_kind(rel)] += float(row["s"]) if sec > float(row["s"]) + 1.0 else sec
+        kinds[rule_kind(job.path)] += job.seconds if job.cpu > job.seconds + 1.0 else job.cpu
     kern = sum(kernel.values())
     own = cpu - sum(kinds.values())
     print("profile: core-s by kind (a job in its own process: its CPU seconds; in a thread of "
@@ -118,18 +133,13 @@ def profile(work, runs, sims, wall, cpu, cores):
           f"({100 * (1 - kern / (wall * cores)):.1f} %)")
     # the end of the run: the jobs that finished last (a benchmark file is written as its job
     # ends), and the longest ones, which set how well two cores can be kept busy
-    jobs = []
-    for tsv in (work / "results/benchmarks").rglob("*.tsv"):
-        sec = float(pd.read_csv(tsv, sep="\t")["s"].iloc[0])
-        jobs.append((tsv.stat().st_mtime, sec,
-                     tsv.relative_to(work / "results/benchmarks").as_posix()))
-    end = max(j[0] for j in jobs)
+    end = jobs["ended"].max()
     print("profile: the last jobs to finish (seconds before the last one ended, their wall s)")
-    for t, sec, name in sorted(jobs, reverse=True)[:6]:
-        print(f"  {end - t:7.1f} {sec:8.1f}  {name}")
+    for job in jobs.nlargest(6, "ended").itertuples():
+        print(f"  {end - job.ended:7.1f} {job.seconds:8.1f}  {job.path}")
     print("profile: the longest jobs (wall s)")
-    for _, sec, name in sorted(jobs, key=lambda j: -j[1])[:6]:
-        print(f"  {sec:8.1f}  {name}")
+    for job in jobs.nlargest(6, "seconds").itertuples():
+        print(f"  {job.seconds:8.1f}  {job.path}")
 
 
 def main():
@@ -172,17 +182,14 @@ def main():
 
 def report(work, args, wall, cpu):
     """Print every figure of the run in ``work`` (wall and CPU seconds given)."""
-    sims = list((work / "results/sims").rglob("*.parquet"))
-    kernel = sum(float((pq.read_schema(p).metadata or {}).get(b"kernel_seconds", 0.0))
-                 for p in sims)
-    rows = []
-    for tsv in (work / "results/benchmarks").rglob("*.tsv"):
-        rule = tsv.relative_to(work / "results/benchmarks").parts[0].removesuffix(".tsv")
-        rows.append((rule, float(pd.read_csv(tsv, sep="\t")["s"].iloc[0])))
-    jobs = pd.DataFrame(rows, columns=["rule", "seconds"]).groupby("rule")["seconds"]
+    kernels = kernel_seconds(work)
+    kernel = sum(kernels.values())
+    jobs = benchmark_files(work)
+    per_rule = jobs.groupby(jobs["path"].map(lambda p: p.split("/")[0].removesuffix(".tsv"))
+                            .rename("rule"))["seconds"]
     print(f"config {args.configfile}, {args.cores} cores, {os.cpu_count()} on the machine")
     print(f"wall time of `snakemake -j{args.cores}` from empty results/: {wall:.1f} s")
-    print(f"simulation kernels: {kernel:.1f} core-s in {len(sims)} jobs")
+    print(f"simulation kernels: {kernel:.1f} core-s in {len(kernels)} jobs")
     print(f"available: {wall * args.cores:.1f} core-s; outside the kernels: "
           f"{100 * (1 - kernel / (wall * args.cores)):.1f} %")
     runs = pd.read_parquet(work / "results/tables/simulations.parquet")
@@ -203,8 +210,8 @@ def report(work, args, wall, cpu):
           + (f"; {int((rel <= target).sum())} at or below the target {100 * target:g} %"
              if target else ""))
     print("per rule (jobs, sum of job wall seconds):")
-    print(jobs.agg(["count", "sum"]).to_string())
-    profile(work, runs, sims, wall, cpu, args.cores)
+    print(per_rule.agg(["count", "sum"]).to_string())
+    profile(runs, kernels, jobs, wall, cpu, args.cores)
 
 
 if __name__ == "__main__":
