@@ -198,6 +198,11 @@ def thresholds(tables):
     return "\n".join(lines)
 
 
+def when(x):
+    """A threshold read off a ramp: 'never' where the ramp did not cross it (NaN)."""
+    return "never" if x != x else f"{x:g}"
+
+
 def ramp_thresholds(tables):
     default = read(tables, "experiment_thresholds.csv", comment="#")
     path = tables / "experiment_thresholds_threshold_eps.csv"
@@ -208,9 +213,6 @@ def ramp_thresholds(tables):
     e0, e1 = orbit["eps_config"].iloc[0], orbit["eps_best"].iloc[0]
     lines = [f"| threshold | paper | ramp at eps = {e0:g} | orbit bound at {e0:g} | "
              f"ramp at eps = {e1:g} | orbit bound at {e1:g} |", "|---|---|---|---|---|---|"]
-
-    def when(x):
-        return "never" if x != x else f"{x:g}"
 
     for r in default.itertuples():
         o = orbit.loc[r.transition]
@@ -453,9 +455,6 @@ def model_variants(tables, per_family=3):
 
 def model_ramp(tables):
     r = read(tables, "model_ramp.csv")
-
-    def when(x):
-        return "never" if x != x else f"{x:g}"
 
     out = [f"Candidate: {r['candidate'].iloc[0]}", "",
            "| transition | paper | orbit bound | ramp (setting before) |", "|---|---|---|---|"]
