@@ -37,8 +37,7 @@ def schema_defaults():
     (workflow/schemas/config.schema.yaml), as the workflow fills them in."""
     from . import defaults
 
-    props = defaults.schema("config")["properties"][CONFIG_KEY]["properties"]
-    return {k: v["default"] for k, v in props.items() if "default" in v}
+    return defaults.block(CONFIG_KEY)
 
 
 def block_of(config):

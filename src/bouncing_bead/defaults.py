@@ -49,9 +49,14 @@ def _defaults(properties):
     return {k: v["default"] for k, v in properties.items() if "default" in v}
 
 
+def block(name):
+    """The schema's defaults of the config block ``name`` (a new dict)."""
+    return dict(_defaults(schema("config")["properties"][name]["properties"]))
+
+
 @cache
 def _simulation():
-    return _defaults(schema("config")["properties"]["simulation"]["properties"])
+    return block("simulation")
 
 
 def simulation(key=None):

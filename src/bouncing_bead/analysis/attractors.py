@@ -16,7 +16,7 @@ import math
 import numpy as np
 import pandas as pd
 
-from ..sim.orbits import gamma_k, stability_bound
+from ..sim.orbits import gamma_k, orbit_state, stability_bound
 
 CATEGORIES = ("stuck", "periodic k=1", "periodic k=2", "periodic k>=3", "sticking_cycle",
               "chaotic", "no_collision")
@@ -93,10 +93,9 @@ def orbit_phases(k, eps, gamma):
     NaN below Gamma_k, where no period-k orbit exists."""
     gamma = np.asarray(gamma, dtype=float)
     gk = gamma_k(k, eps)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        s = np.where(gamma >= gk, -gk / gamma, np.nan)
-    c = np.sqrt(np.clip(1.0 - s * s, 0.0, None))
-    stable_phase = np.mod(np.arctan2(s, c), 2.0 * math.pi)
-    other_phase = np.mod(np.arctan2(s, -c), 2.0 * math.pi)
+    stable_phase = np.array([orbit_state(k, eps, float(g))[0] if g >= gk else math.nan
+                             for g in gamma])
+    # the other branch has the same sine and the opposite cosine: the phase pi - theta*
+    other_phase = np.mod(math.pi - stable_phase, 2.0 * math.pi)
     stable = (gamma >= gk) & (gamma < stability_bound(k, eps))
     return stable_phase, other_phase, stable
