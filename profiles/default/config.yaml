@@ -1,6 +1,10 @@
 # Default command-line options for local runs (Snakemake reads this profile automatically).
 cores: 2                   # this project's reference machine has 2 cores; override with -j
 printshellcmds: true
+scheduler: greedy          # Snakemake's default (ilp) runs an external solver (CBC) at every
+                           # job selection: ~10 % of the full run's CPU here, for a choice this
+                           # workflow (no temp files) does not need; greedy follows the rules'
+                           # priorities (workflow/rules/common.smk) and fills the cores
 rerun-incomplete: true     # after a crash, redo jobs whose outputs were left incomplete
 keep-going: false
 latency-wait: 5

@@ -74,6 +74,27 @@ def test_derivatives_match_plate_motion_and_finite_differences(terms):
                                                                           abs=1e-7)
 
 
+
+@pytest.mark.parametrize("n_terms", range(0, PL.SCALAR_TERMS + 2))
+def test_derivative_at_one_float_is_the_array_code_bit_for_bit(n_terms):
+    """PlateMotion.derivative at one float (its scalar path, up to SCALAR_TERMS harmonics) gives
+    the numbers of its array code (a row of one theta), bit for bit where numpy's cosine is the
+    C library's (else to 2 ulp): the periodic-orbit searches moved to the scalar path unchanged."""
+    rng = np.random.default_rng(40 + n_terms)
+    ks = rng.choice(np.arange(2, 30), size=n_terms, replace=False)
+    amps = rng.uniform(0.1, 1.0, n_terms) * 0.9 / max(n_terms, 1) / ks**2
+    pm = PlateMotion(tuple(zip(ks.tolist(), amps.tolist(), rng.uniform(-7, 7, n_terms).tolist())))
+    theta = rng.uniform(-40.0, 40.0, 400)
+    same_cos = np.array_equal(np.cos(theta), [math.cos(t) for t in theta])
+    for order in range(4):
+        rows = np.array([pm.derivative(np.array([t]), order)[0] for t in theta])
+        one = np.array([pm.derivative(float(t), order) for t in theta])
+        assert isinstance(pm.derivative(float(theta[0]), order), np.float64)
+        if same_cos:
+            assert np.array_equal(one, rows)
+        else:
+            np.testing.assert_allclose(one, rows, rtol=4e-16, atol=4e-16)
+
 @pytest.mark.parametrize("terms", [(), *plates(3, 8)])
 def test_bounds_hold_on_a_fine_grid(terms):
     harm, n = as_harm(terms)

@@ -24,6 +24,7 @@ rule bifurcation:
         "results/logs/bifurcation.log",
     benchmark:
         "results/benchmarks/bifurcation.tsv"
+    priority: PRIORITY_LAST
     conda:
         CONDA_ENV
     threads: 2

@@ -14,6 +14,7 @@ rule renewal_limit:
         "results/logs/renewal_limit.log",
     benchmark:
         "results/benchmarks/renewal_limit.tsv"
+    priority: PRIORITY_LONG
     conda:
         CONDA_ENV
     resources:
@@ -96,6 +97,7 @@ if THRESHOLD_VARIANT:
             "results/logs/experiment/threshold_variant.log",
         benchmark:
             "results/benchmarks/experiment/threshold_variant.tsv"
+        priority: PRIORITY_LONG
         conda:
             CONDA_ENV
         threads: 1

@@ -123,6 +123,30 @@ def reused_runs(wildcards):
     return {"reuse": pipeline.job_path(*source)} if source else {}
 
 
+# --- the order of the jobs --------------------------------------------------------------------
+# Among the jobs that are ready, Snakemake starts those of higher priority first (default 0).
+# On a few cores the run ends when its last long job does, so the long single-core jobs, and
+# the chain that leads to one, start first: the recordings (then their analysis), the free
+# sweep and its fit (then the threshold variant), the model variants, the Markov chain of the
+# limit and the limit sweep's longest lines. The many short simulation jobs then fill the
+# cores up to the end, and the bifurcation runs last, beside the final fits and figures. Only
+# the order changes, never a number (each run's seed comes from its point).
+PRIORITY_CHAIN = 2  # experiment_generate, the free sweep, its table and fit
+PRIORITY_LONG = (
+    1  # experiment_analyse, the threshold variant, model_variants, renewal_limit
+)
+PRIORITY_LAST = -1  # bifurcation
+
+
+def simulate_priority(wildcards):
+    """The free sweep first; then the limit sweep's lines at nu_c >= 300 (the longest jobs)."""
+    if wildcards.sweep == "free":
+        return PRIORITY_CHAIN
+    if wildcards.sweep == "limit" and float(wildcards.nu_c) >= 300:
+        return PRIORITY_LONG
+    return 0
+
+
 # --- outputs: every file the workflow makes, by stage -----------------------------------------
 RUN_TABLES = ["results/tables/simulations.parquet"] + [
     f"results/tables/runs_{sweep}.parquet" for sweep in SWEEP_NAMES

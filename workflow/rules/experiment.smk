@@ -40,6 +40,7 @@ if EXP_SYNTHETIC:
             "results/logs/experiment/generate.log",
         benchmark:
             "results/benchmarks/experiment/generate.tsv"
+        priority: PRIORITY_CHAIN
         conda:
             CONDA_ENV
         threads: 1
@@ -83,6 +84,7 @@ rule experiment_analyse:
         "results/logs/experiment/analyse.log",
     benchmark:
         "results/benchmarks/experiment/analyse.tsv"
+    priority: PRIORITY_LONG
     conda:
         CONDA_ENV
     threads: 1

@@ -15,6 +15,7 @@ rule fit_free:
         "results/logs/fit_free.log",
     benchmark:
         "results/benchmarks/fit_free.tsv"
+    priority: PRIORITY_CHAIN
     conda:
         CONDA_ENV
     params:

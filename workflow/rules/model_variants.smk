@@ -14,6 +14,7 @@ rule model_variants:
         "results/logs/model_variants.log",
     benchmark:
         "results/benchmarks/model_variants.tsv"
+    priority: PRIORITY_LONG
     conda:
         CONDA_ENV
     resources:

@@ -15,6 +15,7 @@ rule simulate:
         "results/logs/simulate/{sweep}/eps{eps}_nuc{nu_c}.log",
     benchmark:
         "results/benchmarks/simulate/{sweep}/eps{eps}_nuc{nu_c}.tsv"
+    priority: simulate_priority
     group:
         "simulate"
     threads: 1
@@ -38,6 +39,7 @@ rule aggregate_sweep:
         "results/logs/aggregate_{sweep}.log",
     benchmark:
         "results/benchmarks/aggregate/{sweep}.tsv"
+    priority: lambda w: PRIORITY_CHAIN if w.sweep == "free" else 0
     run:
         pipeline.aggregate_logged(input, output[0], config, BEAD_DIR, log[0])
 

@@ -132,7 +132,7 @@ def return_map(plate, law, theta, p, gamma, t_guess):
 
 def _residual(plate, law, k, y):
     """G(theta, p, Gamma) = (T - 2 pi k, p_n - p) and its 2x3 derivative, with J and w, eps."""
-    theta, p, gamma = y
+    theta, p, gamma = float(y[0]), float(y[1]), float(y[2])  # Python floats: faster, same bits
     T, p1, J, dG, w, e = return_map(plate, law, theta, p, gamma, TWO_PI * k)
     G = np.array([T - TWO_PI * k, p1 - p])
     DG = np.column_stack([J - np.eye(2), dG])
