@@ -83,7 +83,8 @@ def test_derivative_at_one_float_is_the_array_code_bit_for_bit(n_terms):
     rng = np.random.default_rng(40 + n_terms)
     ks = rng.choice(np.arange(2, 30), size=n_terms, replace=False)
     amps = rng.uniform(0.1, 1.0, n_terms) * 0.9 / max(n_terms, 1) / ks**2
-    pm = PlateMotion(tuple(zip(ks.tolist(), amps.tolist(), rng.uniform(-7, 7, n_terms).tolist())))
+    phases = rng.uniform(-7, 7, n_terms).tolist()
+    pm = PlateMotion(tuple(zip(ks.tolist(), amps.tolist(), phases, strict=True)))
     theta = rng.uniform(-40.0, 40.0, 400)
     same_cos = np.array_equal(np.cos(theta), [math.cos(t) for t in theta])
     for order in range(4):
