@@ -17,10 +17,10 @@ sweep, fit range) against simulation.target_rel_se.
 Then the profile: core-seconds by sweep (the kernels' own seconds), by Gamma band (each job's
 kernel seconds shared over its runs in proportion to their events, plate collisions and
 bead-bead renewals, with the events of each band), and by rule kind: simulation, analysis,
-experiment, figures (from each job's `benchmark:` file: the CPU seconds of a job in its own
-process, the wall seconds of one in a thread of Snakemake, whose file gives the CPU of the
-whole process), Snakemake itself (what is left of all the CPU seconds) and idle cores
-(wall x cores - all CPU seconds); the jobs that finished last and the longest. A run kept with
+experiment, figures (the CPU seconds of a job in its own process, from the last line of its
+log, else from its `benchmark:` file, which misses up to 30 s of a long job; the wall seconds
+of one in a thread of Snakemake, whose file gives the CPU of the whole process), Snakemake
+itself (what is left of all the CPU seconds) and idle cores (wall x cores - all CPU seconds); the jobs that finished last and the longest. A run kept with
 --keep can be printed again: --from DIR. Asserts nothing.
 """
 
@@ -37,6 +37,8 @@ from pathlib import Path
 
 import pandas as pd
 import pyarrow.parquet as pq
+
+from bouncing_bead.io import CPU_LINE
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -80,14 +82,28 @@ def kernel_seconds(work):
     return kernel
 
 
+def logged_cpu(log):
+    """The CPU seconds a script job's log ends with (``CPU_LINE``, from 0.4.3 on), or None (no
+    such line, or no log). Snakemake's benchmark files sample a job's CPU every 0.5 s for 15 s,
+    then every 30 s, and keep the last sample: a long job's CPU is short by up to 30 s there."""
+    try:
+        last = log.read_text().rstrip().rsplit("\n", 1)[-1]
+    except OSError:
+        return None
+    return float(last.split()[1]) if last.startswith(CPU_LINE) else None
+
+
 def benchmark_files(work):
     """One row per job's `benchmark:` file: its path under results/benchmarks, wall and CPU
-    seconds, and when it was written (as the job ended)."""
+    seconds (those its log ends with where it has them, else the benchmark file's), and when
+    it was written (as the job ended)."""
     rows = []
     for tsv in (work / "results/benchmarks").rglob("*.tsv"):
         row = pd.read_csv(tsv, sep="\t").iloc[0]
-        rows.append((tsv.relative_to(work / "results/benchmarks").as_posix(), float(row["s"]),
-                     float(row["cpu_time"]), tsv.stat().st_mtime))
+        rel = tsv.relative_to(work / "results/benchmarks")
+        cpu = logged_cpu((work / "results/logs" / rel).with_suffix(".log"))
+        rows.append((rel.as_posix(), float(row["s"]),
+                     float(row["cpu_time"]) if cpu is None else cpu, tsv.stat().st_mtime))
     return pd.DataFrame(rows, columns=["path", "seconds", "cpu", "ended"])
 
 

@@ -131,3 +131,30 @@ def test_full_configuration_compares_the_sweeps_with_the_reference(tmp_path):
                                   "seed": 5}, ref) is True
     assert io.full_configuration({"sweeps": {"free": {"eps": [0.8], "n_seeds": 3}}}, ref) is False
     assert io.full_configuration({"sweeps": {}}, tmp_path / "none.yaml") is None
+
+
+def test_log_to_ends_with_the_cpu_seconds_of_the_process(tmp_path):
+    """A block that ends well leaves the process's CPU seconds as the log's last line: at
+    least the CPU the block burnt (measured apart, by time.process_time) and at most all the
+    CPU the process and its children have used; a failed block leaves its traceback last."""
+    import resource
+    import time
+
+    log = tmp_path / "logs" / "job.log"
+    t0 = time.process_time()
+    with io.log_to(log):
+        print("working")
+        x = 0
+        while time.process_time() - t0 < 0.3:
+            x += 1
+    burnt = time.process_time() - t0
+    total = sum(u.ru_utime + u.ru_stime for u in (resource.getrusage(resource.RUSAGE_SELF),
+                                                  resource.getrusage(resource.RUSAGE_CHILDREN)))
+    lines = log.read_text().splitlines()
+    assert lines[0] == "working"
+    key, value = lines[-1].split()
+    assert key == io.CPU_LINE
+    assert burnt - 0.02 <= float(value) <= total + 0.02
+    with pytest.raises(RuntimeError), io.log_to(log):
+        raise RuntimeError("boom")
+    assert io.CPU_LINE not in log.read_text()

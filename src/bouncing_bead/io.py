@@ -65,17 +65,29 @@ def atomic_path(path):
         raise
 
 
+CPU_LINE = "cpu_seconds:"
+"""The last line of a script job's log (``log_to``): the CPU seconds of its process."""
+
+
 @contextmanager
 def log_to(path):
     """Send stdout and stderr of the block to the file ``path`` (a rule's log). A WriteError
-    ends the script with its one line, in the log and on stderr, and no traceback."""
+    ends the script with its one line, in the log and on stderr, and no traceback. A block
+    that ends well leaves a last line ``CPU_LINE`` with the CPU seconds of the process (a
+    script job's own: Snakemake's benchmark files sample them, every 30 s after the first
+    15 s, and miss up to 30 s of a long job)."""
     import contextlib
+    import resource
     import sys
 
     Path(path).parent.mkdir(parents=True, exist_ok=True)
     with open(path, "w") as fh, contextlib.redirect_stdout(fh), contextlib.redirect_stderr(fh):
         try:
             yield fh
+            sys.stdout.flush()
+            use = [resource.getrusage(w) for w in (resource.RUSAGE_SELF,
+                                                   resource.RUSAGE_CHILDREN)]
+            fh.write(f"{CPU_LINE} {sum(u.ru_utime + u.ru_stime for u in use):.2f}\n")
         except WriteError as err:
             fh.write(f"error: {err}\n")
             raise SystemExit(f"error: {err}") from None

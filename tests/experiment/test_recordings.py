@@ -280,3 +280,32 @@ def test_nan_values_are_counted_over_the_whole_file(tmp_path):
         with pytest.raises(ValueError, match=r"'signal' has 2 NaN, infinite or non-numeric "
                                              r"value\(s\), the first at row 2500"):
             rc.read_recording(path, NU, chunk_rows=1000)
+
+
+@pytest.mark.parametrize("chunk_rows", [1000, 50])
+def test_windows_kept_between_passes_give_the_numbers_of_a_reading_at_each_pass(
+        tmp_path, monkeypatch, chunk_rows):
+    """A Detector keeps its windows after the first pass (detector.WINDOW_CACHE_BYTES): the
+    detections, their amplitudes and the detector's sigma, threshold and pickup are those of a
+    detector that reads the recording at every pass (a budget of 0), bit for bit, with chunks
+    of 50 rows too (windows that start at the same sample); and what it keeps is read-only."""
+    from bouncing_bead.experiment import detector
+
+    path = tmp_path / "r.parquet"
+    pulse_recording(path, straddling_onsets(1000, 0.5))
+
+    def detect(budget):
+        monkeypatch.setattr(detector, "WINDOW_CACHE_BYTES", budget)
+        ev, info = dt.detect_in_chunks(rc.open_recording(path, NU, chunk_rows=chunk_rows), NU,
+                                       DETECT)
+        return ev, info
+
+    ev_read, info_read = detect(0)
+    ev_kept, info_kept = detect(64 << 20)
+    assert info_read["detector"]._kept is None and info_kept["detector"]._kept
+    pd.testing.assert_frame_equal(ev_kept, ev_read, check_exact=True)
+    for key in ("sigma", "threshold", "pickup_a1", "pickup_b1", "harmonics"):
+        assert info_kept[key] == info_read[key]
+    w0, t, y, lo, hi = info_kept["detector"]._kept[0]
+    with pytest.raises(ValueError, match="read-only"):
+        y[lo] = 0.0

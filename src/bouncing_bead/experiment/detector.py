@@ -12,6 +12,14 @@ from .matched import _correlate, _template
 from .pickup import HARMONIC_SIGNIFICANCE, pickup_columns, pickup_design, resolve_harmonics
 from .stream import NormalEquations, _running_baseline, _windows
 
+WINDOW_CACHE_BYTES = 64 << 20
+"""Most bytes of windows a ``Detector`` keeps from its first pass for the passes after it (4 to
+6 per recording): the sample times, the signal less its baseline and the pickup design of the
+harmonics in use, read-only, so that a later pass neither reads the recording nor filters it
+again (the same arrays, so the same numbers). A recording whose windows do not fit is read
+again at every pass, in memory that does not grow with its length (8 s at 60 kHz with three
+harmonics: ~30 MB)."""
+
 
 class Detector:
     """The detector of one recording: its template, its baseline and pickup model, and the
@@ -41,6 +49,8 @@ class Detector:
         self.context = self.dead + 2 * self.length + 8  # one side of an injection's window
         self.pad = max(2 * self.length + 4, self.context) + 2 * self.width
         self.coef = None
+        self._kept = None  # [(w0, t, y, lo, hi)] of a whole pass, once it fits (``_signal``)
+        self._designs = {}  # (w0, length, harmonics) -> a window's design, while they fit
 
     def design(self, t, full=False):
         """The pickup design of the harmonics in use (``full``: of all 1..h_max)."""
@@ -53,14 +63,47 @@ class Detector:
         b = _running_baseline(x, w0, self.n, self.width)
         return x - _running_baseline(b, w0, self.n, self.width)
 
+    def _signal(self):
+        """(w0, t, y, lo, hi) per window, y the signal less its baseline: from the recording,
+        or from the windows kept after the first whole pass (``WINDOW_CACHE_BYTES``)."""
+        if self._kept is not None:
+            yield from self._kept
+            return
+        kept, size = [], 0
+        for w0, t, x, lo, hi in _windows(self.source.chunks(), self.pad):
+            y = self.baseline_removed(w0, x)
+            size += t.nbytes + y.nbytes
+            if kept is not None and size <= WINDOW_CACHE_BYTES:
+                kept.append((w0, _read_only(t), _read_only(y), lo, hi))
+            else:
+                kept = None
+            yield w0, t, y, lo, hi
+        self._kept = kept
+
+    def _window_design(self, w0, t):
+        """``design(t)`` of the window of the samples w0 + [0, len(t)) (two windows may start
+        at one sample), kept while the windows and their designs fit."""
+        key = (w0, len(t), tuple(self.harmonics))
+        d = self._designs.get(key)
+        if d is not None:
+            return d
+        d = self.design(t)
+        if self._kept is not None:
+            if any(k[2] != key[2] for k in self._designs):
+                self._designs = {}  # the harmonics changed (select_harmonics)
+            size = sum(a.nbytes for _, a, _, _, _ in self._kept) + d.nbytes * (
+                len(self._designs) + 1)
+            if size <= WINDOW_CACHE_BYTES:
+                self._designs[key] = _read_only(d)
+        return d
+
     def windows(self, with_filter=True, times=False):
         """(w0, y, d, r, c, lo, hi) per window: y the signal less its baseline, d the pickup
         design of the harmonics in use (``times``: the sample times instead), r the residual
         y - pickup, c its matched-filter output (None without ``with_filter``), the core
-        [lo, hi)."""
-        for w0, t, x, lo, hi in _windows(self.source.chunks(), self.pad):
-            y = self.baseline_removed(w0, x)
-            d = self.design(t)
+        [lo, hi). y and d may be kept between passes: read-only."""
+        for w0, t, y, lo, hi in self._signal():
+            d = self._window_design(w0, t)
             if self.coef is None:
                 yield w0, y, (t if times else d), None, None, lo, hi
                 continue
@@ -104,6 +147,11 @@ class Detector:
             self.harmonics = keep
         self.coef = coef
         return coef
+
+
+def _read_only(a):
+    a.flags.writeable = False
+    return a
 
 
 def _template_values(params):
