@@ -21,7 +21,8 @@ experiment, figures (the CPU seconds of a job in its own process, from the last 
 log, else from its `benchmark:` file, which misses up to 30 s of a long job; the wall seconds
 of one in a thread of Snakemake, whose file gives the CPU of the whole process), Snakemake
 itself (what is left of all the CPU seconds) and idle cores (wall x cores - all CPU seconds);
-the jobs that finished last and the longest. A run kept with --keep can be printed again: --from DIR. Asserts nothing.
+the jobs that finished last and the longest. A run kept with --keep can be printed again:
+--from DIR. Asserts nothing.
 """
 
 import argparse
