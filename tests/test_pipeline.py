@@ -234,3 +234,44 @@ def test_a_config_error_is_a_few_lines_naming_the_key_and_the_file(tmp_path, edi
     msg = str(err.value)
     assert len(msg.splitlines()) <= 15, msg
     assert f"key {key}" in msg and str(path) in msg and allowed in msg
+
+
+@pytest.mark.parametrize("trim", ["none", "blocks", "keys"])
+def test_validate_config_fills_and_checks_as_snakemakes_validate(trim):
+    """pipeline.validate_config (the schemas read by libyaml) gives the config that
+    snakemake.utils.validate gives (the same defaults filled in, the same types), for the two
+    shipped configs as they are, without whole blocks, and without keys inside blocks; and it
+    refuses what Snakemake's refuses."""
+    import copy
+
+    from snakemake.exceptions import WorkflowError
+    from snakemake.utils import validate
+
+    from tests.support import ROOT
+
+    schemas = ROOT / "workflow/schemas"
+    for name in ("config.yaml", "ci.yaml"):
+        cfg = pipeline.load_config_file(ROOT / "config" / name)
+        if trim == "blocks":
+            for block in ("seed", "simulation", "sensitivity", "claims", "bifurcation",
+                          "model_variants"):
+                cfg.pop(block, None)
+            for block in ("bead", "ramp", "sensor", "detect", "figures"):
+                cfg["experiment"].pop(block, None)
+        elif trim == "keys":
+            for block in ("simulation", "claims", "bifurcation"):
+                cfg[block] = dict(list(cfg[block].items())[:1])
+            cfg["experiment"].pop("detect")
+            cfg["experiment"]["sensor"] = {}
+        theirs, ours = copy.deepcopy(cfg), copy.deepcopy(cfg)
+        validate(theirs, str(schemas / "config.schema.yaml"))
+        validate(theirs["experiment"], str(schemas / "experiment.schema.yaml"))
+        pipeline.validate_config(ours, schemas)
+        assert ours == theirs
+        assert repr(ours) == repr(theirs)  # the same types (1 is not 1.0 in a repr)
+    bad = pipeline.load_config_file(ROOT / "config/ci.yaml")
+    bad["simulation"]["cutoff"] = "small"
+    with pytest.raises(WorkflowError):
+        validate(copy.deepcopy(bad), str(schemas / "config.schema.yaml"))
+    with pytest.raises(ValueError, match="small"):
+        pipeline.validate_config(bad, schemas)

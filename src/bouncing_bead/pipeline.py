@@ -56,22 +56,55 @@ def check_config_file(path, schemas):
     the schemas (``schemas``: the directory of config.schema.yaml and experiment.schema.yaml;
     missing keys take their defaults), and ``check_config``. Returns the config with the
     defaults filled in; raises ValueError naming the file and the key."""
-    from pathlib import Path
-
-    from snakemake.exceptions import WorkflowError
-    from snakemake.utils import validate
-
     config = load_config_file(path)
     try:
-        validate(config, str(Path(schemas) / "config.schema.yaml"))
-        validate(config["experiment"], str(Path(schemas) / "experiment.schema.yaml"))
-    except (WorkflowError, KeyError):
+        validate_config(config, schemas)
+    except (ValueError, KeyError):
         raise ValueError(config_error(config, schemas, [path])) from None
     try:
         check_config(config)
     except ValueError as err:
         raise ValueError(f"config file {path}: {err}") from None
     return config
+
+
+def validate_config(config, schemas):
+    """Check ``config`` against ``schemas``/config.schema.yaml and its experiment block against
+    experiment.schema.yaml (JSON Schema 2020-12), filling in the defaults of the keys it leaves
+    out, as ``snakemake.utils.validate`` does: at every object the schema describes, each
+    property with a default that the object lacks is set to (a copy of) it before the object
+    is checked. The schemas are read with libyaml's loader where it is built (Snakemake's
+    validate reads them with a pure-Python one: ~0.3 s of every start). Raises ValueError
+    (the first error; ``config_error`` words it for the user)."""
+    import copy
+
+    from jsonschema import Draft202012Validator, validators
+    from jsonschema.exceptions import ValidationError
+
+    properties = Draft202012Validator.VALIDATORS["properties"]
+
+    def set_defaults(validator, props, instance, schema):
+        if validator.is_type(instance, "object"):
+            for key, sub in props.items():
+                if isinstance(sub, dict) and "default" in sub and key not in instance:
+                    instance[key] = copy.deepcopy(sub["default"])
+        yield from properties(validator, props, instance, schema)
+
+    filling = validators.extend(Draft202012Validator, {"properties": set_defaults})
+    try:
+        filling(_schema(schemas, "config")).validate(config)
+        filling(_schema(schemas, "experiment")).validate(config["experiment"])
+    except ValidationError as err:
+        raise ValueError(err.message) from None
+
+
+def _schema(schemas, name):
+    from pathlib import Path
+
+    import yaml
+
+    with open(Path(schemas) / f"{name}.schema.yaml") as fh:
+        return yaml.load(fh, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
 
 
 def config_error(config, schemas, files):

@@ -7,7 +7,6 @@ import signal
 import sys
 
 from snakemake.logging import logger
-from snakemake.utils import validate
 
 import bouncing_bead.pipeline as pipeline
 from bouncing_bead import io, plots
@@ -36,9 +35,11 @@ SCHEMA_DIR = os.path.join(BEAD_DIR, "workflow", "schemas")
 # The shipped full config: provenance.json records whether a run's sweeps are its own.
 REFERENCE_CONFIG = os.path.join(BEAD_DIR, "config", "config.yaml")
 try:
-    validate(config, "../schemas/config.schema.yaml")
-    validate(config["experiment"], "../schemas/experiment.schema.yaml")
-except (WorkflowError, KeyError):
+    # snakemake.utils.validate's checks and defaults, with the schemas read by libyaml
+    # (pipeline.validate_config); skipped where a module says skip_validation, as Snakemake's
+    if not workflow.modifier.skip_validation:
+        pipeline.validate_config(config, SCHEMA_DIR)
+except (ValueError, KeyError):
     # Snakemake's own message prints the whole config and schema: name the key instead
     raise WorkflowError(
         pipeline.config_error(config, SCHEMA_DIR, CONFIG_FILES)
