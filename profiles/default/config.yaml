@@ -2,9 +2,9 @@
 cores: 2                   # this project's reference machine has 2 cores; override with -j
 printshellcmds: true
 scheduler: greedy          # Snakemake's default (ilp) runs an external solver (CBC) at every
-                           # job selection: ~10 % of the full run's CPU here, for a choice this
-                           # workflow (no temp files) does not need; greedy follows the rules'
-                           # priorities (workflow/rules/common.smk) and fills the cores
+                           # job selection, on the cores the jobs need, for a care (temp files
+                           # freed soonest) this workflow does not need; greedy follows the
+                           # rules' priorities (workflow/rules/common.smk) and fills the cores
 rerun-incomplete: true     # after a crash, redo jobs whose outputs were left incomplete
 keep-going: false
 latency-wait: 5
