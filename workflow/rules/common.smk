@@ -132,11 +132,12 @@ def reused_runs(wildcards):
 # limit and the limit sweep's longest lines. The many short simulation jobs then fill the
 # cores up to the end, and the bifurcation runs last, beside the final fits and figures. Only
 # the order changes, never a number (each run's seed comes from its point).
-PRIORITY_CHAIN = 2  # experiment_generate, the free sweep, its table and fit
-PRIORITY_LONG = (
-    1  # experiment_analyse, the threshold variant, model_variants, renewal_limit
-)
-PRIORITY_LAST = -1  # bifurcation
+# PRIORITY_CHAIN: experiment_generate, the free sweep, its table and its fit; PRIORITY_LONG:
+# experiment_analyse, the threshold variant, model_variants, renewal_limit and the limit
+# sweep's lines at nu_c >= 300; PRIORITY_LAST: the bifurcation.
+PRIORITY_CHAIN = 2
+PRIORITY_LONG = 1
+PRIORITY_LAST = -1
 
 
 def simulate_priority(wildcards):
