@@ -84,7 +84,7 @@ def kernel_seconds(work):
 
 
 def logged_cpu(log):
-    """The CPU seconds a script job's log ends with (``CPU_LINE``, from 0.4.3 on), or None (no
+    """The CPU seconds a script job's log ends with (``CPU_LINE``, from 0.5.0 on), or None (no
     such line, or no log). Snakemake's benchmark files sample a job's CPU every 0.5 s for 15 s,
     then every 30 s, and keep the last sample: a long job's CPU is short by up to 30 s there."""
     try:
@@ -96,16 +96,17 @@ def logged_cpu(log):
 
 def benchmark_files(work):
     """One row per job's `benchmark:` file: its path under results/benchmarks, wall and CPU
-    seconds (those its log ends with where it has them, else the benchmark file's), and when
-    it was written (as the job ended)."""
+    seconds (those its log ends with where it has them, else the benchmark file's), whether
+    they came from its log, and when it was written (as the job ended)."""
     rows = []
     for tsv in (work / "results/benchmarks").rglob("*.tsv"):
         row = pd.read_csv(tsv, sep="\t").iloc[0]
         rel = tsv.relative_to(work / "results/benchmarks")
         cpu = logged_cpu((work / "results/logs" / rel).with_suffix(".log"))
         rows.append((rel.as_posix(), float(row["s"]),
-                     float(row["cpu_time"]) if cpu is None else cpu, tsv.stat().st_mtime))
-    return pd.DataFrame(rows, columns=["path", "seconds", "cpu", "ended"])
+                     float(row["cpu_time"]) if cpu is None else cpu, cpu is not None,
+                     tsv.stat().st_mtime))
+    return pd.DataFrame(rows, columns=["path", "seconds", "cpu", "logged", "ended"])
 
 
 def profile(runs, kernel, jobs, wall, cpu, cores):
@@ -135,8 +136,10 @@ def profile(runs, kernel, jobs, wall, cpu, cores):
     kinds = {k: 0.0 for k in ("simulation", "analysis", "experiment", "figures")}
     for job in jobs.itertuples():
         # a job in a thread of Snakemake (a run: block) is given the CPU time of the whole
-        # process, more than its own wall time allows: it counts its wall time (one thread)
-        kinds[rule_kind(job.path)] += job.seconds if job.cpu > job.seconds + 1.0 else job.cpu
+        # process, more than its own wall time allows: it counts its wall time (one thread);
+        # a script job whose log gives its CPU counts that (with 2 threads it can pass its wall)
+        thread = not job.logged and job.cpu > job.seconds + 1.0
+        kinds[rule_kind(job.path)] += job.seconds if thread else job.cpu
     kern = sum(kernel.values())
     own = cpu - sum(kinds.values())
     print("profile: core-s by kind (a job in its own process: its CPU seconds; in a thread of "

@@ -77,17 +77,13 @@ def log_to(path):
     script job's own: Snakemake's benchmark files sample them, every 30 s after the first
     15 s, and miss up to 30 s of a long job)."""
     import contextlib
-    import resource
+    import os
     import sys
 
     Path(path).parent.mkdir(parents=True, exist_ok=True)
     with open(path, "w") as fh, contextlib.redirect_stdout(fh), contextlib.redirect_stderr(fh):
         try:
             yield fh
-            sys.stdout.flush()
-            use = [resource.getrusage(w) for w in (resource.RUSAGE_SELF,
-                                                   resource.RUSAGE_CHILDREN)]
-            fh.write(f"{CPU_LINE} {sum(u.ru_utime + u.ru_stime for u in use):.2f}\n")
         except WriteError as err:
             fh.write(f"error: {err}\n")
             raise SystemExit(f"error: {err}") from None
@@ -98,6 +94,8 @@ def log_to(path):
             raise
         finally:
             sys.stdout.flush()
+        t = os.times()  # this process and its children, user + system
+        fh.write(f"{CPU_LINE} {t.user + t.system + t.children_user + t.children_system:.2f}\n")
 
 
 def write_parquet(table, path, metadata=None):

@@ -282,30 +282,58 @@ def test_nan_values_are_counted_over_the_whole_file(tmp_path):
             rc.read_recording(path, NU, chunk_rows=1000)
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("n_harmonics", [3, "auto"])
 @pytest.mark.parametrize("chunk_rows", [1000, 50])
 def test_windows_kept_between_passes_give_the_numbers_of_a_reading_at_each_pass(
-        tmp_path, monkeypatch, chunk_rows):
+        tmp_path, monkeypatch, chunk_rows, n_harmonics):
     """A Detector keeps its windows after the first pass (detector.WINDOW_CACHE_BYTES): the
-    detections, their amplitudes and the detector's sigma, threshold and pickup are those of a
-    detector that reads the recording at every pass (a budget of 0), bit for bit, with chunks
-    of 50 rows too (windows that start at the same sample); and what it keeps is read-only."""
+    whole analysis of a recording (calibration, detection with the harmonics chosen or given,
+    screening, injections) gives the events and the setting's row of a detector that reads the
+    recording at every pass (a budget of 0), bit for bit, with chunks of 50 rows too (windows
+    that start at the same sample); what it keeps is read-only and within its budget, and a
+    budget too small for a whole pass keeps nothing."""
+    from bouncing_bead import defaults
     from bouncing_bead.experiment import detector
 
     path = tmp_path / "r.parquet"
     pulse_recording(path, straddling_onsets(1000, 0.5))
+    row = {"file": str(path), "nu": NU, "gamma": 1.0, "mass": 0.004}
+    params = {**defaults.detect(), "n_harmonics": n_harmonics, "inject_pulses": 40}
+    kept = []
+    real_init = detector.Detector.__init__
 
-    def detect(budget):
+    def init(self, *args, **kwargs):
+        real_init(self, *args, **kwargs)
+        kept.append(self)
+
+    monkeypatch.setattr(detector.Detector, "__init__", init)
+
+    def analyse(budget):
         monkeypatch.setattr(detector, "WINDOW_CACHE_BYTES", budget)
-        ev, info = dt.detect_in_chunks(rc.open_recording(path, NU, chunk_rows=chunk_rows), NU,
-                                       DETECT)
-        return ev, info
+        kept.clear()
+        return an.analyse_recording(row, 0, params, 0.9, chunk_rows=chunk_rows, seed=3)
 
-    ev_read, info_read = detect(0)
-    ev_kept, info_kept = detect(64 << 20)
-    assert info_read["detector"]._kept is None and info_kept["detector"]._kept
+    ev_read, s_read = analyse(0)
+    assert kept and all(d._kept is None and not d._designs for d in kept)
+    ev_kept, s_kept = analyse(64 << 20)
+    assert all(d._kept for d in kept)
+    for d in kept:
+        held = d._kept_bytes + sum(a.nbytes for a in d._designs.values())
+        assert held <= 64 << 20
+        assert d._kept_bytes == sum(t.nbytes + y.nbytes for _, t, y, _, _ in d._kept)
     pd.testing.assert_frame_equal(ev_kept, ev_read, check_exact=True)
-    for key in ("sigma", "threshold", "pickup_a1", "pickup_b1", "harmonics"):
-        assert info_kept[key] == info_read[key]
-    w0, t, y, lo, hi = info_kept["detector"]._kept[0]
+    assert s_kept.keys() == s_read.keys()
+    for key, value in s_read.items():
+        assert value == s_kept[key] or (value != value and s_kept[key] != s_kept[key]), key
+    last = kept[-1]
+    w0, t, y, lo, hi = last._kept[0]
     with pytest.raises(ValueError, match="read-only"):
         y[lo] = 0.0
+    # a budget with room for the windows and half their designs: the designs stop there
+    budget = last._kept_bytes + sum(a.nbytes for a in last._designs.values()) // 2
+    assert analyse(budget)[0].equals(ev_read)
+    for d in kept:
+        assert d._kept_bytes + sum(a.nbytes for a in d._designs.values()) <= budget
+    analyse(2 * last._kept_bytes // 3)  # a budget below one pass: nothing kept
+    assert all(d._kept is None and d._kept_too_big for d in kept)

@@ -2,6 +2,7 @@
 differences, dense grids refined by brentq, quadrature, and the sinusoid kernels of ``flight``."""
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -75,26 +76,45 @@ def test_derivatives_match_plate_motion_and_finite_differences(terms):
 
 
 
-@pytest.mark.parametrize("n_terms", range(0, PL.SCALAR_TERMS + 2))
+@pytest.mark.parametrize("n_terms", range(0, PL.SCALAR_TERMS + 1))
 def test_derivative_at_one_float_is_the_array_code_bit_for_bit(n_terms):
     """PlateMotion.derivative at one float (its scalar path, up to SCALAR_TERMS harmonics) gives
-    the numbers of its array code (a row of one theta), bit for bit where numpy's cosine is the
-    C library's (else to 2 ulp): the periodic-orbit searches moved to the scalar path unchanged."""
+    the numbers of its array code (a row of one theta), bit for bit: the periodic-orbit
+    searches moved to the scalar path unchanged. Where numpy's cosine is not the C library's
+    (a build with its own vector cosine), the two cannot agree bit for bit: skipped, saying so."""
     rng = np.random.default_rng(40 + n_terms)
+    theta = rng.uniform(-40.0, 40.0, 400)
+    if not np.array_equal(np.cos(theta), [math.cos(t) for t in theta]):
+        pytest.skip("numpy's cosine differs from the C library's on this machine")
     ks = rng.choice(np.arange(2, 30), size=n_terms, replace=False)
     amps = rng.uniform(0.1, 1.0, n_terms) * 0.9 / max(n_terms, 1) / ks**2
     phases = rng.uniform(-7, 7, n_terms).tolist()
     pm = PlateMotion(tuple(zip(ks.tolist(), amps.tolist(), phases, strict=True)))
-    theta = rng.uniform(-40.0, 40.0, 400)
-    same_cos = np.array_equal(np.cos(theta), [math.cos(t) for t in theta])
     for order in range(4):
         rows = np.array([pm.derivative(np.array([t]), order)[0] for t in theta])
         one = np.array([pm.derivative(float(t), order) for t in theta])
         assert isinstance(pm.derivative(float(theta[0]), order), np.float64)
-        if same_cos:
-            assert np.array_equal(one, rows)
-        else:
-            np.testing.assert_allclose(one, rows, rtol=4e-16, atol=4e-16)
+        assert np.array_equal(one, rows)
+
+
+def test_the_scalar_path_is_taken_only_where_it_gives_the_array_codes_numbers(monkeypatch):
+    """More harmonics than SCALAR_TERMS (numpy then sums pairwise) and a non-finite phase
+    (math.cos raises where np.cos gives NaN) take the array code."""
+    many = PlateMotion(tuple((k, 1e-4, 0.1 * k) for k in range(2, PL.SCALAR_TERMS + 3)))
+    few = PlateMotion(((2, 0.01, 0.3),))
+
+    def refuse(*args):
+        raise AssertionError("scalar path taken")
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        monkeypatch.setattr(PlateMotion, "_derivative_scalar", refuse)
+        many.derivative(0.7, 1)
+        assert math.isnan(few.derivative(math.inf, 0))
+        assert math.isnan(few.derivative(math.nan, 2))
+        with pytest.raises(AssertionError, match="scalar path"):
+            few.derivative(0.7, 1)
+
 
 @pytest.mark.parametrize("terms", [(), *plates(3, 8)])
 def test_bounds_hold_on_a_fine_grid(terms):

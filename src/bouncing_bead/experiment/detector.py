@@ -13,12 +13,12 @@ from .pickup import HARMONIC_SIGNIFICANCE, pickup_columns, pickup_design, resolv
 from .stream import NormalEquations, _running_baseline, _windows
 
 WINDOW_CACHE_BYTES = 64 << 20
-"""Most bytes of windows a ``Detector`` keeps from its first pass for the passes after it (4 to
-6 per recording): the sample times, the signal less its baseline and the pickup design of the
-harmonics in use, read-only, so that a later pass neither reads the recording nor filters it
-again (the same arrays, so the same numbers). A recording whose windows do not fit is read
-again at every pass, in memory that does not grow with its length (8 s at 60 kHz with three
-harmonics: ~30 MB)."""
+"""Most bytes (64 MiB) of windows a ``Detector`` keeps from its first pass for the passes after
+it (4 to 6 per recording): the sample times, the signal less its baseline and the pickup design
+of the harmonics in use, read-only, so that a later pass neither reads the recording nor
+filters it again (the same arrays, so the same numbers). A recording whose windows do not fit
+is read again at every pass, in memory that does not grow with its length (8 s at 60 kHz with
+three harmonics: ~30 MiB)."""
 
 
 class Detector:
@@ -50,6 +50,8 @@ class Detector:
         self.pad = max(2 * self.length + 4, self.context) + 2 * self.width
         self.coef = None
         self._kept = None  # [(w0, t, y, lo, hi)] of a whole pass, once it fits (``_signal``)
+        self._kept_bytes = 0  # their size
+        self._kept_too_big = False  # a whole pass did not fit: never kept
         self._designs = {}  # (w0, length, harmonics) -> a window's design, while they fit
 
     def design(self, t, full=False):
@@ -69,20 +71,26 @@ class Detector:
         if self._kept is not None:
             yield from self._kept
             return
+        keep = not self._kept_too_big
         kept, size = [], 0
         for w0, t, x, lo, hi in _windows(self.source.chunks(), self.pad):
             y = self.baseline_removed(w0, x)
-            size += t.nbytes + y.nbytes
-            if kept is not None and size <= WINDOW_CACHE_BYTES:
-                kept.append((w0, _read_only(t), _read_only(y), lo, hi))
-            else:
-                kept = None
+            if keep:
+                size += t.nbytes + y.nbytes
+                keep = size <= WINDOW_CACHE_BYTES
+                if keep:
+                    kept.append((w0, _read_only(t), _read_only(y), lo, hi))
+                else:
+                    kept = []  # let go of what was kept so far
             yield w0, t, y, lo, hi
-        self._kept = kept
+        if keep:  # a whole pass that fits: the later passes read it
+            self._kept, self._kept_bytes = kept, size
+        else:  # too big: every pass reads the recording, none tries to keep it again
+            self._kept_too_big = True
 
     def _window_design(self, w0, t):
         """``design(t)`` of the window of the samples w0 + [0, len(t)) (two windows may start
-        at one sample), kept while the windows and their designs fit."""
+        at one sample), kept while the windows and their designs fit in WINDOW_CACHE_BYTES."""
         key = (w0, len(t), tuple(self.harmonics))
         d = self._designs.get(key)
         if d is not None:
@@ -91,9 +99,8 @@ class Detector:
         if self._kept is not None:
             if any(k[2] != key[2] for k in self._designs):
                 self._designs = {}  # the harmonics changed (select_harmonics)
-            size = sum(a.nbytes for _, a, _, _, _ in self._kept) + d.nbytes * (
-                len(self._designs) + 1)
-            if size <= WINDOW_CACHE_BYTES:
+            held = sum(a.nbytes for a in self._designs.values())
+            if self._kept_bytes + held + d.nbytes <= WINDOW_CACHE_BYTES:
                 self._designs[key] = _read_only(d)
         return d
 

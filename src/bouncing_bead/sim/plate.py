@@ -354,7 +354,8 @@ class PlateMotion:
         """d^order z / d theta^order at theta (a float or an array), Eq. (P1)."""
         # d^n/dtheta^n cos(k theta + phi) = k^n cos(k theta + phi + n pi / 2)
         shift = order * math.pi / 2
-        if isinstance(theta, float) and len(self.harmonics) <= SCALAR_TERMS:
+        if (isinstance(theta, float) and math.isfinite(theta)
+                and len(self.harmonics) <= SCALAR_TERMS):
             return self._derivative_scalar(theta, order, shift)
         out = np.cos(theta + shift)
         if self._k.size:
