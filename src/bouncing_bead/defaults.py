@@ -36,13 +36,20 @@ def schema_dir():
                             + " or ".join(str(d) for d in SCHEMA_DIRS))
 
 
-@cache
-def schema(name="config"):
-    """The schema ``name`` ('config' or 'experiment') as a dict."""
+def read_schema(directory, name):
+    """The schema ``name`` ('config' or 'experiment') of the schema ``directory`` as a new
+    dict, read with libyaml's loader where it is built."""
     import yaml
 
-    with open(schema_dir() / f"{name}.schema.yaml") as fh:  # libyaml's loader where built
+    with open(Path(directory) / f"{name}.schema.yaml") as fh:
         return yaml.load(fh, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
+
+
+@cache
+def schema(name="config"):
+    """The schema ``name`` ('config' or 'experiment') of this package, as a dict (shared:
+    not to be changed)."""
+    return read_schema(schema_dir(), name)
 
 
 def _defaults(properties):

@@ -92,19 +92,10 @@ def validate_config(config, schemas):
 
     filling = validators.extend(Draft202012Validator, {"properties": set_defaults})
     try:
-        filling(_schema(schemas, "config")).validate(config)
-        filling(_schema(schemas, "experiment")).validate(config["experiment"])
+        filling(defaults.read_schema(schemas, "config")).validate(config)
+        filling(defaults.read_schema(schemas, "experiment")).validate(config["experiment"])
     except ValidationError as err:
         raise ValueError(err.message) from None
-
-
-def _schema(schemas, name):
-    from pathlib import Path
-
-    import yaml
-
-    with open(Path(schemas) / f"{name}.schema.yaml") as fh:
-        return yaml.load(fh, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
 
 
 def config_error(config, schemas, files):
@@ -113,7 +104,6 @@ def config_error(config, schemas, files):
     from pathlib import Path
 
     import jsonschema
-    import yaml
     from jsonschema.exceptions import best_match
 
     where = ", ".join(str(f) for f in files) or "the config"
@@ -121,8 +111,7 @@ def config_error(config, schemas, files):
     if isinstance(config, dict) and isinstance(config.get("experiment"), dict):
         parts.append(("experiment", config["experiment"], ["experiment"]))
     for name, data, prefix in parts:
-        with open(Path(schemas) / f"{name}.schema.yaml") as fh:
-            schema = yaml.safe_load(fh)
+        schema = defaults.read_schema(schemas, name)
         err = best_match(jsonschema.Draft202012Validator(schema).iter_errors(data))
         if err is None:
             continue

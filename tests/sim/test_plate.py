@@ -75,7 +75,6 @@ def test_derivatives_match_plate_motion_and_finite_differences(terms):
                                                                           abs=1e-7)
 
 
-
 @pytest.mark.parametrize("n_terms", range(0, PL.SCALAR_TERMS + 1))
 def test_derivative_at_one_float_is_the_array_code_bit_for_bit(n_terms):
     """PlateMotion.derivative at one float (its scalar path, up to SCALAR_TERMS harmonics) gives
