@@ -34,6 +34,15 @@ def _umask():
     return mask
 
 
+def _fresh_temporary(path):
+    """``mkstemp`` beside ``path``, named ``.<name>.<random>.tmp``, after removing any such file
+    a killed writer of this same ``path`` left behind (SIGKILL cannot be caught): Snakemake runs
+    one job per output at a time, so no live writer owns one."""
+    for stale in path.parent.glob(f".{glob_escape(path.name)}.*.tmp"):
+        stale.unlink(missing_ok=True)
+    return tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+
+
 @contextmanager
 def atomic_path(path):
     """Yield a temporary path next to ``path``; rename it onto ``path`` if the block succeeds,
@@ -41,11 +50,7 @@ def atomic_path(path):
     path = Path(path)
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        # A writer of this same output that was killed (SIGKILL cannot be caught) left its
-        # temporary file behind: remove it, Snakemake runs one job per output at a time.
-        for stale in path.parent.glob(f".{glob_escape(path.name)}.*.tmp"):
-            stale.unlink(missing_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+        fd, tmp = _fresh_temporary(path)
         os.close(fd)
     except OSError as err:
         raise WriteError(f"cannot write {path}: {err.strerror or err}") from None
@@ -245,7 +250,7 @@ def write_record(path, digest=None):
            "sha256": digest or file_sha256(path)}
     target = record_path(path)
     target.parent.mkdir(exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+    fd, tmp = _fresh_temporary(target)
     with os.fdopen(fd, "w") as fh:
         json.dump(rec, fh)
     os.replace(tmp, target)

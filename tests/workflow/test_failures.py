@@ -406,6 +406,21 @@ def test_stale_temporary_file_of_a_killed_writer_is_removed(tmp_path):
     assert not stat.S_ISDIR(out.stat().st_mode)
 
 
+def test_stale_temporary_record_of_a_killed_writer_is_removed(tmp_path):
+    # killed between renaming the output into place and renaming its record (seen in CI)
+    out = tmp_path / "t.csv"
+    records = io.record_path(out).parent
+    records.mkdir()
+    stale = records / ".t.csv.json.n0ifcypb.tmp"
+    other = records / ".u.csv.json.n0ifcypb.tmp"
+    stale.write_text("{")
+    other.write_text("{")
+    io.write_csv(pd.DataFrame({"a": [1]}), out)
+    assert not stale.exists() and other.exists()
+    assert sorted(p.name for p in records.iterdir()) == [other.name, "t.csv.json"]
+    assert io.check_table(out) is None
+
+
 # -- Ctrl-C ---------------------------------------------------------------------------------
 
 def test_ctrl_c_stops_the_simulations_at_once_and_keeps_the_finished_jobs(tmp_path, env):
