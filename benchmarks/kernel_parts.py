@@ -49,7 +49,7 @@ def _replay(p, phase, v_after, kind, t):
             s0 = safe_start(p, None, z, v, th)
         else:
             s0 = safe_start_from(p, None, z, v, th, z, vp)
-        s, it = contact(p, None, z, v, th, s0, (t[i + 1] - t[i]) * 2.0 + 1.0)
+        s, it, _, _ = contact(p, None, z, v, th, s0, (t[i + 1] - t[i]) * 2.0 + 1.0)
         if s >= 0.0:
             flights += 1
             steps += it + 1  # the evaluation that finds the root counts
@@ -94,7 +94,7 @@ def _renewals(p, big_h, n, stage, seed, skip_start):
             s0 = safe_start(p, None, h, v, theta)
             acc += s0
         if stage >= 3:
-            s, _ = contact(p, None, h, v, theta, s0, horizon)
+            s, _, _, _ = contact(p, None, h, v, theta, s0, horizon)
             acc += s
     return acc
 

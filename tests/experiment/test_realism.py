@@ -57,13 +57,20 @@ def weak(tmp_path_factory):
 @pytest.mark.slow
 def test_where_the_snr_allows_everything_is_detected_and_said_to_be(strong):
     en, inj = strong
-    # in chaos every collision is a resolvable bounce of a good SNR (at Gamma = 1 the bead
-    # chatters to a stop, bounces inside the dead time merge: not a case the SNR allows)
+    # in chaos nearly every collision is a resolvable bounce of a good SNR (at Gamma = 1 the
+    # bead chatters to a stop, bounces inside the dead time merge: not a case the SNR allows)
     chaotic = en["true_attractor"] == "chaotic"
     assert chaotic.sum() >= 4
     c = en[chaotic]
     assert (c["detected"] >= 0.98).all() and (c["n_false"] <= 0.01 * c["n_detected"]).all()
-    assert (c["quality"] == "ok").all()
+    # 'ok' where the truth lost none to a close pair or a weak impact; where it lost some, the
+    # flights that hide them are found, counted as lost, and put back
+    resolvable = c["missed_close"] + c["missed_weak"] == 0
+    assert resolvable.sum() >= 3
+    assert (c.loc[resolvable, "quality"] == "ok").all()
+    hidden = c.loc[~resolvable]
+    assert (hidden["n_flights_hiding"] >= hidden["n_missed"] - hidden["missed_close"]).all()
+    assert (hidden["err_corrected"].abs() <= hidden["err"].abs()).all()
     assert (c["detection_efficiency"] >= 0.98).all() and (c["false_rate"] <= 0.01).all()
     assert (c["err"].abs() < 0.01).all()
     # an 'ok' anywhere is right: all found, <E> within 1 %

@@ -24,13 +24,16 @@ def test_first_contact_matches_brute_force_on_random_flights():
     checked = 0
     for gamma, h, v, theta in random_flights(150, seed=1):
         s_max = 30.0
-        root, _ = flight.first_contact(gamma, h, v, theta, flight.flight_start(gamma, h, v, theta),
-                                      s_max)
+        root, _, z, vp = flight.first_contact(gamma, h, v, theta,
+                                              flight.flight_start(gamma, h, v, theta), s_max)
         ref = brute_first_root(gamma, h, v, theta, 0.0, s_max)
         if ref < 0:
             assert root == -1.0
+            assert math.isnan(z) and math.isnan(vp)
         else:
             assert root == pytest.approx(ref, abs=1e-7), (gamma, h, v, theta)
+            # the plate's position and velocity handed to the impact are those at the root
+            assert (z, vp) == (math.cos(theta + root), -math.sin(theta + root))
             checked += 1
     assert checked > 100
 
@@ -58,7 +61,7 @@ def test_grazing_contacts_are_never_missed(gamma, theta_g, offset):
     v0 = v_g + tau / gamma
     h0 = math.cos(theta0)  # on the plate, moving away from it
     start = flight.flight_start(gamma, h0, v0, theta0)
-    root, _ = flight.first_contact(gamma, h0, v0, theta0, start, tau + 3.0)
+    root, *_ = flight.first_contact(gamma, h0, v0, theta0, start, tau + 3.0)
     if offset < -1e-12:
         width = math.sqrt(2 * -offset / f2)
         assert tau - 1.5 * width <= root <= tau + 1e-12
@@ -72,7 +75,7 @@ def test_flight_starting_on_the_plate_does_not_report_its_own_takeoff():
     h, v = math.cos(theta), -math.sin(theta) + 0.5  # moving away from the plate
     start = flight.flight_start(gamma, h, v, theta)
     assert start > 0
-    root, _ = flight.first_contact(gamma, h, v, theta, start, 50.0)
+    root, *_ = flight.first_contact(gamma, h, v, theta, start, 50.0)
     assert root == pytest.approx(brute_first_root(gamma, h, v, theta, 1e-3, 50.0), abs=1e-7)
 
 

@@ -158,7 +158,7 @@ def search(terms, gamma, h, v, theta, s_max):
     harm, n = as_harm(terms)
     crest, m2, m3, _ = PL.plate_bounds(harm, n)
     start = PL.series_flight_start(gamma, harm, n, m2, m3, h, v, theta)
-    return PL.series_first_contact(gamma, harm, n, crest, m2, h, v, theta, start, s_max)
+    return PL.series_first_contact(gamma, harm, n, crest, m2, m3, h, v, theta, start, s_max)
 
 
 def test_first_contact_matches_brute_force_on_random_flights():
@@ -173,13 +173,18 @@ def test_first_contact_matches_brute_force_on_random_flights():
             h, v = z0 + rng.exponential(0.5), rng.uniform(-3, 3)
         else:  # a take-off from the plate
             h, v = z0, float(z_numpy(terms, np.array(theta), 1)) + rng.uniform(0.01, 3)
-        root, steps = search(terms, gamma, h, v, theta, 30.0)
+        root, steps, z_root, dz_root = search(terms, gamma, h, v, theta, 30.0)
         ref = brute_first_contact(terms, gamma, h, v, theta, 1e-9 if h == z0 else 0.0, 30.0)
         assert steps < 1000
         if ref < 0:
             assert root == -1.0, (terms, gamma, h, v, theta)
         else:
             assert root == pytest.approx(ref, abs=1e-8), (terms, gamma, h, v, theta)
+            # the plate's state handed to the impact is the series' at the root
+            assert z_root == pytest.approx(float(z_numpy(terms, np.array(theta + root))),
+                                           abs=1e-14)
+            assert dz_root == pytest.approx(
+                float(z_numpy(terms, np.array(theta + root), 1)), abs=1e-13)
             found += 1
     assert found > 30
 
@@ -209,8 +214,8 @@ def test_near_grazing_contacts_are_never_missed(offset):
         if 0 <= ref < u_g - 0.01:  # the plate catches the bead elsewhere first
             continue
         harm, n = as_harm(terms)
-        crest, m2, _, _ = PL.plate_bounds(harm, n)
-        root, _ = PL.series_first_contact(gamma, harm, n, crest, m2, h, v, theta, 0.0,
+        crest, m2, m3, _ = PL.plate_bounds(harm, n)
+        root, *_ = PL.series_first_contact(gamma, harm, n, crest, m2, m3, h, v, theta, 0.0,
                                           u_g + 0.3)
         if offset < 0:
             assert ref >= 0 and root == pytest.approx(ref, abs=1e-6), (terms, gamma, x_g)
@@ -233,9 +238,10 @@ def test_sinusoid_kernels_agree_with_flight():
         assert PL.series_flight_start(gamma, harm, n, m2, m3, h, v, theta) == pytest.approx(
             start, abs=1e-12)
         # the same operations in the same order: the same bits, steps included
-        assert PL.series_first_contact(gamma, harm, n, crest, m2, h, v, theta, start,
-                                       30.0) == flight.first_contact(gamma, h, v, theta, start,
-                                                                     30.0)
+        # (the plate's state at the root included; NaN where there is none)
+        np.testing.assert_array_equal(
+            PL.series_first_contact(gamma, harm, n, crest, m2, m3, h, v, theta, start, 30.0),
+            flight.first_contact(gamma, h, v, theta, start, 30.0))
         assert PL.series_release_delay(gamma, harm, n, m3, m4, theta) == pytest.approx(
             flight.release_delay(gamma, theta), abs=1e-12)
         s = rng.uniform(0, 20)

@@ -52,8 +52,9 @@ def score_detection(events, settings, truth_collisions, truth_settings, params, 
     """Join the analysis with the ground truth: per-event matches, per-setting scores.
 
     A detection matches a true collision within ``params['match_tolerance']`` (s). Missed
-    collisions are split into ``missed_close`` (less than ``params['dead_time']`` after the
-    previous true collision: chattering micro-bounces inside the ringing), ``missed_weak``
+    collisions are split into ``missed_close`` (less than ``params['dead_time']`` from the
+    previous or the next true collision: chattering micro-bounces inside the ringing, where the
+    detector keeps the larger of two maxima closer than that), ``missed_weak``
     (pulse amplitude gain x impulse below the amplitude at the detection threshold,
     ``threshold_amplitude``; a sensor with ``contact_time`` weakens slow impacts further, so
     some of its weak ones count as other) and ``missed_other``.
@@ -84,8 +85,8 @@ def score_detection(events, settings, truth_collisions, truth_settings, params, 
         ev = ev_all[acc]
         missed = np.ones(len(tt), bool)
         missed[i_t] = False
-        gap = np.diff(tt, prepend=-np.inf)
-        close = missed & (gap < dead)
+        gap = np.diff(tt, prepend=-np.inf, append=np.inf)
+        close = missed & (np.minimum(gap[:-1], gap[1:]) < dead)
         # the amplitude at the threshold (analysis tables before issue 13: the threshold)
         a_thr = s.get("threshold_amplitude", s["threshold"])
         weak = missed & ~close & (gain * tc["impulse_Ns"].to_numpy() < a_thr)

@@ -35,6 +35,49 @@ def wrap_phase(theta):
 
 
 @jit_step
+def _bound_root(f, fp, k):
+    """Positive root d of f + fp d - k d^2 / 2 = 0 for f >= 0, k >= 0, written without
+    cancellation on either sign of fp; inf where the polynomial stays positive (k = 0, fp >= 0)."""
+    if k <= 0.0:
+        return f / -fp if fp < 0.0 else math.inf
+    root = math.sqrt(fp * fp + 2.0 * k * f)
+    if fp > 0.0:
+        return (fp + root) / k
+    return 2.0 * f / (root - fp)
+
+
+@jit_step
+def contact_step(f, fp, curv, m, m3):
+    """A step d > 0 from a point u of a flight over which the gap f stays positive.
+
+    Inputs: the gap f >= 0 and its slope fp at u, curv = -f''(u) (the gap's curvature at u, as
+    evaluated), and bounds over the whole flight: |f''| <= m and |f'''| <= m3.
+
+    * D: where the local quadratic f + fp d - max(curv, 0) d^2 / 2 comes down to 0 (inf if it
+      never does). It is close to the root when the root is near.
+    * On [0, D], -f''(u + x) <= max(curv, 0) + m3 x, so
+      f(u + d) >= f + fp d - k d^2 / 2 with k = max(curv, 0) + m3 D / 3, and everywhere with
+      k = m. The step is the positive root of that bound with the smaller k; it is at most D
+      (k is at least max(curv, 0)), so the bound holds over all of it.
+
+    Near a simple root the bound's error is O(d^3), against O(d^2) for the global m alone: the
+    search needs fewer evaluations, most in the chattering, where the flights are short and
+    the gap's curvature is far below m. The caller's f > 0 (or f = 0 with fp > 0) makes d > 0."""
+    kc = curv if curv > 0.0 else 0.0
+    k = m
+    if fp < 0.0:
+        k = kc + m3 * (f / -fp) / 3.0
+    elif f == 0.0 and kc > 0.0:
+        k = kc + m3 * (2.0 * fp / kc) / 3.0
+    if k > m:
+        k = m
+    root = math.sqrt(fp * fp + 2.0 * k * f)
+    if fp > 0.0:
+        return (fp + root) / k
+    return 2.0 * f / (root - fp)
+
+
+@jit_step
 def first_contact(gamma, h, v, theta, s, s_max):
     """First root in [s, s_max] of the gap f(u) = h + v u - u^2/(2 Gamma) - cos(theta + u).
 
@@ -43,18 +86,22 @@ def first_contact(gamma, h, v, theta, s, s_max):
 
     * while the bead is above the plate's crest (h(u) > 1 >= z) no contact is possible; the
       search jumps to the time the parabola comes down through 1 (a quadratic, solved exactly);
-    * elsewhere, |f''| <= M = 1 + 1/Gamma gives f(u + d) >= f(u) + f'(u) d - M d^2 / 2, whose
-      positive root d is a step over which f stays positive: no root can be skipped. The steps
-      converge quadratically onto a simple root and geometrically past a near-grazing minimum.
+    * elsewhere it steps by ``contact_step``: the curvature f''(u) = cos(theta + u) - 1/Gamma
+      at the point and |f'''| <= 1 bound f from below over the step, and |f''| <= M = 1 + 1/Gamma
+      where that bound is the weaker one; the step ends where the lower bound reaches 0, so f
+      stays positive over it and no root can be skipped. The steps converge cubically onto a
+      simple root and geometrically past a near-grazing minimum.
 
-    Guarantee: every u that the search steps over has f(u) > 0 by the bound above, up to the
+    Guarantee: every u that the search steps over has f(u) > 0 by the bounds above, up to the
     rounding of f itself; a root is reported where f <= tol with tol = GAP_TOL plus GAP_REL_TOL
     times the size of the terms of f (a contact within ~GAP_TOL counts as a collision).
 
     Returns
     -------
-    (root, n_steps): root in [s, s_max], or -1.0 if f > 0 on all of [s, s_max], or -2.0 if the
-    step bound MAX_ROOT_ITER was hit.
+    (root, n_steps, z, vp): root in [s, s_max], or -1.0 if f > 0 on all of [s, s_max], or -2.0
+    if the step bound MAX_ROOT_ITER was hit; the plate's position cos(theta + root) and
+    velocity -sin(theta + root) at the root (NaN without one), from the evaluation that found
+    it, for the impact.
     """
     inv_g = 1.0 / gamma
     m = 1.0 + inv_g
@@ -70,24 +117,18 @@ def first_contact(gamma, h, v, theta, s, s_max):
         if s > s_lo and s < s_hi:
             s = s_hi
         if s > s_max:
-            return -1.0, it
-        # the cosine and the sine in one block, before the test that may not need the sine:
-        # the compiler then makes them one sincos call (~15 ns less per step than a sine
-        # computed after the test; the same numbers)
+            return -1.0, it, math.nan, math.nan
+        # the cosine and the sine are both used on either side of the test (the impact needs
+        # the plate's velocity at the root): the compiler then makes them one sincos call
         c = math.cos(theta + s)
         sn = math.sin(theta + s)
         hb = h + v * s - 0.5 * s * s * inv_g
         f = hb - c
         tol = GAP_TOL + GAP_REL_TOL * (abs(h) + abs(v * s) + 0.5 * s * s * inv_g)
         if f <= tol:
-            return s, it
-        fp = v - s * inv_g + sn
-        root = math.sqrt(fp * fp + 2.0 * m * f)
-        if fp > 0.0:
-            s += (fp + root) / m
-        else:
-            s += 2.0 * f / (root - fp)
-    return -2.0, MAX_ROOT_ITER
+            return s, it, c, -sn
+        s += contact_step(f, v - s * inv_g + sn, inv_g - c, m, 1.0)
+    return -2.0, MAX_ROOT_ITER, math.nan, math.nan
 
 
 @jit_step
@@ -96,7 +137,7 @@ def flight_start(gamma, h, v, theta):
 
     * Bead above the plate (f(0) > 0): 0, the search may start there.
     * Bead on the plate moving away from it (f(0) = 0, f'(0) > 0, just after a bounce): the
-      bound of ``first_contact`` gives f > 0 on (0, 2 f'(0) / M).
+      first ``contact_step`` from 0 (at most 2 f'(0) / M): f > 0 over it.
     * Bead on the plate moving with it (just released, f = f' = 0): f'' = cos(theta + u) - 1/G
       stays positive until cos comes down through 1/Gamma, so f > 0 until then.
     * Bead on the plate moving into it: 0, the search reports a contact at once.
@@ -114,7 +155,8 @@ def flight_start_from(gamma, h, v, theta, z, vp):
         return 0.0
     fp0 = v - vp
     if fp0 > TAKEOFF_TOL:
-        return 2.0 * fp0 / (1.0 + 1.0 / gamma)
+        inv_g = 1.0 / gamma
+        return contact_step(0.0, fp0, inv_g - z, 1.0 + inv_g, 1.0)
     if fp0 >= -TAKEOFF_TOL and gamma > 1.0 and z * gamma >= 1.0 - RELEASE_TOL:
         a = math.acos(1.0 / gamma)
         return wrap_phase(a - theta)

@@ -92,10 +92,10 @@ def events(p, plate, b, win, hist, cyc, rel, ren, batch, rec, control):
             return STATUS_INTERRUPTED, b
         by_event = ren.t_event < win.t_stop
         horizon = max((ren.t_event if by_event else win.t_stop) - elapsed(b), 0.0)
-        s, kind, big_h, b = advance(p, plate, b, win, cyc, batch, horizon)
+        s, kind, big_h, b, z, vp = advance(p, plate, b, win, cyc, batch, horizon)
         if s == -2.0:
             return STATUS_ROOT_BUDGET, b
-        kind, v_in, b = land(p, plate, b, ren, s, kind)
+        kind, v_in, b = land(p, plate, b, ren, s, kind, z, vp)
         if kind == KIND_LAW_RANGE:
             return STATUS_LAW_RANGE, b
         if kind >= 0:  # an event of the bead and the plate

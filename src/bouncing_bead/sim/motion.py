@@ -43,7 +43,7 @@ def contact(p, plate, h, v, theta, s, s_max):
     if plate is None:
         return first_contact(p.gamma, h, v, theta, s, s_max)
     return series_first_contact(p.gamma, plate, p.n_harmonics, p.plate_crest,
-                                p.plate_m2, h, v, theta, s, s_max)
+                                p.plate_m2, p.plate_m3, h, v, theta, s, s_max)
 
 
 @jit_step

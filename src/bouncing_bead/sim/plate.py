@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._jit import jit
+from .flight import contact_step
 from .records import GAP_REL_TOL, GAP_TOL, MAX_ROOT_ITER, RELEASE_TOL, TAKEOFF_TOL, TWO_PI
 
 REFINE_LEVEL = 1e-9
@@ -60,6 +61,27 @@ def plate_pair(harm, n, x, order):
         d0 += ak * _cos_derivative(c, s, order)
         d1 += ak * k * _cos_derivative(c, s, order + 1)
     return d0, d1
+
+
+@jit
+def plate_gap_terms(harm, n, x):
+    """(z, z', z'') at x: the two values of ``plate_pair(harm, n, x, 0)``, bit for bit (a_k k^0
+    is a_k), and the curvature from the same cos and sin of each term."""
+    c = math.cos(x)
+    s = math.sin(x)
+    d0 = c
+    d1 = -s
+    d2 = -c
+    for i in range(n):
+        k = harm[i, 0]
+        y = k * x + harm[i, 2]
+        c = math.cos(y)
+        s = math.sin(y)
+        a = harm[i, 1]
+        d0 += a * c
+        d1 += a * k * -s
+        d2 += a * k * k * -c
+    return d0, d1, d2
 
 
 @jit
@@ -109,19 +131,21 @@ def _above(gamma, inv_g, h, v, level):
 
 
 @jit
-def series_first_contact(gamma, harm, n, crest, m2, h, v, theta, s, s_max):
+def series_first_contact(gamma, harm, n, crest, m2, m3, h, v, theta, s, s_max):
     """First root in [s, s_max] of the gap f(u) = h + v u - u^2/(2 Gamma) - z(theta + u).
 
     ``flight.first_contact`` for the series: the caller guarantees f > 0 on (0, s)
     (``series_flight_start``). While the parabola is above the crest (h(u) > crest >= z) the
     search jumps to where it comes down through it (a quadratic, solved exactly); elsewhere it
-    steps by the positive root d of f + f' d - M d^2 / 2 = 0 with M = 1/Gamma + m2 >= |f''|,
-    over which f stays positive: no root is skipped. A root is reported where
+    steps by ``flight.contact_step``, from the curvature -f'' = 1/Gamma + z'' at the point,
+    |f''| <= M = 1/Gamma + m2 and |f'''| <= m3: f stays positive over the step, no root is
+    skipped. A root is reported where
     f <= GAP_TOL + GAP_REL_TOL (|h| + |v u| + u^2 / (2 Gamma)). With n = 0 the operations are
     those of ``flight.first_contact`` in its order: the same bits.
 
-    Returns (root, n_steps): root in [s, s_max], -1.0 if f > 0 on all of [s, s_max], -2.0 if
-    the step bound MAX_ROOT_ITER was hit.
+    Returns (root, n_steps, z, z'): root in [s, s_max], -1.0 if f > 0 on all of [s, s_max],
+    -2.0 if the step bound MAX_ROOT_ITER was hit; the plate's position and velocity at the root
+    (NaN without one).
     """
     inv_g = 1.0 / gamma
     m = inv_g + m2
@@ -130,14 +154,14 @@ def series_first_contact(gamma, harm, n, crest, m2, h, v, theta, s, s_max):
         if s > s_lo and s < s_hi:
             s = s_hi
         if s > s_max:
-            return -1.0, it
-        z, dz = plate_pair(harm, n, theta + s, 0)
+            return -1.0, it, math.nan, math.nan
+        z, dz, d2z = plate_gap_terms(harm, n, theta + s)
         f = h + v * s - 0.5 * s * s * inv_g - z
         tol = GAP_TOL + GAP_REL_TOL * (abs(h) + abs(v * s) + 0.5 * s * s * inv_g)
         if f <= tol:
-            return s, it
-        s += _safe_step(f, v - s * inv_g - dz, m)
-    return -2.0, MAX_ROOT_ITER
+            return s, it, z, dz
+        s += contact_step(f, v - s * inv_g - dz, inv_g + d2z, m, m3)
+    return -2.0, MAX_ROOT_ITER, math.nan, math.nan
 
 
 @jit
@@ -214,8 +238,8 @@ def series_flight_start(gamma, harm, n, m2, m3, h, v, theta):
     (``flight.flight_start`` for the series; the search of the gap may start there).
 
     * Bead above the plate (f(0) > GAP_TOL): 0.
-    * Bead on the plate moving away from it (f'(0) > TAKEOFF_TOL, just after a bounce): f > 0 on
-      (0, 2 f'(0) / M), M = 1/Gamma + m2.
+    * Bead on the plate moving away from it (f'(0) > TAKEOFF_TOL, just after a bounce): the
+      first ``flight.contact_step`` from 0 (at most 2 f'(0) / M, M = 1/Gamma + m2).
     * Bead on the plate moving with it (just released, f = f' = 0, -Gamma z''(theta) >=
       1 - RELEASE_TOL): f'' = -1/Gamma - z''(theta + u) >= 0 until z'' rises back to
       -1/Gamma; that time, from below (f'' >= 0 up to it), by a search that cannot skip it.
@@ -223,12 +247,13 @@ def series_flight_start(gamma, harm, n, m2, m3, h, v, theta):
 
     ``m3`` (and m4, computed here in the third case only) are the bounds of ``plate_bounds``.
     """
-    z0, z1 = plate_pair(harm, n, theta, 0)
+    z0, z1, z2 = plate_gap_terms(harm, n, theta)
     if h - z0 > GAP_TOL:
         return 0.0
     fp0 = v - z1
     if fp0 > TAKEOFF_TOL:
-        return 2.0 * fp0 / (1.0 / gamma + m2)
+        inv_g = 1.0 / gamma
+        return contact_step(0.0, fp0, inv_g + z2, inv_g + m2, m3)
     if fp0 >= -TAKEOFF_TOL and -gamma * plate_derivative(harm, n, theta, 2) >= 1.0 - RELEASE_TOL:
         m4 = plate_bounds(harm, n)[3]
         lo, _ = _curvature_crossing(harm, n, theta, 1.0 / gamma, -1.0, m3, m4, TWO_PI)

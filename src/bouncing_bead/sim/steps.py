@@ -66,18 +66,21 @@ def advance(p, plate, b, win, cyc, batch, horizon):
     """Move the bead to its next event, or by ``horizon`` if none comes first, adding the
     integral of H_b on the way into the batches (and into the cycle being measured).
 
-    Returns (s, kind, big_h, bead): the time moved (-2.0: a search hit its bound), the
+    Returns (s, kind, big_h, bead, z, vp): the time moved (-2.0: a search hit its bound), the
     KIND_* of the event that ends the step (KIND_NONE at the horizon), H_b of the flight (0 for
-    a stuck bead), and the bead moved along with the plate's phase and the clock (its height
-    and velocity are for ``land`` to set)."""
+    a stuck bead), the bead moved along with the plate's phase and the clock (its height and
+    velocity are for ``land`` to set), and for a collision the plate's position and velocity
+    there, from the evaluation of the contact search that found it (NaN otherwise)."""
     t = elapsed(b)
     kind = KIND_NONE
     stuck_left = b.stuck_left
+    z = math.nan
+    vp = math.nan
     if b.stuck:
         big_h = 0.0
         s = time_to_release(p, plate, b.theta) if p.release_noise == 0.0 else stuck_left
         if s < 0.0:  # the series' release search hit its bound (never for the sinusoid)
-            return -2.0, kind, big_h, b
+            return -2.0, kind, big_h, b, z, vp
         if s <= horizon:
             kind = KIND_RELEASE
         else:
@@ -88,9 +91,9 @@ def advance(p, plate, b, win, cyc, batch, horizon):
         cyc.stuck += st
     else:
         big_h = 0.5 * p.gamma * b.v * b.v + b.h
-        s, _ = contact(p, plate, b.h, b.v, b.theta, b.start, horizon)
+        s, _, z, vp = contact(p, plate, b.h, b.v, b.theta, b.start, horizon)
         if s == -2.0:
-            return s, kind, big_h, b
+            return s, kind, big_h, b, z, vp
         if s >= 0.0:
             kind = KIND_COLLISION
         else:
@@ -106,7 +109,7 @@ def advance(p, plate, b, win, cyc, batch, horizon):
         frac -= TWO_PI * w
     theta = wrap_phase(b.theta + s)
     return s, kind, big_h, Bead(theta, b.h, b.v, b.stuck, n_per, frac, b.start, b.cut,
-                                stuck_left)
+                                stuck_left), z, vp
 
 
 @jit_step
@@ -130,8 +133,9 @@ def impact(p, plate, b, ren, s, v_in, h, vp):
 
 
 @jit_step
-def land(p, plate, b, ren, s, kind):
-    """The bead's state at the end of a step of length s that ended with ``kind``. Returns
+def land(p, plate, b, ren, s, kind, z_hit, vp_hit):
+    """The bead's state at the end of a step of length s that ended with ``kind``; z_hit and
+    vp_hit: the plate's position and velocity at a collision (``advance``). Returns
     (kind, v_in, bead): the event (a collision may become a stick), the velocity before it,
     and the bead after it."""
     v_in = b.v - s / p.gamma
@@ -143,8 +147,7 @@ def land(p, plate, b, ren, s, kind):
         if kind == KIND_RELEASE:
             b = take_off_from(p, plate, b, z, vp)
     elif kind == KIND_COLLISION:
-        z, vp = plate_state(p, plate, b.theta)
-        kind, b = impact(p, plate, b, ren, s, v_in, z, vp)
+        kind, b = impact(p, plate, b, ren, s, v_in, z_hit, vp_hit)
     else:
         b = Bead(b.theta, b.h + (b.v - 0.5 * s / p.gamma) * s, v_in, False, b.n_per, b.frac,
                  b.start, b.cut, b.stuck_left)
