@@ -38,6 +38,39 @@ def test_first_contact_matches_brute_force_on_random_flights():
     assert checked > 100
 
 
+def test_each_step_of_the_search_keeps_the_gap_positive():
+    """contact_step and takeoff_step against the gap itself, sampled densely over each step
+    they return (from points near a contact, where the local curvature bound is the one in use,
+    and far from it): the gap never goes below zero inside a step, and near a contact the
+    step is a large part of the way to the root (the reason for the local bound)."""
+    rng = np.random.default_rng(11)
+    local_used = 0
+    for _ in range(4000):
+        gamma = rng.uniform(1.01, 5.0)
+        theta = rng.uniform(0, 2 * np.pi)
+        inv_g = 1.0 / gamma
+        m = 1.0 + inv_g
+        if rng.random() < 0.5:  # a take-off from the plate
+            h = math.cos(theta)
+            v = -math.sin(theta) + rng.exponential(0.05)
+            d = flight.takeoff_step(v + math.sin(theta), inv_g - math.cos(theta), m, 1.0)
+            f0 = 0.0
+        else:  # coming down onto the plate, a little above it
+            h = math.cos(theta) + rng.exponential(1e-3)
+            v = -math.sin(theta) - rng.exponential(0.05)
+            f0 = float(gap(gamma, h, v, theta, 0.0))
+            fp = v + math.sin(theta)
+            if f0 <= 0.0 or fp >= 0.0:
+                continue
+            d = flight.contact_step(f0, fp, inv_g - math.cos(theta), m, 1.0)
+            local_used += 1.0 * d > 2.0 * f0 / (math.sqrt(fp * fp + 2 * m * f0) - fp) * 1.000001
+        assert d > 0.0
+        u = np.linspace(0.0, d, 4001)[1:]
+        g = gap(gamma, h, v, theta, u)
+        assert g.min() >= -1e-15 * (1 + abs(h) + abs(v) * d), (gamma, h, v, theta, d)
+    assert local_used > 1000
+
+
 @pytest.mark.parametrize("offset", [-1e-6, -1e-9, -1e-11, 1e-9, 1e-6])
 @pytest.mark.parametrize("gamma,theta_g", [(2.0, 0.3), (3.0, -0.5), (1.3, 0.1), (5.0, 1.0)])
 def test_grazing_contacts_are_never_missed(gamma, theta_g, offset):

@@ -35,11 +35,27 @@ def wrap_phase(theta):
 
 
 @jit_step
-def _bound_root(f, fp, k):
-    """Positive root d of f + fp d - k d^2 / 2 = 0 for f >= 0, k >= 0, written without
-    cancellation on either sign of fp; inf where the polynomial stays positive (k = 0, fp >= 0)."""
-    if k <= 0.0:
-        return f / -fp if fp < 0.0 else math.inf
+def contact_step(f, fp, curv, m, m3):
+    """A step d > 0 from a point u of a flight over which the gap f stays positive.
+
+    Inputs: the gap f > 0 and its slope fp at u, curv = -f''(u) (the gap's curvature at u, as
+    evaluated), and bounds over the whole flight: |f''| <= m and |f'''| <= m3.
+
+    The step is the positive root of f + fp d - k d^2 / 2, a lower bound of f(u + d) over it:
+    * everywhere with k = m;
+    * on [0, D] with k = max(curv, 0) + m3 D / 3, since -f''(u + x) <= max(curv, 0) + m3 x
+      there. Where the bead comes down onto the plate (fp < 0) D = f / -fp, where the
+      tangent reaches 0; the root of the bound is before it, so the bound holds over the
+      whole step. This k is used where it is the smaller.
+
+    Near a simple root the local bound's error is O(d^3), against O(d^2) for m alone: the
+    search needs fewer evaluations, most in the chattering, where the flights are short and
+    the gap's curvature is far below m. The comparison of the two k is made without the
+    division, which far from the contact (after most bead-bead renewals) is then not made."""
+    kc = curv if curv > 0.0 else 0.0
+    k = m
+    if fp < 0.0 and m3 * f < 3.0 * (m - kc) * -fp:
+        k = kc + m3 * (f / -fp) / 3.0
     root = math.sqrt(fp * fp + 2.0 * k * f)
     if fp > 0.0:
         return (fp + root) / k
@@ -47,34 +63,16 @@ def _bound_root(f, fp, k):
 
 
 @jit_step
-def contact_step(f, fp, curv, m, m3):
-    """A step d > 0 from a point u of a flight over which the gap f stays positive.
-
-    Inputs: the gap f >= 0 and its slope fp at u, curv = -f''(u) (the gap's curvature at u, as
-    evaluated), and bounds over the whole flight: |f''| <= m and |f'''| <= m3.
-
-    * D: where the local quadratic f + fp d - max(curv, 0) d^2 / 2 comes down to 0 (inf if it
-      never does). It is close to the root when the root is near.
-    * On [0, D], -f''(u + x) <= max(curv, 0) + m3 x, so
-      f(u + d) >= f + fp d - k d^2 / 2 with k = max(curv, 0) + m3 D / 3, and everywhere with
-      k = m. The step is the positive root of that bound with the smaller k; it is at most D
-      (k is at least max(curv, 0)), so the bound holds over all of it.
-
-    Near a simple root the bound's error is O(d^3), against O(d^2) for the global m alone: the
-    search needs fewer evaluations, most in the chattering, where the flights are short and
-    the gap's curvature is far below m. The caller's f > 0 (or f = 0 with fp > 0) makes d > 0."""
+def takeoff_step(fp, curv, m, m3):
+    """``contact_step``'s bound for a flight that leaves the plate (f = 0, fp > 0): on
+    [0, D] with D = 2 fp / kc, the root of the local quadratic fp d - kc d^2 / 2
+    (kc = max(curv, 0)), k = kc + m3 D / 3; the step 2 fp / k where that k is below m, else
+    2 fp / m. 2 fp / k is written 6 fp kc / (3 kc^2 + 2 m3 fp): one division."""
     kc = curv if curv > 0.0 else 0.0
-    k = m
-    if fp < 0.0:
-        k = kc + m3 * (f / -fp) / 3.0
-    elif f == 0.0 and kc > 0.0:
-        k = kc + m3 * (2.0 * fp / kc) / 3.0
-    if k > m:
-        k = m
-    root = math.sqrt(fp * fp + 2.0 * k * f)
-    if fp > 0.0:
-        return (fp + root) / k
-    return 2.0 * f / (root - fp)
+    den = 3.0 * kc * kc + 2.0 * m3 * fp
+    if den < 3.0 * m * kc:
+        return 6.0 * fp * kc / den
+    return 2.0 * fp / m
 
 
 @jit_step
@@ -137,7 +135,7 @@ def flight_start(gamma, h, v, theta):
 
     * Bead above the plate (f(0) > 0): 0, the search may start there.
     * Bead on the plate moving away from it (f(0) = 0, f'(0) > 0, just after a bounce): the
-      first ``contact_step`` from 0 (at most 2 f'(0) / M): f > 0 over it.
+      first step from 0 (``takeoff_step``, at most 2 f'(0) / M): f > 0 over it.
     * Bead on the plate moving with it (just released, f = f' = 0): f'' = cos(theta + u) - 1/G
       stays positive until cos comes down through 1/Gamma, so f > 0 until then.
     * Bead on the plate moving into it: 0, the search reports a contact at once.
@@ -156,7 +154,7 @@ def flight_start_from(gamma, h, v, theta, z, vp):
     fp0 = v - vp
     if fp0 > TAKEOFF_TOL:
         inv_g = 1.0 / gamma
-        return contact_step(0.0, fp0, inv_g - z, 1.0 + inv_g, 1.0)
+        return takeoff_step(fp0, inv_g - z, 1.0 + inv_g, 1.0)
     if fp0 >= -TAKEOFF_TOL and gamma > 1.0 and z * gamma >= 1.0 - RELEASE_TOL:
         a = math.acos(1.0 / gamma)
         return wrap_phase(a - theta)

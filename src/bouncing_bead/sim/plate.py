@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._jit import jit
-from .flight import contact_step
+from .flight import contact_step, takeoff_step
 from .records import GAP_REL_TOL, GAP_TOL, MAX_ROOT_ITER, RELEASE_TOL, TAKEOFF_TOL, TWO_PI
 
 REFINE_LEVEL = 1e-9
@@ -239,7 +239,7 @@ def series_flight_start(gamma, harm, n, m2, m3, h, v, theta):
 
     * Bead above the plate (f(0) > GAP_TOL): 0.
     * Bead on the plate moving away from it (f'(0) > TAKEOFF_TOL, just after a bounce): the
-      first ``flight.contact_step`` from 0 (at most 2 f'(0) / M, M = 1/Gamma + m2).
+      first step from 0 (``flight.takeoff_step``, at most 2 f'(0) / M, M = 1/Gamma + m2).
     * Bead on the plate moving with it (just released, f = f' = 0, -Gamma z''(theta) >=
       1 - RELEASE_TOL): f'' = -1/Gamma - z''(theta + u) >= 0 until z'' rises back to
       -1/Gamma; that time, from below (f'' >= 0 up to it), by a search that cannot skip it.
@@ -253,7 +253,7 @@ def series_flight_start(gamma, harm, n, m2, m3, h, v, theta):
     fp0 = v - z1
     if fp0 > TAKEOFF_TOL:
         inv_g = 1.0 / gamma
-        return contact_step(0.0, fp0, inv_g + z2, inv_g + m2, m3)
+        return takeoff_step(fp0, inv_g + z2, inv_g + m2, m3)
     if fp0 >= -TAKEOFF_TOL and -gamma * plate_derivative(harm, n, theta, 2) >= 1.0 - RELEASE_TOL:
         m4 = plate_bounds(harm, n)[3]
         lo, _ = _curvature_crossing(harm, n, theta, 1.0 / gamma, -1.0, m3, m4, TWO_PI)
