@@ -1,27 +1,32 @@
-"""Compare two full runs whose kernels differ in rounding: as independent samples, not bits.
+"""Compare two full runs whose kernels differ in rounding: as samples, not bits.
 
     uv run python tools/compare_samples.py BEFORE/results AFTER/results
 
 A change that moves floating-point operations (a new contact step, say) changes a chaotic
 run after a few hundred collisions, so ``compare_results.py`` finds differences everywhere.
-What must hold instead is that the two runs agree as two independent samples of the same
-process would. For each run of the sweeps' tables (``runs_<sweep>.parquet``, one row per
-parameter point and replicate, matched on those keys):
+What must hold instead is that the two runs agree at least as well as two independent samples
+of the same process would. Each run of the sweeps' tables (``runs_<sweep>.parquet``, one row
+per parameter point and replicate) is matched with its twin on those keys, and its mean
+energy is compared by z = (mean_H_after - mean_H_before) / sqrt(sem_before^2 + sem_after^2)
+where the run is a sample: chaotic in both, or with bead-bead renewals (nu_c > 0).
 
-* a run that is chaotic in both (or has bead-bead renewals, nu_c > 0: a Poisson process
-  either way) gives z = (mean_H_after - mean_H_before) / sqrt(sem_before^2 + sem_after^2);
-  over all of them the z-scores must look like draws of a standard normal (Kolmogorov-Smirnov
-  p > 0.01) and none may exceed |z| > 4.5 (for ~10^4 normal draws, P(max |z| > 4.5) ~ 7 %);
-* every other run (a periodic orbit, a sticking cycle, a stuck bead, at nu_c = 0) has a mean
-  that round-off does not choose unless the attractor changes: it is compared by its
-  relative change, and a change of attractor is counted;
-* the deterministic sweep (deterministic release, whose cycles round-off picks) is exempt:
-  its shifts are printed, as the attractors it ends on.
+The twins share their seed, so they are not independent: where bead-bead renewals come often,
+the same draws keep the two trajectories together, and z is far below 1 (at nu_c >= 3 the two
+end in the same state to 1e-6). So the tests are one-sided, against a standard normal:
 
-Then the fitted constants (``constants*.csv``, ``limit_constants.csv``) side by side, with
-the shift in units of their standard error. Exits 1 if a test above fails; prints its
-figures either way. Runs with identical bits on both sides are counted apart (z = 0 exactly
-is not a draw).
+* none has |z| > 4.5 (for ~10^4 normal draws, P(max |z| > 4.5) is about 7 %);
+* |z| is not stochastically larger than |N(0, 1)| (one-sided Kolmogorov-Smirnov, p > 0.01):
+  no wider spread than independent samples would show;
+* the mean of z is 0 within 4 of its standard errors: no bias.
+
+Where the twins have decorrelated (their final states differ by more than 1e-6) and renewals
+are rare (nu_c <= 0.3), they are independent samples, and the two-sided test is printed per
+nu_c too, for the record. The other runs (a periodic orbit, a sticking cycle, a stuck bead,
+at nu_c = 0) have a mean that round-off does not choose unless the attractor changes: their
+largest relative change and the attractors that changed are printed. The deterministic sweep
+(the paper's release, whose cycles round-off picks) is exempt and printed the same way. Then
+the fitted constants (``constants*.csv``, ``limit_constants.csv``) side by side, with their
+shift in units of the larger standard error. Exits 1 if a test above fails.
 """
 
 from __future__ import annotations
@@ -40,6 +45,10 @@ SAMPLED = ("collisions", "free", "limit")
 EXEMPT = ("deterministic",)
 Z_MAX = 4.5
 KS_P_MIN = 0.01
+BIAS_SE_MAX = 4.0
+DECORRELATED = 1e-6
+"""Final phase (rad) or velocity (A omega) apart by more than this: the twins have parted."""
+RARE_RENEWALS = 0.3
 
 
 def runs(results: Path, sweep: str) -> pd.DataFrame:
@@ -51,22 +60,26 @@ def runs(results: Path, sweep: str) -> pd.DataFrame:
 
 def paired(before: Path, after: Path, sweep: str) -> pd.DataFrame:
     a, b = runs(before, sweep), runs(after, sweep)
-    cols = KEYS + ["mean_H", "sem_H", "attractor"]
+    cols = KEYS + ["mean_H", "sem_H", "attractor", "final_phase", "final_v"]
     both = a[cols].merge(b[cols], on=KEYS, suffixes=("_0", "_1"), validate="one_to_one")
     if len(both) != len(a) or len(both) != len(b):
         raise SystemExit(f"compare_samples: runs_{sweep}: the two runs hold other points "
                          f"({len(a)} and {len(b)} rows, {len(both)} in common)")
+    same = both["mean_H_0"].to_numpy() == both["mean_H_1"].to_numpy()
+    both["sample"] = ((both["nu_c"] > 0) | ((both["attractor_0"] == "chaotic")
+                                            & (both["attractor_1"] == "chaotic"))) & ~same
+    both["same_bits"] = same
+    both["z"] = (both["mean_H_1"] - both["mean_H_0"]) / np.sqrt(both["sem_H_0"] ** 2
+                                                               + both["sem_H_1"] ** 2)
+    dphase = np.abs(np.angle(np.exp(1j * (both["final_phase_1"] - both["final_phase_0"]))))
+    both["parted"] = (dphase > DECORRELATED) | (
+        (both["final_v_1"] - both["final_v_0"]).abs() > DECORRELATED)
     return both
 
 
-def zscores(both: pd.DataFrame):
-    same = both["mean_H_0"].to_numpy() == both["mean_H_1"].to_numpy()
-    stochastic = (both["nu_c"] > 0) | ((both["attractor_0"] == "chaotic")
-                                       & (both["attractor_1"] == "chaotic"))
-    se = np.sqrt(both["sem_H_0"] ** 2 + both["sem_H_1"] ** 2)
-    z = (both["mean_H_1"] - both["mean_H_0"]) / se
-    usable = stochastic & ~same & np.isfinite(z)
-    return z[usable].to_numpy(), int((stochastic & same).sum()), usable, stochastic
+def one_sided(z: np.ndarray) -> float:
+    """p of |z| being stochastically larger than |N(0, 1)| (one-sided KS)."""
+    return float(stats.kstest(np.abs(z), stats.halfnorm.cdf, alternative="less").pvalue)
 
 
 def main() -> int:
@@ -74,34 +87,49 @@ def main() -> int:
     ap.add_argument("before", type=Path)
     ap.add_argument("after", type=Path)
     args = ap.parse_args()
-    all_z, failed = [], False
-    print(f"{'sweep':>13} {'runs':>5} {'z-scored':>8} {'same bits':>9} {'max |z|':>7} "
-          f"{'KS p':>6} {'other runs':>10} {'max rel. change':>15} {'attractor changed':>17}")
-    for sweep in SAMPLED + EXEMPT:
-        both = paired(args.before, args.after, sweep)
-        z, n_same, usable, stochastic = zscores(both)
-        rest = both[~stochastic]
+    tables = {sweep: paired(args.before, args.after, sweep) for sweep in SAMPLED + EXEMPT}
+
+    print(f"{'sweep':>13} {'runs':>5} {'same bits':>9} {'samples':>7} {'max |z|':>7} "
+          f"{'sd z':>5} {'other runs':>10} {'max rel. change':>15} {'attractor changed':>17}")
+    for sweep, t in tables.items():
+        z = t.loc[t["sample"], "z"].to_numpy()
+        rest = t[~t["sample"] & ~t["same_bits"]]
         rel = ((rest["mean_H_1"] - rest["mean_H_0"]).abs() / rest["mean_H_0"].abs()).max()
-        changed = int((rest["attractor_0"] != rest["attractor_1"]).sum())
-        p = stats.kstest(z, "norm").pvalue if len(z) > 1 else math.nan
-        zmax = np.abs(z).max() if len(z) else math.nan
-        print(f"{sweep:>13} {len(both):5d} {len(z):8d} {n_same:9d} {zmax:7.2f} {p:6.3f} "
-              f"{len(rest):10d} {rel if len(rest) else math.nan:15.2e} {changed:17d}"
+        changed = int((t["attractor_0"] != t["attractor_1"]).sum())
+        print(f"{sweep:>13} {len(t):5d} {int(t['same_bits'].sum()):9d} {len(z):7d} "
+              f"{np.abs(z).max() if len(z) else math.nan:7.2f} "
+              f"{z.std(ddof=1) if len(z) > 1 else math.nan:5.2f} {len(rest):10d} "
+              f"{rel if len(rest) else math.nan:15.2e} {changed:17d}"
               + ("   (exempt)" if sweep in EXEMPT else ""))
-        if sweep in SAMPLED:
-            all_z.append(z)
-    z = np.concatenate(all_z)
+
+    sampled = pd.concat([tables[s] for s in SAMPLED])
+    z = sampled.loc[sampled["sample"], "z"].to_numpy()
+    failed = False
     if len(z) < 2:
-        print(f"\nall sampled runs: {len(z)} z-scores (the means are the same bits)")
+        print(f"\nall sampled runs: {len(z)} samples (the means are the same bits)")
     else:
-        p = stats.kstest(z, "norm").pvalue
         zmax = float(np.abs(z).max())
-        print(f"\nall sampled runs: {len(z)} z-scores, mean {z.mean():+.3f}, "
-              f"sd {z.std(ddof=1):.3f}, max |z| {zmax:.2f}, KS p = {p:.3f}")
-    if len(z) >= 2 and (p <= KS_P_MIN or zmax > Z_MAX):
-        failed = True
-        print(f"FAIL: the z-scores are not those of a standard normal (KS p <= {KS_P_MIN} or "
-              f"max |z| > {Z_MAX})")
+        p = one_sided(z)
+        bias = z.mean() / (z.std(ddof=1) / math.sqrt(len(z)))
+        print(f"\nall sampled runs: {len(z)} z-scores, mean {z.mean():+.4f} ({bias:+.2f} of its "
+              f"standard errors), sd {z.std(ddof=1):.3f}, max |z| {zmax:.2f}; "
+              f"|z| wider than |N(0,1)|: one-sided KS p = {p:.3f}")
+        checks = [(zmax <= Z_MAX, f"max |z| <= {Z_MAX}"),
+                  (p > KS_P_MIN, f"one-sided KS p > {KS_P_MIN}"),
+                  (abs(bias) <= BIAS_SE_MAX, f"|mean z| <= {BIAS_SE_MAX} standard errors")]
+        for ok, what in checks:
+            print(f"  {'ok  ' if ok else 'FAIL'} {what}")
+            failed |= not ok
+    print(f"\nparted twins (final states > {DECORRELATED:g} apart), nu_c <= {RARE_RENEWALS:g}: "
+          "independent samples, two-sided KS against N(0, 1)")
+    for (sweep, nu_c), g in sampled[sampled["sample"] & sampled["parted"]
+                                    & (sampled["nu_c"] <= RARE_RENEWALS)].groupby(["sweep",
+                                                                                   "nu_c"]):
+        zz = g["z"].to_numpy()
+        if len(zz) > 2:
+            print(f"  {sweep:>10} nu_c {nu_c:<6g} {len(zz):5d} runs, mean {zz.mean():+.3f}, "
+                  f"sd {zz.std(ddof=1):.3f}, KS p = {stats.kstest(zz, 'norm').pvalue:.3f}")
+
     print("\nfitted constants (shift in units of the larger standard error)")
     for name in ("constants.csv", "constants_free.csv", "limit_constants.csv"):
         fa, fb = args.before / "tables" / name, args.after / "tables" / name

@@ -25,9 +25,11 @@ def test_sticking_cycle_is_labelled_with_the_length_seen_in_the_event_record():
     phases = traj["phase"].to_numpy()[release]
     last = {}
     lengths = set()
+    entered = None  # the first release of the cycle: the first whose phase comes back
     for i, ph in zip(release, phases, strict=True):
         if ph in last:
             j = last[ph]
+            entered = j if entered is None else entered
             lengths.add((i - j, round((traj["time"].iat[i] - traj["time"].iat[j]) / (2 * math.pi))))
         last[ph] = i
     assert len(lengths) == 1, lengths
@@ -36,8 +38,11 @@ def test_sticking_cycle_is_labelled_with_the_length_seen_in_the_event_record():
                     n_periods=50_000)
     assert r.attractor == "sticking_cycle"
     assert (r.cycle_events, r.cycle_periods) == (events, periods)
-    # one stick per cycle: the sticks in the window are the cycles in it, within one
-    assert abs(r.n_sticks - 50_000 / periods) <= 1.0
+    # one stick per cycle: the sticks in the window are those of the record before the cycle
+    # was entered and one per cycle after, within one
+    t_in = traj["time"].iat[entered] / (2 * math.pi)
+    before = int((traj["event"].to_numpy()[:entered] == "stick").sum())
+    assert abs(r.n_sticks - (before + (50_000 - t_in) / periods)) <= 1.0
 
 
 def test_chaotic_and_periodic_runs_have_no_cycle_columns():
@@ -96,10 +101,12 @@ def test_release_is_delayed_uniformly_and_never_early():
 def test_zero_noise_draws_nothing_from_the_stream():
     """With bead-bead events the stream also draws their times: a zero release_noise (or
     eps_noise) must leave those, and so every number, unchanged."""
-    kw = dict(gamma=2.0, eps=0.8, nu_c=0.3, n_periods=3000, seed=5)
+    kw = dict(**STICKY, nu_c=0.3, n_periods=3000, seed=5)
     a = bb.simulate(**kw, release_noise=0.0)
     b = bb.simulate(**kw, release_noise=0.0, eps_noise=0.0)
     np.testing.assert_equal(a.observables, b.observables)  # NaN == NaN here
+    # a run that sticks, so that a release noise has releases to delay
+    assert a.n_sticks > 0
     c = bb.simulate(**kw, release_noise=1e-3)
     assert c.mean_H != a.mean_H
 

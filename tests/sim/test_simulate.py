@@ -159,11 +159,15 @@ def test_simulate_many_equals_point_by_point():
 def test_final_state_continues_a_run():
     """Two halves chained through final_state give the same averages as one run over both
     (the exact model: a regularised release would draw from a stream the state does not
-    carry)."""
-    kw = dict(gamma=1.9, eps=0.8, seed=4, release_noise=0.0, extrapolate_cycles=False)
+    carry). On the period-1 orbit, stable at (1.5, 0.5) (Gamma_1 = pi (1 - eps)/(1 + eps) = 1.05
+    and below its flip bound 1.53): the second half's contact search, started from the cut, rounds
+    otherwise than the whole run's, and on a stable orbit that difference decays, where in a
+    chaotic run it would grow into another trajectory within a few hundred collisions."""
+    kw = dict(gamma=1.5, eps=0.5, seed=4, release_noise=0.0, extrapolate_cycles=False)
     whole = bb.simulate(n_periods=2000, n_transient=0, **kw)
     first = bb.simulate(n_periods=1000, n_transient=0, **kw)
     second = bb.simulate(n_periods=1000, n_transient=0, state=first.final_state, **kw)
+    assert (whole.attractor, whole.period) == ("periodic", 1)
     assert 0.5 * (first.mean_H + second.mean_H) == pytest.approx(whole.mean_H, rel=1e-9)
 
 
