@@ -232,20 +232,25 @@ def test_a_users_config_replaces_the_full_one_and_takes_the_schema_defaults(proj
     # schema default 1e-3, the regularised release of config/config.yaml
     del cfg["simulation"]["release_noise"]
     cfg["simulation"]["target_rel_se"] = None
-    cfg["sweeps"]["free"].update(eps=[0.7], gamma={"start": 2.4, "stop": 2.4, "step": 0.1},
+    cfg["sweeps"]["free"].update(eps=[0.8], gamma={"start": 1.3, "stop": 1.3, "step": 0.1},
                                  n_periods=2000, n_seeds=2)
     path = tmp_path / "user.yaml"
     path.write_text(yaml.safe_dump(cfg))
-    out = snakemake(project, "-j1", "results/sims/free/eps0.7_nuc0.parquet", "--configfile",
+    out = snakemake(project, "-j1", "results/sims/free/eps0.8_nuc0.parquet", "--configfile",
                     str(path))
     assert "extended by additional config" not in out.stdout + out.stderr
-    row = pd.read_parquet(project / "results/sims/free/eps0.7_nuc0.parquet").iloc[0]
+    rows = pd.read_parquet(project / "results/sims/free/eps0.8_nuc0.parquet")
+    # a point where the bead sticks every few periods, so that the release noise has
+    # releases to delay
+    stuck = rows[rows["n_sticks"] > 0]
+    assert len(stuck) > 0
+    row = stuck.iloc[0]
     sim = cfg["simulation"]
     kw = dict(n_periods=2000, seed=int(row.seed), n_transient=sim["n_transient"],
               n_batches=sim["n_batches"], extrapolate_cycles=sim["extrapolate_cycles"])
-    assert row.mean_H == bb.simulate(2.4, 0.7, **kw).mean_H  # the API's default: the same
-    assert row.mean_H == bb.simulate(2.4, 0.7, **kw, release_noise=1e-3).mean_H
-    assert row.mean_H != bb.simulate(2.4, 0.7, **kw, release_noise=0.0).mean_H
+    assert row.mean_H == bb.simulate(1.3, 0.8, **kw).mean_H  # the API's default: the same
+    assert row.mean_H == bb.simulate(1.3, 0.8, **kw, release_noise=1e-3).mean_H
+    assert row.mean_H != bb.simulate(1.3, 0.8, **kw, release_noise=0.0).mean_H
     # the row says how it was made
     assert (row.release_noise, row.eps_noise, bool(row.extrapolate_cycles)) == (1e-3, 0.0, True)
     assert np.isnan(row.target_rel_se) and np.isnan(row.max_periods)
