@@ -333,3 +333,16 @@ def test_stuck_integral_matches_quadrature(terms):
             ref, _ = integrate.quad(energy, theta, theta + s, epsabs=0, epsrel=1e-13, limit=400)
             assert PL.series_stuck_integral(gamma, harm, n, theta, s) == pytest.approx(
                 ref, rel=1e-10)
+
+
+def test_gap_terms_are_the_pair_bit_for_bit_and_the_curvature():
+    """plate_gap_terms, which the contact search calls: its (z, z') are plate_pair's bits (the
+    search's roots do not move with it), and its z'' is the series' second derivative."""
+    rng = np.random.default_rng(12)
+    for _ in range(50):
+        terms = random_plate(rng)
+        harm, n = as_harm(terms)
+        x = rng.uniform(-20.0, 20.0)
+        z, dz, d2z = PL.plate_gap_terms(harm, n, x)
+        assert (z, dz) == PL.plate_pair(harm, n, x, 0)
+        assert d2z == pytest.approx(float(z_numpy(terms, np.array(x), 2)), abs=1e-12)
