@@ -335,14 +335,16 @@ def test_stuck_integral_matches_quadrature(terms):
                 ref, rel=1e-10)
 
 
-def test_gap_terms_are_the_pair_bit_for_bit_and_the_curvature():
-    """plate_gap_terms, which the contact search calls: its (z, z') are plate_pair's bits (the
-    search's roots do not move with it), and its z'' is the series' second derivative."""
+def test_plate_triple_is_the_series_three_derivatives():
+    """plate_triple, whose (z, z', z'') the contact search takes from one call, against the
+    numpy series at orders 0 to 2 (and 2 to 4, as the release search's pair uses them)."""
     rng = np.random.default_rng(12)
     for _ in range(50):
         terms = random_plate(rng)
         harm, n = as_harm(terms)
         x = rng.uniform(-20.0, 20.0)
-        z, dz, d2z = PL.plate_gap_terms(harm, n, x)
-        assert (z, dz) == PL.plate_pair(harm, n, x, 0)
-        assert d2z == pytest.approx(float(z_numpy(terms, np.array(x), 2)), abs=1e-12)
+        for order in (0, 2):
+            got = PL.plate_triple(harm, n, x, order)
+            want = [float(z_numpy(terms, np.array(x), order + j)) for j in range(3)]
+            np.testing.assert_allclose(got, want, rtol=0, atol=1e-11)
+            assert PL.plate_pair(harm, n, x, order) == got[:2]

@@ -46,12 +46,14 @@ def _cos_derivative(c, s, order):
 
 
 @jit
-def plate_pair(harm, n, x, order):
-    """(z^(order)(x), z^(order + 1)(x)): one cos and one sin per term of the series."""
+def plate_triple(harm, n, x, order):
+    """(z^(order)(x), z^(order + 1)(x), z^(order + 2)(x)): one cos and one sin per term of the
+    series. The contact search takes (z, z', z'') from one call (order 0)."""
     c = math.cos(x)
     s = math.sin(x)
     d0 = _cos_derivative(c, s, order)
     d1 = _cos_derivative(c, s, order + 1)
+    d2 = _cos_derivative(c, s, order + 2)
     for i in range(n):
         k = harm[i, 0]
         y = k * x + harm[i, 2]
@@ -60,28 +62,15 @@ def plate_pair(harm, n, x, order):
         ak = harm[i, 1] * k**order
         d0 += ak * _cos_derivative(c, s, order)
         d1 += ak * k * _cos_derivative(c, s, order + 1)
-    return d0, d1
+        d2 += ak * k * k * _cos_derivative(c, s, order + 2)
+    return d0, d1, d2
 
 
 @jit
-def plate_gap_terms(harm, n, x):
-    """(z, z', z'') at x: the two values of ``plate_pair(harm, n, x, 0)``, bit for bit (a_k k^0
-    is a_k), and the curvature from the same cos and sin of each term."""
-    c = math.cos(x)
-    s = math.sin(x)
-    d0 = c
-    d1 = -s
-    d2 = -c
-    for i in range(n):
-        k = harm[i, 0]
-        y = k * x + harm[i, 2]
-        c = math.cos(y)
-        s = math.sin(y)
-        a = harm[i, 1]
-        d0 += a * c
-        d1 += a * k * -s
-        d2 += a * k * k * -c
-    return d0, d1, d2
+def plate_pair(harm, n, x, order):
+    """(z^(order)(x), z^(order + 1)(x)): the first two of ``plate_triple``."""
+    d0, d1, _ = plate_triple(harm, n, x, order)
+    return d0, d1
 
 
 @jit
@@ -155,7 +144,7 @@ def series_first_contact(gamma, harm, n, crest, m2, m3, h, v, theta, s, s_max):
             s = s_hi
         if s > s_max:
             return -1.0, it, math.nan, math.nan
-        z, dz, d2z = plate_gap_terms(harm, n, theta + s)
+        z, dz, d2z = plate_triple(harm, n, theta + s, 0)
         f = h + v * s - 0.5 * s * s * inv_g - z
         tol = GAP_TOL + GAP_REL_TOL * (abs(h) + abs(v * s) + 0.5 * s * s * inv_g)
         if f <= tol:
@@ -247,7 +236,7 @@ def series_flight_start(gamma, harm, n, m2, m3, h, v, theta):
 
     ``m3`` (and m4, computed here in the third case only) are the bounds of ``plate_bounds``.
     """
-    z0, z1, z2 = plate_gap_terms(harm, n, theta)
+    z0, z1, z2 = plate_triple(harm, n, theta, 0)
     if h - z0 > GAP_TOL:
         return 0.0
     fp0 = v - z1
