@@ -99,7 +99,7 @@ def job_params(config):
 def simulate_bifurcation(job, threads=None, log=print):
     """The table of the bifurcation job ``job`` (see ``job_params``): a dict of numpy columns
     (``COLUMNS``), one row per recorded impact (or per run stuck for good)."""
-    from .sim.simulate import simulate_columns, trajectory
+    from .sim.api import simulate_columns, trajectory
 
     rows = [(e, g, r) for e in job["eps"] for g in job["gamma"] for r in range(job["n_seeds"])]
     eps, gamma, rep = (np.array(c) for c in zip(*rows, strict=True))

@@ -388,7 +388,7 @@ def run_check_config(args):
 
 
 def run_simulate(args):
-    from .sim.simulate import SimulationBudgetError, simulate
+    from .sim.api import SimulationBudgetError, simulate
 
     if (args.target_rel_se is None) != (args.max_periods is None):
         raise CommandError("arguments --target-rel-se and --max-periods go together (the "

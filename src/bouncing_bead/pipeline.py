@@ -461,7 +461,7 @@ def run_sweep_job(job, output, threads=1, log=print, reuse=None):
     import pyarrow.parquet as pq
 
     from .io import write_parquet
-    from .sim.simulate import SimulationBudgetError, simulate_columns
+    from .sim.api import SimulationBudgetError, simulate_columns
 
     n_g, n_r = len(job["gamma"]), job["n_seeds"]
     gamma = np.repeat(np.asarray(job["gamma"], dtype=float), n_r)
@@ -655,7 +655,7 @@ def convergence_params(config, form):
 def run_convergence_job(job, output, threads=1, log=print):
     """Every (level, point, replicate) of one regularisation; same seeds at every level."""
     from .io import write_parquet
-    from .sim.simulate import simulate_columns
+    from .sim.api import simulate_columns
 
     tables = []
     t0 = time.perf_counter()

@@ -11,7 +11,7 @@ import pytest
 import bouncing_bead as bb
 from bouncing_bead.analysis import periodic as P
 from bouncing_bead.sim import orbits
-from bouncing_bead.sim.plate import PlateMotion
+from bouncing_bead.sim.plate_motion import PlateMotion
 from bouncing_bead.sim.restitution import (
     ConstantRestitution,
     ViscoelasticRestitution,

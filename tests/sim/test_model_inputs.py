@@ -12,7 +12,7 @@ import pytest
 
 import bouncing_bead as bb
 from bouncing_bead.analysis import periodic
-from bouncing_bead.sim.plate import PlateMotion
+from bouncing_bead.sim.plate_motion import PlateMotion
 from bouncing_bead.sim.restitution import ConstantRestitution, ViscoelasticRestitution
 
 DET = dict(release_noise=0.0)

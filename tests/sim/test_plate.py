@@ -10,7 +10,8 @@ from scipy import integrate, optimize
 
 from bouncing_bead.sim import flight
 from bouncing_bead.sim import plate as PL
-from bouncing_bead.sim.plate import PlateMotion
+from bouncing_bead.sim import plate_motion as PM
+from bouncing_bead.sim.plate_motion import PlateMotion
 
 TWO_PI = 2 * math.pi
 NONE = np.zeros((0, 3))
@@ -75,7 +76,7 @@ def test_derivatives_match_plate_motion_and_finite_differences(terms):
                                                                           abs=1e-7)
 
 
-@pytest.mark.parametrize("n_terms", range(0, PL.SCALAR_TERMS + 1))
+@pytest.mark.parametrize("n_terms", range(0, PM.SCALAR_TERMS + 1))
 def test_derivative_at_one_float_is_the_array_code_bit_for_bit(n_terms):
     """PlateMotion.derivative at one float (its scalar path, up to SCALAR_TERMS harmonics) gives
     the numbers of its array code (a row of one theta), bit for bit: the periodic-orbit
@@ -99,7 +100,7 @@ def test_derivative_at_one_float_is_the_array_code_bit_for_bit(n_terms):
 def test_the_scalar_path_is_taken_only_where_it_gives_the_array_codes_numbers(monkeypatch):
     """More harmonics than SCALAR_TERMS (numpy then sums pairwise) and a non-finite phase
     (math.cos raises where np.cos gives NaN) take the array code."""
-    many = PlateMotion(tuple((k, 1e-4, 0.1 * k) for k in range(2, PL.SCALAR_TERMS + 3)))
+    many = PlateMotion(tuple((k, 1e-4, 0.1 * k) for k in range(2, PM.SCALAR_TERMS + 3)))
     few = PlateMotion(((2, 0.01, 0.3),))
 
     def refuse(*args):
@@ -118,7 +119,7 @@ def test_the_scalar_path_is_taken_only_where_it_gives_the_array_codes_numbers(mo
 @pytest.mark.parametrize("terms", [(), *plates(3, 8)])
 def test_bounds_hold_on_a_fine_grid(terms):
     harm, n = as_harm(terms)
-    crest, m2, m3, m4 = PL.plate_bounds(harm, n)
+    crest, m2, m3, m4 = PM.plate_bounds(harm, n)
     x = np.linspace(0, TWO_PI, 100_001)
     assert z_numpy(terms, x).max() <= crest + 1e-15
     for order, m in [(2, m2), (3, m3), (4, m4)]:
@@ -156,8 +157,8 @@ def brute_first_contact(terms, gamma, h, v, theta, s0, s_max, points=200_001):
 
 def search(terms, gamma, h, v, theta, s_max):
     harm, n = as_harm(terms)
-    crest, m2, m3, _ = PL.plate_bounds(harm, n)
-    start = PL.series_flight_start(gamma, harm, n, m2, m3, h, v, theta)
+    crest, m2, m3, m4 = PM.plate_bounds(harm, n)
+    start = PL.series_flight_start(gamma, harm, n, m2, m3, m4, h, v, theta)
     return PL.series_first_contact(gamma, harm, n, crest, m2, m3, h, v, theta, start, s_max)
 
 
@@ -214,7 +215,7 @@ def test_near_grazing_contacts_are_never_missed(offset):
         if 0 <= ref < u_g - 0.01:  # the plate catches the bead elsewhere first
             continue
         harm, n = as_harm(terms)
-        crest, m2, m3, _ = PL.plate_bounds(harm, n)
+        crest, m2, m3, _ = PM.plate_bounds(harm, n)
         root, *_ = PL.series_first_contact(gamma, harm, n, crest, m2, m3, h, v, theta, 0.0,
                                           u_g + 0.3)
         if offset < 0:
@@ -228,14 +229,14 @@ def test_near_grazing_contacts_are_never_missed(offset):
 def test_sinusoid_kernels_agree_with_flight():
     rng = np.random.default_rng(6)
     harm, n = as_harm((), spare=2)
-    crest, m2, m3, m4 = PL.plate_bounds(harm, n)
+    crest, m2, m3, m4 = PM.plate_bounds(harm, n)
     for _ in range(200):
         gamma = rng.uniform(1.05, 5.0)
         theta = rng.uniform(0, TWO_PI)
         h = math.cos(theta) + (rng.exponential(0.5) if rng.random() < 0.5 else 0.0)
         v = rng.uniform(-3, 3)
         start = flight.flight_start(gamma, h, v, theta)
-        assert PL.series_flight_start(gamma, harm, n, m2, m3, h, v, theta) == pytest.approx(
+        assert PL.series_flight_start(gamma, harm, n, m2, m3, m4, h, v, theta) == pytest.approx(
             start, abs=1e-12)
         # the same operations in the same order: the same bits, steps included
         # (the plate's state at the root included; NaN where there is none)
@@ -251,7 +252,7 @@ def test_sinusoid_kernels_agree_with_flight():
         th_r = flight.wrap_phase(theta + flight.release_delay(gamma, theta))
         if th_r != theta:
             hv = (math.cos(th_r), -math.sin(th_r), th_r)
-            assert PL.series_flight_start(gamma, harm, n, m2, m3, *hv) == pytest.approx(
+            assert PL.series_flight_start(gamma, harm, n, m2, m3, m4, *hv) == pytest.approx(
                 flight.flight_start(gamma, *hv), abs=1e-12)
     assert PL.series_release_delay(0.9, harm, n, m3, m4, 1.0) == math.inf
 
@@ -277,7 +278,7 @@ def test_release_delay_matches_grid_and_brentq():
     for _ in range(40):
         terms = random_plate(rng)
         harm, n = as_harm(terms)
-        crest, m2, m3, m4 = PL.plate_bounds(harm, n)
+        crest, m2, m3, m4 = PM.plate_bounds(harm, n)
         gamma = rng.uniform(1.2, 4.0)
         theta = rng.uniform(0, TWO_PI)
         delay = PL.series_release_delay(gamma, harm, n, m3, m4, theta)
@@ -290,7 +291,7 @@ def test_release_delay_matches_grid_and_brentq():
             # the flight that starts there: the gap curves upward until z'' = -1/Gamma again
             th_r = theta + delay
             h, v = PL.plate_derivative(harm, n, th_r, 0), PL.plate_derivative(harm, n, th_r, 1)
-            start = PL.series_flight_start(gamma, harm, n, m2, m3, h, v, th_r)
+            start = PL.series_flight_start(gamma, harm, n, m2, m3, m4, h, v, th_r)
             ref = first_crossing(curvature_gap(terms, th_r, gamma, -1.0), TWO_PI)
             assert start == pytest.approx(ref, abs=1e-12)
             # from the safe side: the gap's curvature is still >= 0 there
@@ -305,7 +306,7 @@ def test_release_near_the_threshold(margin):
     for _ in range(5):
         terms = random_plate(rng)
         harm, n = as_harm(terms)
-        _, _, m3, m4 = PL.plate_bounds(harm, n)
+        _, _, m3, m4 = PM.plate_bounds(harm, n)
         peak = PlateMotion(terms)._extremum(2, -1.0)[0]  # max of -z''
         gamma = (1 + margin) / peak
         theta = rng.uniform(0, TWO_PI)

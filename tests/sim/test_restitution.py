@@ -8,12 +8,13 @@ import numpy as np
 import pytest
 
 from bouncing_bead.sim import restitution as R
+from bouncing_bead.sim.motion import impact_eps
 from bouncing_bead.sim.restitution import ViscoelasticRestitution
 
 
 def test_constant_law_returns_eps_at_every_speed():
     for u in (0.0, 0.3, 5.0, 1e6):
-        assert R.impact_eps(R.LAW_CONSTANT, 0.4, 0.83, 2.5, u) == 0.83
+        assert impact_eps(R.LAW_CONSTANT, 0.4, 0.83, 2.5, u) == 0.83
 
 
 def test_viscoelastic_law_is_periodic_law():
@@ -24,23 +25,23 @@ def test_viscoelastic_law_is_periodic_law():
         gamma = rng.uniform(0.5, 5.0)
         u = rng.exponential(3.0)
         law = ViscoelasticRestitution(b)
-        got = R.impact_eps(R.LAW_VISCOELASTIC, b, 0.5, gamma, u)
+        got = impact_eps(R.LAW_VISCOELASTIC, b, 0.5, gamma, u)
         if b * (gamma * u) ** 0.2 < 5 / 6:
             assert got == pytest.approx(law(gamma * u), abs=1e-15)
             checked += 1
     assert checked > 250
-    assert R.impact_eps(R.LAW_VISCOELASTIC, 0.2, 0.5, 2.0, 0.0) == 1.0  # elastic at rest
-    assert R.impact_eps(R.LAW_VISCOELASTIC, 0.2, 0.5, 2.0, -1e-17) == 1.0  # rounding of a graze
+    assert impact_eps(R.LAW_VISCOELASTIC, 0.2, 0.5, 2.0, 0.0) == 1.0  # elastic at rest
+    assert impact_eps(R.LAW_VISCOELASTIC, 0.2, 0.5, 2.0, -1e-17) == 1.0  # rounding of a graze
 
 
 def test_speed_beyond_the_series_range_gives_minus_one():
     b, gamma = 0.5, 2.0
     w_max = (5 / 6 / b) ** 5  # x = 5/6 here
     for w in (w_max * (1 + 1e-12), 2 * w_max, 1e9):
-        assert R.impact_eps(R.LAW_VISCOELASTIC, b, 0.5, gamma, w / gamma) == -1.0
+        assert impact_eps(R.LAW_VISCOELASTIC, b, 0.5, gamma, w / gamma) == -1.0
         with pytest.raises(ValueError, match="beyond the range"):
             ViscoelasticRestitution(b)(w)
-    below = R.impact_eps(R.LAW_VISCOELASTIC, b, 0.5, gamma, w_max * (1 - 1e-9) / gamma)
+    below = impact_eps(R.LAW_VISCOELASTIC, b, 0.5, gamma, w_max * (1 - 1e-9) / gamma)
     assert below == pytest.approx(7 / 12, abs=1e-9)  # eps at the edge: 1 - 5/6 + (3/5)(25/36)
 
 
@@ -54,7 +55,7 @@ def test_law_parameters_build_the_law_anchored_at_the_runs_eps():
     # a reference speed in m/s at nu = 50 Hz, g = 9.81: w = u 2 pi nu / g
     code, b = R.law_parameters({"law": "viscoelastic", "u_ref": 0.2}, 0.9, nu=50.0, g=9.81)
     w_ref = 0.2 * 2 * math.pi * 50.0 / 9.81
-    assert R.impact_eps(code, b, 0.0, 1.0, w_ref) == pytest.approx(0.9, abs=1e-15)
+    assert impact_eps(code, b, 0.0, 1.0, w_ref) == pytest.approx(0.9, abs=1e-15)
     # and gamma_1 in SI units makes the same law at that speed
     g1 = ViscoelasticRestitution(b).gamma1(50.0, 9.81)
     assert 1 - g1 * 0.2**0.2 + 0.6 * g1**2 * 0.2**0.4 == pytest.approx(0.9, abs=1e-12)

@@ -309,7 +309,7 @@ def test_a_stopped_batch_keeps_the_runs_that_finished(monkeypatch):
 
     from tests.support import wait_until
 
-    simulate_module = importlib.import_module("bouncing_bead.sim.simulate")
+    simulate_module = importlib.import_module("bouncing_bead.sim.api")
 
     table = pd.DataFrame({"gamma": [1.5, 2.0, 2.0], "eps": [0.9, 0.9, 0.95],
                           "n_periods": [500, 500, 10**11], "seed": [1, 2, 3]})

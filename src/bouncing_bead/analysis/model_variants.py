@@ -26,7 +26,7 @@ import pandas as pd
 
 from .. import paper
 from ..io import write_csv
-from ..sim.plate import PlateMotion
+from ..sim.plate_motion import PlateMotion
 from ..sim.restitution import ViscoelasticRestitution, restitution_law
 from . import periodic
 from .thresholds import BOUNDS

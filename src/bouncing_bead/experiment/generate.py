@@ -23,7 +23,8 @@ import pandas as pd
 
 from .. import defaults
 from ..seeds import RAMP_RECORD_STREAM, RAMP_WAIT_STREAM, substream_seed
-from ..sim import State, simulate
+from .. import sim
+from ..sim.results import State
 from ..sim.orbits import gamma_k, orbit_state, stability_bound
 from ..units import G, amplitude, bead_mass
 from .recordings import write_recording, write_table
@@ -97,7 +98,7 @@ def carry_state(state, gamma_old, gamma_new, eps, plate=None):
     plate whatever A). A flying bead that the rescaled plate now overlaps (h_new < cos(phase))
     is put on the plate and, if it moves into it, bounces by Eq. (2): the plate would have hit
     it while the amplitude changed. This collision is not recorded (it belongs to the change
-    of amplitude, between two recordings). ``plate``: a ``sim.plate.PlateMotion`` with
+    of amplitude, between two recordings). ``plate``: a ``sim.plate_motion.PlateMotion`` with
     harmonics (default the sinusoid), whose position and velocity replace cos and -sin.
     """
     z, vp = _plate(plate, state.phase)
@@ -135,7 +136,7 @@ def tap(state, kick, plate=None):
 
 def run_unrecorded(gamma, eps, n_periods, state, release_noise=0.0, seed=0):
     """The state after ``n_periods`` plate periods from ``state`` (nothing recorded)."""
-    return simulate(gamma, eps, n_periods=n_periods, n_transient=0, state=state,
+    return sim.simulate(gamma, eps, n_periods=n_periods, n_transient=0, state=state,
                     max_events_per_period=MAX_EVENTS_PER_PERIOD, release_noise=release_noise,
                     seed=seed).final_state
 
@@ -181,7 +182,7 @@ def simulate_setting(gamma, eps, nu, duration, state, mass, g=G, cutoff=CUTOFF, 
     if n_periods < 1 or abs(n_periods - duration * nu) > 1e-6:
         raise ValueError(f"duration * nu must be a whole number of periods >= 1, got "
                          f"{float(duration):g} s x {float(nu):g} Hz")
-    res = simulate(gamma, eps, n_periods=n_periods, n_transient=0, state=state, cutoff=cutoff,
+    res = sim.simulate(gamma, eps, n_periods=n_periods, n_transient=0, state=state, cutoff=cutoff,
                    max_events_per_period=MAX_EVENTS_PER_PERIOD, release_noise=release_noise,
                    seed=seed, record_events=MAX_EVENTS_PER_PERIOD * n_periods + 1000)
     ev = res.events[res.events["event"] != "release"]

@@ -6,37 +6,44 @@ forms), ``averages`` (time averages in batches), ``renewal`` (bead-bead events),
 and ``repeats`` (the steps of the event loop), ``attractors`` (what a run ended on) and
 ``loop`` (the event loop and its entry points).
 
-Around it: ``simulate`` (the public API), ``checks`` (its input checks), ``runner`` (the
+Around it: ``api`` (the public API), ``checks`` (its input checks), ``runner`` (the
 interrupt runner), ``results`` (what a run returns), and ``orbits`` (the exact period-k
 orbits of the bouncing map, in closed forms).
 """
 
-from .orbits import energy_k, gamma_k, mean_height_k, orbit_state, stability_bound
-from .results import SimulationResult, State
-from .runner import SimulationInterrupted, request_stop
-from .simulate import (
-    SimulationBudgetError,
-    initial_state,
-    simulate,
-    simulate_columns,
-    simulate_many,
-    trajectory,
-)
+import importlib
 
-__all__ = [
-    "SimulationBudgetError",
-    "SimulationInterrupted",
-    "SimulationResult",
-    "State",
-    "energy_k",
-    "gamma_k",
-    "initial_state",
-    "mean_height_k",
-    "orbit_state",
-    "request_stop",
-    "simulate",
-    "simulate_columns",
-    "simulate_many",
-    "stability_bound",
-    "trajectory",
-]
+_API = {
+    "SimulationBudgetError": "api",
+    "SimulationInterrupted": "runner",
+    "SimulationResult": "results",
+    "State": "results",
+    "energy_k": "orbits",
+    "gamma_k": "orbits",
+    "initial_state": "api",
+    "mean_height_k": "orbits",
+    "orbit_state": "orbits",
+    "request_stop": "runner",
+    "simulate": "api",
+    "simulate_columns": "api",
+    "simulate_many": "api",
+    "stability_bound": "orbits",
+    "trajectory": "api",
+}
+"""The simulator's API: each name and the module of this package that defines it. A name is
+imported from its module when first used, so that importing the package (as the workflow's
+planning does, for ``runner.request_stop``) does not import numba and the kernel."""
+
+__all__ = sorted(_API)
+
+
+def __getattr__(name):
+    if name not in _API:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{_API[name]}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted({*globals(), *_API})

@@ -7,7 +7,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from .. import defaults
-from .plate import PlateMotion, plate_bounds
+from .plate_motion import PlateMotion, plate_bounds
 from .records import MAX_HARMONICS
 from .restitution import law_parameters
 
@@ -97,7 +97,7 @@ def check_options(release_noise=SIM["release_noise"], eps_noise=SIM["eps_noise"]
 
 Model = namedtuple("Model", ["plate", "harm", "n", "bounds", "peak", "restitution", "nu", "g"])
 """A run's model, checked: the plate (``plate.PlateMotion``), its series as the kernel takes it
-(``harm``, rows (k, a_k, phi_k), the first ``n`` in use), its bounds (``plate.plate_bounds``)
+(``harm``, rows (k, a_k, phi_k), the first ``n`` in use), its bounds (``plate_motion.plate_bounds``)
 and its peak acceleration in units of Gamma (max|z''|, 1 for the sinusoid), the impact law's
 spec, and the drive frequency and gravity (Hz, m/s^2)."""
 
@@ -140,10 +140,7 @@ def check_model(plate_harmonics=(), restitution=None, nu=None, g=SIM["g"]):
         raise ValueError("restitution law 'viscoelastic' needs the drive frequency nu (Hz; "
                          "simulation.nu in the config): the law is stated in physical units")
     peak = plate.peak_acceleration_ratio() if rows else 1.0
-    # the sinusoid's bounds without the compiled function (loading it costs ~1 s at every
-    # Snakemake start): its Python body, whose loop over no harmonics returns its start values
-    bounds = (plate_bounds(harm, len(rows)) if rows
-              else getattr(plate_bounds, "py_func", plate_bounds)(harm, 0))  # NUMBA_DISABLE_JIT
+    bounds = plate_bounds(harm, len(rows))
     return Model(plate, harm, len(rows), bounds, peak, spec, nu, g)
 
 

@@ -7,7 +7,7 @@ run's harmonics (rows (k, a_k, phi_k), p.n_harmonics of them), whose series' sea
 loop is compiled once for the sinusoid, without the series' code, and once for a series, each
 only when first called (``loop`` passes it down from the entry points); the impact law is the run's
 constant eps or the law of ``restitution``. The series' bounds (p.plate_crest, p.plate_m2..m4)
-are computed once per run by the caller that builds the record (``plate.plate_bounds``).
+are computed once per run by the caller that builds the record (``plate_motion.plate_bounds``).
 """
 
 import math
@@ -22,7 +22,7 @@ from .plate import (
     series_stuck_integral,
 )
 from .records import LAW_CONSTANT
-from .restitution import impact_eps
+from .restitution import OUT_OF_RANGE, VISCO_C2_OVER_C1_SQ, VISCO_X_MAX
 
 
 @jit_step
@@ -52,7 +52,7 @@ def safe_start(p, plate, h, v, theta):
     if plate is None:
         return flight_start(p.gamma, h, v, theta)
     return series_flight_start(p.gamma, plate, p.n_harmonics, p.plate_m2, p.plate_m3,
-                               h, v, theta)
+                               p.plate_m4, h, v, theta)
 
 
 @jit_step
@@ -61,7 +61,7 @@ def safe_start_from(p, plate, h, v, theta, z, vp):
     if plate is None:
         return flight_start_from(p.gamma, h, v, theta, z, vp)
     return series_flight_start(p.gamma, plate, p.n_harmonics, p.plate_m2, p.plate_m3,
-                               h, v, theta)
+                               p.plate_m4, h, v, theta)
 
 
 @jit
@@ -97,3 +97,18 @@ def restitution(p, u):
     if p.law == LAW_CONSTANT:
         return p.eps
     return impact_eps(p.law, p.law_b, p.eps, p.gamma, u)
+
+
+@jit
+def impact_eps(law, b, eps, gamma, u):
+    """Restitution of an impact at relative speed u = v_plate - v_bead_in >= 0 (units of
+    A omega): ``eps`` for LAW_CONSTANT; for LAW_VISCOELASTIC eps(w) of Eq. (V1) with
+    w = gamma u (a negative u, a rounding of a grazing impact, counts as 0), or OUT_OF_RANGE
+    (-1.0) where b w^{1/5} >= VISCO_X_MAX."""
+    if law == LAW_CONSTANT:
+        return eps
+    w = gamma * max(u, 0.0)
+    x = b * w**0.2
+    if x >= VISCO_X_MAX:
+        return OUT_OF_RANGE
+    return 1.0 - x + VISCO_C2_OVER_C1_SQ * x * x

@@ -121,7 +121,7 @@ PARAMS = np.dtype(
         ("law_b", np.float64),  # its parameter: b of the viscoelastic law (restitution)
         ("n_harmonics", np.int64),  # plate harmonics in use (0: the plain sinusoid)
         ("harmonics", np.float64, (MAX_HARMONICS, 3)),  # rows (k, a_k, phi_k), see plate
-        ("plate_crest", np.float64),  # the series' bounds (plate.plate_bounds), once per run
+        ("plate_crest", np.float64),  # the series' bounds (plate_motion.plate_bounds), once per run
         ("plate_m2", np.float64),
         ("plate_m3", np.float64),
         ("plate_m4", np.float64),

@@ -47,7 +47,7 @@ def renew(big_h, gamma, theta, h, v, rng):
 @jit
 def renew_series(big_h, gamma, theta, h, v, rng, harm, n, crest):
     """``renew`` over a plate with harmonics (``harm``, ``n`` rows, ``crest`` its bound of
-    ``plate.plate_bounds``): its position z(phase) for cos(phase), and -crest for the trough -1
+    ``plate_motion.plate_bounds``): its position z(phase) for cos(phase), and -crest for the trough -1
     (the widest interval of heights above it when H_b < 0). The same draws, in the same
     order, as ``renew``."""
     e = big_h if big_h >= 0.0 else big_h + crest

@@ -1,20 +1,20 @@
-"""The impact law of the kernel: a constant restitution or the viscoelastic law.
+"""The impact law: a constant restitution or the viscoelastic law, as inputs, in plain Python.
 
 The law is handed to the kernel as a code (``LAW_CONSTANT``, ``LAW_VISCOELASTIC``) and the one
 parameter b of the viscoelastic law, Eq. (V1) (``ViscoelasticRestitution``):
     eps(w) = 1 - x + (3/5) x^2,  x = b w^{1/5},  w = Gamma u
 with u = v_plate - v_bead the relative impact speed in the kernel's units (A omega), so that w
-is in units of g / omega. ``law_parameters`` builds (code, b) from a spec, ``impact_eps``
-evaluates the law in the kernel, and the classes below are the laws as inputs (their checks,
-their physical units), which ``analysis.periodic`` uses too. The codes live with the kernel's
-others in ``records``.
+is in units of g / omega. ``law_parameters`` builds (code, b) from a spec; the kernel evaluates
+the law with this module's constants (``motion.impact_eps``); the classes below are the laws
+as inputs (their checks, their physical units), which ``analysis.periodic`` uses too. The codes
+live with the kernel's others in ``records``. Nothing here is compiled: the workflow checks a
+config's law at every Snakemake start without importing numba.
 """
 
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 
-from .._jit import jit
 from .records import LAW_CONSTANT, LAW_VISCOELASTIC, TWO_PI
 
 VISCO_C2_OVER_C1_SQ = 3.0 / 5.0
@@ -26,21 +26,6 @@ OUT_OF_RANGE = -1.0
 """What ``impact_eps`` returns for an impact speed beyond the viscoelastic series' range."""
 
 _KEYS = {"constant": ("law",), "viscoelastic": ("law", "u_ref")}
-
-
-@jit
-def impact_eps(law, b, eps, gamma, u):
-    """Restitution of an impact at relative speed u = v_plate - v_bead_in >= 0 (units of
-    A omega): ``eps`` for LAW_CONSTANT; for LAW_VISCOELASTIC eps(w) of Eq. (V1) with
-    w = gamma u (a negative u, a rounding of a grazing impact, counts as 0), or OUT_OF_RANGE
-    (-1.0) where b w^{1/5} >= VISCO_X_MAX."""
-    if law == LAW_CONSTANT:
-        return eps
-    w = gamma * max(u, 0.0)
-    x = b * w**0.2
-    if x >= VISCO_X_MAX:
-        return OUT_OF_RANGE
-    return 1.0 - x + VISCO_C2_OVER_C1_SQ * x * x
 
 
 def _positive(value, name):

@@ -62,7 +62,7 @@ def initial_state(seed, *, h0=None, v0=None, phase0=None, h0_range=DEFAULT_H0_RA
     default [1, 10], above the plate's crest), velocity 0 when the height is drawn (the bead is
     dropped from rest) and 0 when a height is given without a velocity. The draw uses its own
     stream (numpy's SeedSequence over (seed, 1)), apart from the kernel's bead-bead stream.
-    ``plate``: a ``plate.PlateMotion`` the bead must start above (default the sinusoid).
+    ``plate``: a ``plate_motion.PlateMotion`` the bead must start above (default the sinusoid).
     """
     lo, hi = (_finite("h0_range[0]", h0_range[0]), _finite("h0_range[1]", h0_range[1]))
     if not -1.0 <= lo <= hi:
