@@ -192,7 +192,8 @@ def main():
                    stdout=subprocess.DEVNULL)
     wall = time.perf_counter() - t0
     cpu = _children_cpu() - cpu0
-    (work / "bench.json").write_text(json.dumps({"wall": wall, "cpu": cpu, "cores": args.cores}))
+    (work / "bench.json").write_text(json.dumps({"wall": wall, "cpu": cpu, "cores": args.cores,
+                                                 "configfile": args.configfile}))
     report(work, args, wall, cpu)
     if args.keep:
         print(f"kept {work}")

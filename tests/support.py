@@ -42,8 +42,8 @@ def copy_project(dest):
 LOCAL_ENV = {**os.environ, "SLURM_CONF": "/dev/null"}
 
 
-def snakemake(cwd, *args, check=True, timeout=600, env=None):
-    cmd = [sys.executable, "-m", "snakemake", *args]
+def snakemake(cwd, *args, check=True, timeout=600, env=None, python_args=()):
+    cmd = [sys.executable, *python_args, "-m", "snakemake", *args]
     res = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=timeout,
                          env=LOCAL_ENV if env is None else env)
     if check and res.returncode != 0:

@@ -107,9 +107,21 @@ def test_claims_cover_every_point_and_rate_of_the_collision_sweeps(ci_run):
     assert list(th["threshold"]) == list(paper.THRESHOLDS)
 
 
-def test_second_run_has_nothing_to_do(ci_run):
+def test_second_run_has_nothing_to_do_and_its_planning_imports_no_kernel(ci_run):
+    """A dry run on an up-to-date run finds nothing to do; planning it (the config's checks,
+    the table checks, the job lists) imports neither numba nor the kernel's modules, which cost
+    ~0.3 s at every Snakemake start (a SLURM job's included). -X importtime lists every module
+    the real Snakemake process imported."""
     res = snakemake(ci_run, "-n", "--configfile", "config/ci.yaml")
     assert "Nothing to be done" in res.stdout + res.stderr
+    res = snakemake(ci_run, "-n", "--configfile", "config/ci.yaml",
+                    python_args=("-X", "importtime"))
+    imported = {line.rsplit("|", 1)[-1].strip() for line in res.stderr.splitlines()
+                if line.startswith("import time:")}
+    assert "bouncing_bead.pipeline" in imported  # the listing is the planning's
+    assert "numba" not in imported
+    assert not imported & {"bouncing_bead.sim.loop", "bouncing_bead.sim.api",
+                           "bouncing_bead._jit"}
 
 
 def test_another_directory_and_one_core_give_identical_rows(ci_run, tmp_path):

@@ -21,11 +21,10 @@ import math
 import numpy as np
 import pandas as pd
 
-from .. import defaults
+from .. import defaults, sim
 from ..seeds import RAMP_RECORD_STREAM, RAMP_WAIT_STREAM, substream_seed
-from .. import sim
-from ..sim.results import State
 from ..sim.orbits import gamma_k, orbit_state, stability_bound
+from ..sim.results import State
 from ..units import G, amplitude, bead_mass
 from .recordings import write_recording, write_table
 from .sensor import sensor_signal

@@ -47,9 +47,9 @@ def renew(big_h, gamma, theta, h, v, rng):
 @jit
 def renew_series(big_h, gamma, theta, h, v, rng, harm, n, crest):
     """``renew`` over a plate with harmonics (``harm``, ``n`` rows, ``crest`` its bound of
-    ``plate_motion.plate_bounds``): its position z(phase) for cos(phase), and -crest for the trough -1
-    (the widest interval of heights above it when H_b < 0). The same draws, in the same
-    order, as ``renew``."""
+    ``plate_motion.plate_bounds``): its position z(phase) for cos(phase), and -crest for the
+    trough -1 (the widest interval of heights above it when H_b < 0). The same draws, in the
+    same order, as ``renew``."""
     e = big_h if big_h >= 0.0 else big_h + crest
     vmax = math.sqrt(2.0 * max(e, 0.0) / gamma)
     for _ in range(MAX_RENEWAL_TRIES):
