@@ -33,7 +33,8 @@ def test_first_contact_matches_brute_force_on_random_flights():
         else:
             assert root == pytest.approx(ref, abs=1e-7), (gamma, h, v, theta)
             # the plate's position and velocity handed to the impact are those at the root
-            assert (z, vp) == (math.cos(theta + root), -math.sin(theta + root))
+            assert z == pytest.approx(math.cos(theta + root), abs=2e-16)
+            assert vp == pytest.approx(-math.sin(theta + root), abs=2e-16)
             checked += 1
     assert checked > 100
 
@@ -69,6 +70,36 @@ def test_each_step_of_the_search_keeps_the_gap_positive():
         g = gap(gamma, h, v, theta, u)
         assert g.min() >= -1e-15 * (1 + abs(h) + abs(v) * d), (gamma, h, v, theta, d)
     assert local_used > 1000
+
+
+def test_a_local_step_stops_short_of_the_root_of_its_bound_and_close_to_it():
+    """contact_step where it takes the local bound k = max(curv, 0) + m3 D / 3 (D = f / -fp)
+    and the series of the root: against the root of f + fp d - k d^2 / 2 in long double, the
+    step is never beyond it (the bound stays positive over the step) and short of it by at
+    most 7 e^4 / 128 of it, e = 2 k f / fp^2 (the first term the series leaves out)."""
+    rng = np.random.default_rng(5)
+    series = 0
+    for _ in range(200_000):
+        m3 = rng.choice([1.0, rng.uniform(1.0, 30.0)])
+        m = rng.uniform(1.0, 3.0) * m3 ** (2 / 3)
+        fp = -rng.exponential(1.0)
+        f = rng.exponential(1.0) * 10.0 ** rng.uniform(-12, 0)
+        curv = rng.uniform(-m, m)
+        kc = max(curv, 0.0)
+        if not m3 * f < 3.0 * (m - kc) * -fp:
+            continue  # the global bound: the exact root, as before
+        d = flight.contact_step(f, fp, curv, m, m3)
+        k = np.longdouble(kc) + np.longdouble(m3) * (np.longdouble(f) / -np.longdouble(fp)) / 3
+        ff, ffp = np.longdouble(f), np.longdouble(fp)
+        root = 2 * ff / (np.sqrt(ffp * ffp + 2 * k * ff) - ffp)
+        e = float(2 * k * ff / (ffp * ffp))
+        if e > flight.SERIES_STEP_MAX:
+            assert d == pytest.approx(float(root), rel=1e-14)
+            continue
+        series += 1
+        assert d <= float(root) * (1 + 4e-16)
+        assert d >= float(root) * (1 - 7 * e**4 / 128 - 4e-16)
+    assert series > 50_000
 
 
 @pytest.mark.parametrize("offset", [-1e-6, -1e-9, -1e-11, 1e-9, 1e-6])

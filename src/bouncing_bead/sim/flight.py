@@ -19,6 +19,12 @@ from .records import (
     TWO_PI,
     TWO_PI_INSIDE,
 )
+from .trig import cos_sin
+
+
+ONE_THIRD = 1.0 / 3.0
+SERIES_STEP_MAX = 0.5
+"""Largest e = 2 k f / fp^2 at which ``contact_step`` takes the series of its root."""
 
 
 @jit_step
@@ -51,11 +57,23 @@ def contact_step(f, fp, curv, m, m3):
     Near a simple root the local bound's error is O(d^3), against O(d^2) for m alone: the
     search needs fewer evaluations, most in the chattering, where the flights are short and
     the gap's curvature is far below m. The comparison of the two k is made without the
-    division, which far from the contact (after most bead-bead renewals) is then not made."""
+    division, which far from the contact (after most bead-bead renewals) is then not made.
+
+    With the local k, the root is D g(e), g(e) = 2 / (1 + sqrt(1 + e)), e = 2 k f / fp^2:
+    for e <= SERIES_STEP_MAX the step is D times the series of g to e^3, 1 - e/4 + e^2/8 -
+    5 e^3/64, which is below g (an alternating series of decreasing terms, stopped after a
+    negative one) by at most 7 e^4/128 of it: a step at most 0.4 % shorter than the root,
+    and far less near the contact, where e -> 0 with f; for one division where the root
+    takes two and a square root, in the chain of dependent operations of every evaluation."""
     kc = curv if curv > 0.0 else 0.0
     k = m
     if fp < 0.0 and m3 * f < 3.0 * (m - kc) * -fp:
-        k = kc + m3 * (f / -fp) / 3.0
+        r = 1.0 / -fp
+        big_d = f * r
+        k = kc + m3 * big_d * ONE_THIRD
+        e = 2.0 * k * big_d * r
+        if e <= SERIES_STEP_MAX:
+            return big_d * (1.0 + e * (-0.25 + e * (0.125 - 0.078125 * e)))
     root = math.sqrt(fp * fp + 2.0 * k * f)
     if fp > 0.0:
         return (fp + root) / k
@@ -99,7 +117,7 @@ def first_contact(gamma, h, v, theta, s, s_max):
     (root, n_steps, z, vp): root in [s, s_max], or -1.0 if f > 0 on all of [s, s_max], or -2.0
     if the step bound MAX_ROOT_ITER was hit; the plate's position cos(theta + root) and
     velocity -sin(theta + root) at the root (NaN without one), from the evaluation that found
-    it, for the impact.
+    it, for the impact (cos and sin of each evaluation: ``trig.cos_sin``, inlined).
     """
     inv_g = 1.0 / gamma
     m = 1.0 + inv_g
@@ -116,10 +134,7 @@ def first_contact(gamma, h, v, theta, s, s_max):
             s = s_hi
         if s > s_max:
             return -1.0, it, math.nan, math.nan
-        # the cosine and the sine are both used on either side of the test (the impact needs
-        # the plate's velocity at the root): the compiler then makes them one sincos call
-        c = math.cos(theta + s)
-        sn = math.sin(theta + s)
+        c, sn = cos_sin(theta + s)  # inlined (``trig``); the impact takes both at the root
         hb = h + v * s - 0.5 * s * s * inv_g
         f = hb - c
         tol = GAP_TOL + GAP_REL_TOL * (abs(h) + abs(v * s) + 0.5 * s * s * inv_g)
