@@ -238,11 +238,14 @@ def test_sinusoid_kernels_agree_with_flight():
         start = flight.flight_start(gamma, h, v, theta)
         assert PL.series_flight_start(gamma, harm, n, m2, m3, m4, h, v, theta) == pytest.approx(
             start, abs=1e-12)
-        # the same operations in the same order: the same bits, steps included
-        # (the plate's state at the root included; NaN where there is none)
-        np.testing.assert_array_equal(
-            PL.series_first_contact(gamma, harm, n, crest, m2, m3, h, v, theta, start, 30.0),
-            flight.first_contact(gamma, h, v, theta, start, 30.0))
+        # the same steps; the sinusoid's cosine and sine are trig.cos_sin's, the series' libm's
+        # (both within 1 ulp), so the root and the plate's state there agree to rounding
+        # (NaN where there is no root)
+        got = PL.series_first_contact(gamma, harm, n, crest, m2, m3, h, v, theta, start, 30.0)
+        ref = flight.first_contact(gamma, h, v, theta, start, 30.0)
+        assert got[1] == ref[1]
+        np.testing.assert_allclose(got[0], ref[0], rtol=1e-14, atol=1e-14)
+        np.testing.assert_allclose(got[2:], ref[2:], rtol=0, atol=1e-15)
         assert PL.series_release_delay(gamma, harm, n, m3, m4, theta) == pytest.approx(
             flight.release_delay(gamma, theta), abs=1e-12)
         s = rng.uniform(0, 20)

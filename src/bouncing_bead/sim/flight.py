@@ -21,7 +21,6 @@ from .records import (
 )
 from .trig import cos_sin
 
-
 ONE_THIRD = 1.0 / 3.0
 SERIES_STEP_MAX = 0.5
 """Largest e = 2 k f / fp^2 at which ``contact_step`` takes the series of its root."""
