@@ -26,7 +26,7 @@ import numba
 PACKAGE = Path(__file__).resolve().parent
 
 
-_RELATIVE_IMPORT = re.compile(r"^from (\.+)([\w.]*) import \(?([\w, ]+)", re.MULTILINE)
+_RELATIVE_IMPORT = re.compile(r"^from (\.+)([\w.]*) import \(?([\w, ]*)", re.MULTILINE)
 
 
 def _imported_modules(path):

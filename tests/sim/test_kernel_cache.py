@@ -41,3 +41,15 @@ def test_an_edit_of_a_module_the_kernels_compile_in_starts_a_fresh_cache(package
 @pytest.mark.parametrize("module", ["pipeline.py", "sim/api.py", "analysis/fit.py"])
 def test_an_edit_elsewhere_keeps_the_compiled_kernels(package, module):
     assert _after_edit(package, module) == _jit.kernel_cache_dir().name
+
+
+def test_a_module_imported_in_parentheses_over_several_lines_counts_too(package):
+    """``from .x import (\\n a,\\n)``, the form the formatter gives a long import: the module
+    it names is followed like any other."""
+    (package / "sim" / "extra_constants.py").write_text("EXTRA = 1.0\n")
+    trig = package / "sim" / "trig.py"
+    trig.write_text(trig.read_text().replace(
+        "from .._jit import jit_step\n",
+        "from .._jit import jit_step\nfrom .extra_constants import (\n    EXTRA,\n)\n"))
+    assert "EXTRA" in trig.read_text()
+    assert _after_edit(package, "sim/extra_constants.py") != _jit.kernel_cache_dir().name

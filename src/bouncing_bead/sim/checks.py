@@ -96,10 +96,10 @@ def check_options(release_noise=SIM["release_noise"], eps_noise=SIM["eps_noise"]
 
 
 Model = namedtuple("Model", ["plate", "harm", "n", "bounds", "peak", "restitution", "nu", "g"])
-"""A run's model, checked: the plate (``plate.PlateMotion``), its series as the kernel takes it
-(``harm``, rows (k, a_k, phi_k), the first ``n`` in use), its bounds (``plate_motion.plate_bounds``)
-and its peak acceleration in units of Gamma (max|z''|, 1 for the sinusoid), the impact law's
-spec, and the drive frequency and gravity (Hz, m/s^2)."""
+"""A run's model, checked: the plate (``plate_motion.PlateMotion``), its series as the kernel
+takes it (``harm``, rows (k, a_k, phi_k), the first ``n`` in use), its bounds
+(``plate_motion.plate_bounds``) and its peak acceleration in units of Gamma (max|z''|, 1 for the
+sinusoid), the impact law's spec, and the drive frequency and gravity (Hz, m/s^2)."""
 
 
 def _harmonic(h):
