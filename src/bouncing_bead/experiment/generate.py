@@ -136,8 +136,8 @@ def tap(state, kick, plate=None):
 def run_unrecorded(gamma, eps, n_periods, state, release_noise=0.0, seed=0):
     """The state after ``n_periods`` plate periods from ``state`` (nothing recorded)."""
     return sim.simulate(gamma, eps, n_periods=n_periods, n_transient=0, state=state,
-                    max_events_per_period=MAX_EVENTS_PER_PERIOD, release_noise=release_noise,
-                    seed=seed).final_state
+                        max_events_per_period=MAX_EVENTS_PER_PERIOD,
+                        release_noise=release_noise, seed=seed).final_state
 
 
 # ------------------------------------------------------------------------------------------
@@ -181,9 +181,10 @@ def simulate_setting(gamma, eps, nu, duration, state, mass, g=G, cutoff=CUTOFF, 
     if n_periods < 1 or abs(n_periods - duration * nu) > 1e-6:
         raise ValueError(f"duration * nu must be a whole number of periods >= 1, got "
                          f"{float(duration):g} s x {float(nu):g} Hz")
-    res = sim.simulate(gamma, eps, n_periods=n_periods, n_transient=0, state=state, cutoff=cutoff,
-                   max_events_per_period=MAX_EVENTS_PER_PERIOD, release_noise=release_noise,
-                   seed=seed, record_events=MAX_EVENTS_PER_PERIOD * n_periods + 1000)
+    res = sim.simulate(gamma, eps, n_periods=n_periods, n_transient=0, state=state,
+                       cutoff=cutoff, max_events_per_period=MAX_EVENTS_PER_PERIOD,
+                       release_noise=release_noise, seed=seed,
+                       record_events=MAX_EVENTS_PER_PERIOD * n_periods + 1000)
     ev = res.events[res.events["event"] != "release"]
     amp_m = amplitude(gamma, nu, g)
     a_omega = amp_m * omega
