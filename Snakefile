@@ -62,23 +62,21 @@ include: "workflow/rules/report.smk"
 report: "workflow/report/workflow.rst"
 
 
-# Cheap steps stay on the submitting machine when an executor such as SLURM is used.
+# Steps of a few seconds at most run in Snakemake's own process: on SLURM, on the login node
+# (docs/slurm.md). Every longer job is submitted: model_variants, fit, experiment_figures and
+# the figures take 10 to 90 s each on the full config (CHANGELOG.md, Unreleased).
 localrules:
     all,
     aggregate_sweep,
     aggregate,
     fit_free,
-    fit,
     cycles,
     orbit_thresholds,
-    model_variants,
     attractors,
     constants,
-    figure,
     comparison,
     provenance,
     experiment_tables,
-    experiment_figures,
 
 
 rule all:

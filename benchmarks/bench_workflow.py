@@ -167,6 +167,10 @@ def main():
     ap.add_argument("--configfile", default="config/config.yaml")
     ap.add_argument("--cores", type=int, default=2)
     ap.add_argument("--keep", action="store_true", help="keep the temporary directory")
+    ap.add_argument("--costs", type=Path, metavar="CSV",
+                    help="also write what the run cost (wall, core-seconds, peak memory, disk, "
+                         "the kernels' compile) as one row of CSV: the README quotes "
+                         "docs/tables/run_costs.csv")
     ap.add_argument("--from", dest="kept", type=Path, metavar="DIR",
                     help="print the figures of a run kept with --keep (its bench.json) again")
     args = ap.parse_args()
@@ -185,6 +189,7 @@ def main():
     # (the SLURM plugin asks scontrol at import, which waits ~9 s where SLURM is installed but
     # not running, as on the CI machine between its runs)
     env = {**os.environ, "SLURM_CONF": "/dev/null", "PYTHONPATH": str(work / "src")}
+    compile_s = compile_seconds(env) if args.costs else None
     cpu0 = _children_cpu()
     t0 = time.perf_counter()
     subprocess.run([sys.executable, "-m", "snakemake", "-j", str(args.cores), "-q",
@@ -195,10 +200,45 @@ def main():
     (work / "bench.json").write_text(json.dumps({"wall": wall, "cpu": cpu, "cores": args.cores,
                                                  "configfile": args.configfile}))
     report(work, args, wall, cpu)
+    if args.costs:
+        write_costs(args.costs, work, args, wall, cpu, compile_s)
     if args.keep:
         print(f"kept {work}")
     else:
         shutil.rmtree(work)
+
+
+def compile_seconds(env):
+    """CPU seconds that the kernels' compile adds to the first process that needs them: one
+    short simulation in a fresh copy of the package (no cache), less the same in a second
+    process (cached)."""
+    fresh = Path(tempfile.mkdtemp(prefix="bench_compile_"))
+    try:
+        shutil.copytree(ROOT / "src", fresh / "src",
+                        ignore=shutil.ignore_patterns("__pycache__"))
+        code = ("import resource, bouncing_bead as bb; bb.simulate(1.5, 0.8, n_periods=100, "
+                "seed=1); bb.simulate(1.5, 0.8, nu_c=10.0, n_periods=100, seed=1); "
+                "r = resource.getrusage(resource.RUSAGE_SELF); print(r.ru_utime + r.ru_stime)")
+        run = {**env, "PYTHONPATH": str(fresh / "src")}
+        cpu = [float(subprocess.run([sys.executable, "-c", code], env=run, check=True,
+                                    capture_output=True, text=True).stdout.split()[-1])
+               for _ in range(2)]
+        return cpu[0] - cpu[1]
+    finally:
+        shutil.rmtree(fresh, ignore_errors=True)
+
+
+def write_costs(path, work, args, wall, cpu, compile_s):
+    """One row: what the run in ``work`` cost (see --costs)."""
+    disk = sum(f.stat().st_size for f in (work / "results").rglob("*") if f.is_file())
+    peak_kib = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    pd.DataFrame([{
+        "configfile": args.configfile, "cores": args.cores, "machine_cpus": os.cpu_count(),
+        "wall_s": round(wall, 1), "core_s": round(cpu, 1),
+        "kernel_core_s": round(sum(kernel_seconds(work).values()), 1),
+        "peak_rss_mb": round(peak_kib / 1024), "results_disk_mb": round(disk / 1e6),
+        "compile_core_s": round(compile_s, 1)}]).to_csv(path, index=False)
+    print(f"wrote {path}")
 
 
 def report(work, args, wall, cpu):

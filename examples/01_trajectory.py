@@ -45,22 +45,30 @@ def main(argv=None):
         t_all.append(t)
         h_all.append(h_at[i] + v_after[i] * u - u**2 / (2 * args.gamma))
     t_all, h_all = np.concatenate(t_all), np.concatenate(h_all)
-    fig, ax = plt.subplots(figsize=(8, 3.6))
-    periods = t_all / (2 * math.pi)
-    ax.plot(periods, np.cos(t_all + phase0), color="0.5", lw=1, label="plate z = cos(t + phi0)")
-    ax.plot(periods, h_all, color="C0", lw=1.2, label="bead h(t)")
-    ax.plot(ev["time"] / (2 * math.pi), np.cos(ev["time"] + phase0), "o", ms=3, color="C3",
-            label="impacts")
-    ax.set_xlabel("time (plate periods)")
-    ax.set_ylabel("height (units of the amplitude A)")
-    ax.set_title(rf"One bead, $\Gamma$ = {args.gamma:g}, $\epsilon$ = {args.eps:g}, dropped "
-                 "from h = 5 A", fontsize=10)
-    ax.legend(fontsize=7, loc="upper right")
-    fig.tight_layout()
+    from bouncing_bead.plots import style
+    from bouncing_bead.plots._common import figsize, save
+
+    with style():
+        fig, ax = plt.subplots(figsize=figsize("double", aspect=0.42))
+        _draw(ax, args, t_all, h_all, ev, phase0)
     args.out.mkdir(parents=True, exist_ok=True)
     path = args.out / "01_trajectory.png"
-    fig.savefig(path, dpi=120)
+    save(fig, [path])
     print(path)
+
+
+def _draw(ax, args, t_all, h_all, ev, phase0):
+    periods = t_all / (2 * math.pi)
+    ax.plot(periods, np.cos(t_all + phase0), color="0.5", lw=1,
+            label=r"plate $z = \cos(\omega t + \varphi_0)$")
+    ax.plot(periods, h_all, color="C0", lw=1.2, label="bead $h(t)$")
+    ax.plot(ev["time"] / (2 * math.pi), np.cos(ev["time"] + phase0), "o", ms=3, color="C1",
+            label="impacts")
+    ax.set_xlabel("time (plate periods)")
+    ax.set_ylabel("height / $A$")
+    ax.set_title(rf"One bead, $\Gamma$ = {args.gamma:g}, $\varepsilon$ = {args.eps:g}, dropped "
+                 "from $h = 5A$")
+    ax.legend(loc="upper right")
 
 
 if __name__ == "__main__":

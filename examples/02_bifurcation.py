@@ -46,7 +46,7 @@ def main(argv=None):
 
     args.out.mkdir(parents=True, exist_ok=True)
     path = args.out / "02_bifurcation.png"
-    save(draw(pd.DataFrame(table)), [path], dpi=120)
+    save(draw(pd.DataFrame(table)), [path])
     print(path)
 
 

@@ -44,7 +44,7 @@ def main(argv=None):
 
     args.out.mkdir(parents=True, exist_ok=True)
     path = args.out / "03_atlas.png"
-    save(atlas(runs), [path], dpi=100)
+    save(atlas(runs), [path])
     print(path)
 
 

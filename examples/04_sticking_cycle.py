@@ -41,10 +41,24 @@ def main(argv=None):
     print(f"deterministic: attractor {r.attractor}, cycle of {r.cycle_events} events over "
           f"{r.cycle_periods} plate periods")
     s = r.final_state
-    fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 3.8))
+    from bouncing_bead.plots import style
+    from bouncing_bead.plots._common import save
+
+    with style():
+        fig = _draw(plt, bb, gamma, eps, n, s, args)
+    args.out.mkdir(parents=True, exist_ok=True)
+    path = args.out / "04_sticking_cycle.png"
+    save(fig, [path])
+    print(path)
+
+
+def _draw(plt, bb, gamma, eps, n, s, args):
+    from bouncing_bead.plots._common import figsize
+
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=figsize("double", aspect=0.4))
     # then go on from that state with each release law
     for noise, colour, name in ((0.0, "C0", "deterministic release"),
-                                (args.noise, "C3", f"release_noise = {args.noise:g} rad")):
+                                (args.noise, "C1", f"release delay up to {args.noise:g} rad")):
         ev = bb.trajectory(gamma, eps, h0=s.h, v0=s.v, phase0=s.phase, stuck=s.stuck,
                            n_collisions=n, release_noise=noise, seed=11)
         imp = ev[ev["event"] != "release"]
@@ -54,16 +68,12 @@ def main(argv=None):
                 label=name)
     ax.set_xlabel("impact number")
     ax.set_ylabel(r"impact phase mod $2\pi$")
-    ax.legend(fontsize=7, markerscale=3)
+    ax.legend(markerscale=3)
     bx.set_xlabel("release number")
     bx.set_ylabel("plate periods between releases")
-    bx.legend(fontsize=7)
-    fig.suptitle(rf"Sticking cycle at $\Gamma$ = {gamma:g}, $\epsilon$ = {eps:g}", fontsize=10)
-    fig.tight_layout()
-    args.out.mkdir(parents=True, exist_ok=True)
-    path = args.out / "04_sticking_cycle.png"
-    fig.savefig(path, dpi=120)
-    print(path)
+    bx.legend()
+    fig.suptitle(rf"Sticking cycle at $\Gamma$ = {gamma:g}, $\varepsilon$ = {eps:g}")
+    return fig
 
 
 if __name__ == "__main__":

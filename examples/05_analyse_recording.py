@@ -66,17 +66,31 @@ def main(argv=None):
           f"{setting['mean_E_plate_u']:.3f}, true {truth['true_mean_E'] / unit:.3f} "
           "(units m g^2 / omega^2)")
 
-    fig, (ax, bx) = plt.subplots(2, 1, figsize=(8, 5.5))
+    from bouncing_bead.plots import style
+    from bouncing_bead.plots._common import save
+
+    with style():
+        fig = _draw(plt, t, signal, truth_coll, events, truth, setting, unit, gamma, eps, nu)
+    args.out.mkdir(parents=True, exist_ok=True)
+    out = args.out / "05_analyse_recording.png"
+    save(fig, [out])
+    print(out)
+
+
+def _draw(plt, t, signal, truth_coll, events, truth, setting, unit, gamma, eps, nu):
+    from bouncing_bead.plots._common import figsize
+
+    fig, (ax, bx) = plt.subplots(2, 1, figsize=figsize("double", aspect=0.7))
     time_col, sig_col = t, signal
     ax.plot(time_col, sig_col, lw=0.4, color="0.3", label="recorded signal")
     lo, hi = float(np.min(sig_col)), float(np.max(sig_col))
     ax.vlines(truth_coll["time_s"], hi, hi + 0.15 * (hi - lo), color="C2", lw=1,
               label="true impacts")
-    ax.vlines(events["time_s"], lo - 0.15 * (hi - lo), lo, color="C3", lw=1,
+    ax.vlines(events["time_s"], lo - 0.15 * (hi - lo), lo, color="C1", lw=1,
               label="detected")
     ax.set_xlabel("time (s)")
     ax.set_ylabel("sensor (V)")
-    ax.legend(fontsize=7, loc="upper right", ncol=3)
+    ax.legend(loc="upper right", ncol=3)
     # E_plate: the energy of each flight from its duration and the plate's position (J)
     ok = events["E_plate"].notna()
     bx.plot(events.loc[ok, "time_s"], events.loc[ok, "E_plate"] / unit, "o", ms=3,
@@ -86,14 +100,10 @@ def main(argv=None):
                label="time average of the flights")
     bx.set_xlabel("time (s)")
     bx.set_ylabel(r"$E / (m g^2/\omega^2)$")
-    bx.legend(fontsize=7)
-    fig.suptitle(rf"One recording: $\Gamma$ = {gamma:g}, $\epsilon$ = {eps:g}, $\nu$ = {nu:g} Hz",
-                 fontsize=10)
-    fig.tight_layout()
-    args.out.mkdir(parents=True, exist_ok=True)
-    out = args.out / "05_analyse_recording.png"
-    fig.savefig(out, dpi=120)
-    print(out)
+    bx.legend()
+    fig.suptitle(rf"One recording: $\Gamma$ = {gamma:g}, $\varepsilon$ = {eps:g}, "
+                 rf"$\nu$ = {nu:g} Hz")
+    return fig
 
 
 if __name__ == "__main__":

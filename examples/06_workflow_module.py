@@ -88,24 +88,39 @@ def main(argv=None):
                           re.S)
         if table:
             counts = [ln.split() for ln in table.group(1).splitlines() if ln.strip()]
+    from bouncing_bead.plots import style
+    from bouncing_bead.plots._common import save
+
+    with style():
+        fig = _draw(plt, counts, snakefile, command, directory)
+    save(fig, [out])
+    print(out)
+
+
+SHOWN_ROOT = "path/to/bouncing-bead"
+SHOWN_DIR = "my-study"
+"""How the figure names the checkout and the wrapper's directory: no machine's paths."""
+
+
+def _draw(plt, counts, snakefile, command, directory):
+    from bouncing_bead.plots._common import figsize
+
     if counts:
-        fig, ax = plt.subplots(figsize=(7, 0.25 * len(counts) + 1.2))
+        fig, ax = plt.subplots(figsize=figsize("double", height=0.2 * len(counts) + 1.2))
         names, n = [c[0] for c in counts], [int(c[-1]) for c in counts]
         ax.barh(names, n, color="C0")
         ax.invert_yaxis()
         ax.set_xlabel("jobs")
-        ax.set_title("Jobs of the wrapper's dry run", fontsize=9)
-        ax.tick_params(axis="y", labelsize=7)
+        ax.set_title("Jobs of the wrapper's dry run")
     else:
-        fig, ax = plt.subplots(figsize=(7, 4.5))
+        text = (snakefile.read_text() + "\n$ " + command).replace(str(ROOT), SHOWN_ROOT)
+        text = text.replace(str(directory), SHOWN_DIR).replace("$", r"\$")
+        fig, ax = plt.subplots(figsize=figsize("double", height=0.135 * text.count("\n") + 0.7))
         ax.axis("off")
-        ax.text(0.0, 1.0, snakefile.read_text() + "\n$ " + command, family="monospace",
-                fontsize=7.5, va="top", transform=ax.transAxes)
-        ax.set_title(f"Wrapper Snakefile ({snakefile.parent.name})", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
-    print(out)
+        ax.text(0.0, 1.0, text, family="monospace", va="top", transform=ax.transAxes)
+        ax.set_title(f"The wrapper's Snakefile ({SHOWN_DIR}/Snakefile) and its command",
+                     loc="left")
+    return fig
 
 
 if __name__ == "__main__":

@@ -1,30 +1,138 @@
-"""tools/readme_tables.py: a missing table is named, the Markdown it prints is well formed."""
+"""tools/readme_tables.py: every page of README.md and docs/ holds to the committed tables of
+docs/tables/ (the check CI runs), and the checker itself is tested on small pages it must
+refuse: a bound number that drifted, a number no table binds, a marker that selects several
+rows, a missing table; --update copies only what the pages read and writes nothing when a page
+cannot be made."""
 
 import importlib.util
 import json
+import sys
 from pathlib import Path
 
 import pandas as pd
+import pytest
 
 _PATH = Path(__file__).resolve().parents[1] / "tools" / "readme_tables.py"
 _spec = importlib.util.spec_from_file_location("readme_tables", _PATH)
 readme_tables = importlib.util.module_from_spec(_spec)
+sys.modules["readme_tables"] = readme_tables
 _spec.loader.exec_module(readme_tables)
 
 
-def test_a_missing_table_is_named(tmp_path, capsys):
-    tables = tmp_path / "tables"
-    tables.mkdir()
-    (tables / "provenance.json").write_text(json.dumps(
-        {"git_commit": "abc", "config_hash": "0123", "bouncing_bead_version": "0.0.0",
-         "config": {}}))
-    assert readme_tables.main(["--results", str(tmp_path), "--page", "README.md"]) == 2
-    err = capsys.readouterr().err
-    assert "error" in err and str(tables / "simulations.parquet") in err
+def test_every_page_holds_to_the_committed_tables():
+    problems = readme_tables.check()
+    assert not problems, "\n".join(problems)
+
+
+def test_the_pages_read_only_committed_tables_of_a_few_kilobytes():
+    tables = readme_tables.COMMITTED
+    assert (tables / "provenance.json").exists()
+    for f in tables.iterdir():
+        assert f.stat().st_size <= readme_tables.MAX_TABLE_BYTES, f
+
+
+def _tree(tmp_path, page, tables=None):
+    """A repository of one page (README.md) and its committed tables."""
+    (tmp_path / "docs" / "tables").mkdir(parents=True)
+    (tmp_path / "README.md").write_text(page)
+    for name, frame in (tables or {}).items():
+        frame.to_csv(tmp_path / "docs" / "tables" / name, index=False)
+    return tmp_path
+
+
+CONST = pd.DataFrame({"constant": ["a0", "b"], "value": [3.6912, 4.85], "se": [0.003, 0.006]})
+
+
+def test_a_bound_number_that_agrees_passes_and_one_that_drifted_is_named(tmp_path):
+    ok = 'a0 = <!--v constants.csv; constant == "a0"; value; .3g-->3.69<!--/v--> here.\n'
+    root = _tree(tmp_path, ok, {"constants.csv": CONST})
+    assert readme_tables.check(root) == []
+    (root / "README.md").write_text(ok.replace("3.69<", "3.70<"))
+    problems = readme_tables.check(root)
+    assert len(problems) == 1 and "README.md:1" in problems[0] and "3.69" in problems[0]
+
+
+@pytest.mark.parametrize("text, unbound", [
+    ("a0 is 3.69 here", ["3.69"]),
+    ("a bias of -10.5 % at one point", ["-10.5 %"]),
+    ("77,272 periods", ["77,272"]),
+    ("cutoff 1e-4", ["1e-4"]),
+    ("version 0.7.0 and Eq. (3), k = 2, 8 runs", []),
+    ("in code `x = 0.5` and [a link](figs/fig1.5.png)", []),
+    ("```\n0.5 in a fence\n```", []),
+    ("<!-- a comment 0.5 -->", []),
+])
+def test_numbers_no_table_binds_are_found_outside_code_links_and_comments(text, unbound):
+    assert [n for _, n in readme_tables.unbound_numbers(text)] == unbound
+
+
+def test_a_marker_must_give_one_value(tmp_path):
+    root = _tree(tmp_path, "<!--v constants.csv; ; value; .3g-->?<!--/v-->\n",
+                 {"constants.csv": CONST})
+    (problem,) = readme_tables.check(root)
+    assert "gives 2 values" in problem
+
+
+def test_a_marker_on_a_missing_table_names_it(tmp_path):
+    root = _tree(tmp_path, "<!--v nowhere.csv; ; value-->?<!--/v-->\n")
+    (problem,) = readme_tables.check(root)
+    assert "nowhere.csv" in problem and "no such table" in problem
+
+
+def test_a_block_is_made_anew_and_an_unknown_block_is_refused(tmp_path):
+    (tmp_path / "docs" / "tables").mkdir(parents=True)
+    pd.DataFrame({"sweep": ["free", "limit"], "runs": [10, 4], "replicates": [2, 2]}).to_csv(
+        tmp_path / "docs" / "tables" / "runs.csv", index=False)
+    pd.DataFrame({"n": [3, 4]}).to_csv(tmp_path / "docs" / "tables" / "convergence.csv",
+                                       index=False)
+    text = "<!--table readme_runs-->\nstale\n<!--/table-->\n"
+    (tmp_path / "README.md").write_text(text)
+    made = readme_tables.render(text, tmp_path / "docs" / "tables")
+    assert "10 runs at ν_c = 0" in made and "4 at large ν_c" in made and "7 runs" in made
+    (tmp_path / "README.md").write_text("<!--table nothing-->\n<!--/table-->\n")
+    assert "no such block" in readme_tables.check(tmp_path)[0]
+
+
+def _results(tmp_path):
+    tables = tmp_path / "results" / "tables"
+    tables.mkdir(parents=True)
+    CONST.to_csv(tables / "constants.csv", index=False)
+    pd.DataFrame({"x": range(5)}).to_csv(tables / "unused.csv", index=False)
+    pd.DataFrame({"sweep": ["free"] * 4, "replicate": [0, 1, 0, 1]}).to_parquet(
+        tables / "simulations.parquet")
+    (tables / "provenance.json").write_text(json.dumps({"git_commit": "abc", "config": {}}))
+    return tmp_path / "results"
+
+
+def test_update_copies_what_the_pages_read_and_rewrites_them(tmp_path):
+    root = _tree(tmp_path / "repo", 'b = <!--v constants.csv; constant == "b"; value; .3g-->?'
+                                    '<!--/v-->\n')
+    readme_tables.update(_results(tmp_path), root)
+    assert (root / "README.md").read_text().startswith("b = <!--v constants.csv; "
+                                                       'constant == "b"; value; .3g-->4.85<')
+    assert sorted(p.name for p in (root / "docs" / "tables").iterdir()) == [
+        "constants.csv", "provenance.json"]
+    assert readme_tables.check(root) == []
+
+
+def test_update_writes_nothing_when_a_page_cannot_be_made(tmp_path):
+    page = "<!--v constants.csv; constant == 'zz'; value-->?<!--/v-->\n"
+    root = _tree(tmp_path / "repo", page)
+    with pytest.raises(readme_tables.PageError, match="selects no row"):
+        readme_tables.update(_results(tmp_path), root)
+    assert (root / "README.md").read_text() == page
+    assert list((root / "docs" / "tables").iterdir()) == []
+
+
+def test_update_refuses_a_table_too_large_to_commit(tmp_path, monkeypatch):
+    monkeypatch.setattr(readme_tables, "MAX_TABLE_BYTES", 10)
+    root = _tree(tmp_path / "repo", "<!--v constants.csv; constant == 'b'; value-->?<!--/v-->\n")
+    with pytest.raises(readme_tables.PageError, match="too large to commit"):
+        readme_tables.update(_results(tmp_path), root)
 
 
 def test_no_results_directory_is_an_error_not_a_traceback(tmp_path, capsys):
-    assert readme_tables.main(["--results", str(tmp_path / "none")]) == 2
+    assert readme_tables.main(["--update", "--results", str(tmp_path / "none")]) == 2
     assert str(tmp_path / "none" / "tables" / "provenance.json") in capsys.readouterr().err
 
 

@@ -1,25 +1,29 @@
-"""Print every number that README.md and docs/ quote from a run, read from its tables.
+"""Keep the numbers that README.md and docs/ quote held to the run's tables.
 
-    uv run python tools/readme_tables.py [--results results] [--page README.md]
+    uv run python tools/readme_tables.py --check                  # the test suite runs this
+    uv run python tools/readme_tables.py --update --results results
+    uv run python tools/readme_tables.py --block constants --results results
 
-The output is Markdown, one block per page and section (headed ``## <page>: <section>``), for a
-maintainer to paste: the README's headline constants and its one line per claim of the paper;
-docs/results.md's run, constants with both errors, sensitivity table, precision of the Fig. 1
-points, Gamma_s per eps, nu_c* per eps, the deterministic release beside the regularised one,
-the tests of the paper's nu_c claims, the nu_c -> oo limit against the random-phase estimate,
-the Fig. 3 thresholds against the orbit bounds and on the ramp, the model variants and the
-ramp on the best one; docs/model.md's convergence study and sticking cycles; and
-docs/experiment.md's measurements of the synthetic experiment. Reads only; writes nothing. A
-table that is absent stops it with an error that names the file (exit status 2).
+The pages quote a run in two ways: whole generated blocks (the constants with both errors, the
+claims, the sensitivity table, ...), and single numbers inside sentences, each bound by a marker
+to a row and column of one table. Both are made from the small tables committed in
+docs/tables/, copies of those a full run writes under results/tables/. ``--update`` copies them
+from a run and rewrites the pages; ``--check`` makes every page anew from the committed tables
+and reports each block or number that differs, and each decimal number or percentage of a
+sentence that no marker binds. The markers' syntax is at the head of the section "The pages"
+below, and in docs/development.md. A table that is absent stops it with an error that names
+the file (exit status 2).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import re
 import sys
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 
@@ -127,7 +131,7 @@ def precision(tables, config):
     bad = p[p["rel"] > target]
     out = [f"{len(p)} Fig. 1 points in [{lo}, {hi}] with >= 2 runs; median relative error "
            f"{100 * p['rel'].median():.2f} %; {len(p) - len(bad)} at or below "
-           f"{100 * target:g} %. Above it:"]
+           f"{100 * target:g} %" + (". Above it:" if len(bad) else ".")]
     out += [f"- eps {r.eps:g}, Gamma {r.gamma:g}: {100 * r.rel:.2f} % ({r.n_seeds} runs, "
             f"chaotic share {r.share_chaotic:.2f})" for r in bad.itertuples()]
     return "\n".join(out)
@@ -205,10 +209,10 @@ def when(x):
 
 def ramp_thresholds(tables):
     default = read(tables, "experiment_thresholds.csv", comment="#")
-    path = tables / "experiment_thresholds_threshold_eps.csv"
-    if not path.exists():
+    if not (Path(tables) / "experiment_thresholds_threshold_eps.csv").exists():
         return "(no threshold variant in this run)"
-    variant = pd.read_csv(path, comment="#").set_index("transition")
+    variant = read(tables, "experiment_thresholds_threshold_eps.csv",
+                   comment="#").set_index("transition")
     orbit = read(tables, "orbit_thresholds.csv").set_index("threshold")
     e0, e1 = orbit["eps_config"].iloc[0], orbit["eps_best"].iloc[0]
     lines = [f"| threshold | paper | ramp at eps = {e0:g} | orbit bound at {e0:g} | "
@@ -271,12 +275,12 @@ def provenance(tables):
 
 
 def runs(tables):
-    """How many runs of each sweep, and the replicates per point."""
-    s = read(tables, "simulations.parquet", columns=["sweep", "replicate"])
-    counts = s.groupby("sweep").size()
-    parts = [f"{counts[k]} runs {what}" if i == 0 else f"{counts[k]} {what}"
-             for i, (k, what) in enumerate((k, w) for k, w in SWEEPS if k in counts)]
-    n = int(s["replicate"].nunique())
+    """How many runs of each sweep, and the replicates per point (runs.csv, made by --update
+    from the run's simulations.parquet)."""
+    r = read(tables, "runs.csv").set_index("sweep")
+    parts = [f"{r.loc[k, 'runs']} runs {what}" if i == 0 else f"{r.loc[k, 'runs']} {what}"
+             for i, (k, what) in enumerate((k, w) for k, w in SWEEPS if k in r.index)]
+    n = int(r["replicates"].max())
     conv = read(tables, "convergence.csv")
     return (", ".join(parts) + f", {n} initial conditions per point; the convergence study "
             f"{int(conv['n'].sum())} runs.")
@@ -360,21 +364,54 @@ def readme_claims(tables):
                  f"at most {best} of 4 over {len(variants)} model variants "
                  f"({int((variants['n_reproduced'] == best).sum())} of them)",
                  "holds" if len(at_config) == 4 else f"{len(at_config)} of 4 reproduced"))
-    down = energy[energy["direction"] == "down"].assign(g=lambda x: x["gamma"].round(6))
-    cells = []
-    for g in (3.0, 2.0, 1.5, 1.0):
-        r = down[down["g"] == g]
-        if len(r):
-            r = r.iloc[0]
-            cells.append(f"{100 * r.bias_eq5:+.1f} % at Gamma = {g:g} ({r.true_attractor}"
-                         + (f", k = {int(r.locked_k)}" if r.locked_k == r.locked_k
-                            and r.locked_k > 0 else "") + ")")
-    rows.append(("Eq. (5): \\<E> from the collision times",
-                 "bias of Eq. (5) on the synthetic experiment: " + ", ".join(cells),
-                 "holds where the bead is chaotic"))
+    found, verdict = eq5_summary(energy)
+    rows.append(("Eq. (5): \\<E> from the collision times", found, verdict))
     out = ["| the paper says | what we find | verdict |", "|---|---|---|"]
     out += [f"| {cell(a)} | {cell(b)} | {cell(verdict)} |" for a, b, verdict in rows]
     return "\n".join(out)
+
+
+#: The bias within which Eq. (5) is said to hold on a setting of the synthetic experiment.
+EQ5_TOLERANCE = 0.01
+ATTRACTOR_WORDS = {"chaotic": "chaotic", "sticking_cycle": "sticking cycles",
+                   "periodic": "periodic"}
+
+
+def eq5_summary(energy, tol=EQ5_TOLERANCE):
+    """What Eq. (5) gives on the synthetic experiment's descending ramp, per attractor of the
+    true trajectory, and a verdict that says where it holds and where it does not (settings
+    where the bead is stuck, with no collision to time, are left out)."""
+    down = energy[(energy["direction"] == "down") & (energy["true_attractor"] != "stuck")]
+    parts = []
+    for kind, word in ATTRACTOR_WORDS.items():
+        g = down[down["true_attractor"] == kind]
+        if g.empty:
+            continue
+        within = g[g["bias_eq5"].abs() <= tol]
+        worst = g.loc[g["bias_eq5"].abs().idxmax()]
+        parts.append(f"{word} (Gamma {g['gamma'].min():g}-{g['gamma'].max():g}): "
+                     f"{100 * g['bias_eq5'].min():+.1f} % to {100 * g['bias_eq5'].max():+.1f} %"
+                     f", {len(within)} of {len(g)} within {100 * tol:g} %, the largest at "
+                     f"Gamma = {worst.gamma:g}")
+    periodic = down[down["true_attractor"] == "periodic"]
+    if len(periodic):
+        parts.append(f"on the periodic orbits the estimator that keeps the plate position is "
+                     f"within {100 * periodic['bias_plate'].abs().max():.2f} %")
+    chaotic = down[down["true_attractor"] == "chaotic"]
+    bad = chaotic[chaotic["bias_eq5"].abs() > tol]
+    if chaotic.empty:
+        verdict = "not tested (no chaotic setting)"
+    elif bad.empty:
+        verdict = f"holds within {100 * tol:g} % where the bead is chaotic"
+    else:
+        verdict = (f"holds within {100 * tol:g} % at {len(chaotic) - len(bad)} of "
+                   f"{len(chaotic)} chaotic settings, not at Gamma = "
+                   + ", ".join(f"{g:g}" for g in sorted(bad["gamma"])))
+    others = [ATTRACTOR_WORDS[k] for k in ("sticking_cycle", "periodic")
+              if (down["true_attractor"] == k).any()]
+    if others:
+        verdict += "; fails on " + " and ".join(others)
+    return "bias of Eq. (5) on the synthetic ramp (down): " + "; ".join(parts), verdict
 
 
 def per_eps(tables):
@@ -465,58 +502,414 @@ def model_ramp(tables):
     return "\n".join(out)
 
 
-def sections(tables):
-    """(page, section, function) of every block, in the order of the pages."""
-    prov = lambda t: read(t, "provenance.json")["config"]  # noqa: E731
-    return [
-        ("README.md", "Results, the run", runs),
-        ("README.md", "Results, the constants", readme_constants),
-        ("README.md", "The paper's claims, one line each", readme_claims),
-        ("docs/results.md", "The constants: the run", lambda t: provenance(t) + "\n\n" + runs(t)),
-        ("docs/results.md", "The constants", constants),
-        ("docs/results.md", "The constants: sensitivity", sensitivity),
-        ("docs/results.md", "The constants: precision of the Fig. 1 points",
-         lambda t: precision(t, prov(t))),
-        ("docs/results.md", "The constants: Gamma_s and nu_c* per eps", per_eps),
-        ("docs/results.md", "The constants: the deterministic release", deterministic_shift),
-        ("docs/results.md", "What the paper's nu_c claims become", claims),
-        ("docs/results.md", "What the paper's nu_c claims become: the random-phase estimate",
-         random_phase),
-        ("docs/results.md", "Fig. 3's thresholds against the orbit bounds", thresholds),
-        ("docs/results.md", "Fig. 3's thresholds: the ramp, default and variant",
-         ramp_thresholds),
-        ("docs/results.md", "Model variants", model_variants),
-        ("docs/results.md", "Model variants: the ramp on the best candidate", model_ramp),
-        ("docs/model.md", "Sticking cycles: the convergence study", convergence),
-        ("docs/model.md", "Sticking cycles: the deterministic release per eps", deterministic),
-        ("docs/experiment.md", "Measured on the configuration", experiment),
-    ]
+# --- The pages: generated blocks and bound numbers ------------------------------------------
+#
+# A page holds two kinds of generated text, both kept by this tool:
+#
+#   <!--table NAME-->            a whole block, written by the function BLOCKS[NAME]
+#   ...
+#   <!--/table-->
+#
+#   <!--v TABLE; QUERY; EXPR; FORMAT-->TEXT<!--/v-->
+#                                one number inside a sentence: the rows of TABLE that QUERY
+#                                selects (DataFrame.query; empty: all rows), EXPR evaluated over
+#                                their columns (pandas Series; min, max, mean, median, abs, len,
+#                                first, np), formatted by FORMAT (a format spec; empty: g)
+#
+# Both read the committed tables of docs/tables/ (copies of the full run's), so that a test can
+# hold every page to them without a run; --update copies the tables from a run and rewrites the
+# blocks and the numbers, --check says what differs. Any other decimal number or percentage in
+# the prose of a page is refused by --check: a number in a sentence is bound, or it goes.
+
+ROOT = Path(__file__).resolve().parents[1]
+COMMITTED = ROOT / "docs" / "tables"
+#: The pages this tool keeps, relative to the repository root.
+PAGE_GLOBS = ("README.md", "docs/*.md")
+#: The largest table that may be committed (the pages quote summaries, not the run's rows).
+MAX_TABLE_BYTES = 200_000
+#: Tables made here from a run's larger ones, for the pages that need only a summary.
+DERIVED = ("runs.csv",)
+#: Tables that no workflow run writes: measured by a benchmark (``benchmarks/bench_workflow.py
+#: --costs docs/tables/run_costs.csv``) and kept by --update as they are.
+MEASURED = ("run_costs.csv",)
+
+VALUE = re.compile(r"<!--v (?P<spec>[^>]*?)-->(?P<text>.*?)<!--/v-->", re.S)
+BLOCK = re.compile(r"<!--table (?P<name>[\w-]+)-->\n(?P<body>.*?)\n?<!--/table-->", re.S)
+FENCE = re.compile(r"^ {0,3}(```|~~~)")
+CODE_SPAN = re.compile(r"(`+)(.+?)\1")
+COMMENT = re.compile(r"<!--.*?-->", re.S)
+LINK_TARGET = re.compile(r"\]\([^)]*\)")
+#: What the check calls a number of a sentence: a decimal, a percentage, a number written with
+#: thousands separators, or one in scientific notation (a version such as 1.2.3 is not one).
+NUMBER = re.compile(r"(?<![\w.])[-+−]?(?:\d+(?:\.\d+)?\s?%|\d+\.\d+(?![\w.]|\.\d)"
+                    r"|\d{1,3}(?:,\d{3})+(?!\d)|\d+(?:\.\d+)?e[-+]?\d+)")
+
+_used = set()  # the tables read since the last reset (the ones a page needs)
+
+
+def _read_tracked(tables, name, **kwargs):
+    _used.add(name)
+    return _read_untracked(tables, name, **kwargs)
+
+
+_read_untracked, read = read, _read_tracked  # noqa: F811  (every block reads through here)
+
+
+class PageError(Exception):
+    """A marker of a page that cannot be evaluated (its text says which and why)."""
+
+
+def _mean(x):
+    return x.mean()
+
+
+def _median(x):
+    return x.median()
+
+
+def _first(x):
+    return x.iloc[0]
+
+
+def value_of(tables, spec):
+    """The text of one ``<!--v ...-->`` marker: evaluated from the committed tables."""
+    parts = [p.strip() for p in spec.split(";")]
+    if len(parts) == 3:
+        parts.append("")
+    if len(parts) != 4 or not parts[0] or not parts[2]:
+        raise PageError(f"'{spec}': a marker is 'TABLE; QUERY; EXPR; FORMAT' (FORMAT optional)")
+    name, query, expr, fmt = parts
+    data = read(tables, name)
+    names = {"np": np, "mean": _mean, "median": _median, "first": _first, "abs": abs,
+             "min": min, "max": max, "len": len, "sum": sum, "round": round}
+    if isinstance(data, dict):
+        if query:
+            raise PageError(f"'{spec}': {name} is JSON: it takes no QUERY")
+        scope = dict(data)
+    else:
+        rows = data.query(query) if query else data
+        if rows.empty:
+            raise PageError(f"'{spec}': the query selects no row of {name}")
+        scope = {c: rows[c] for c in rows.columns if isinstance(c, str)}
+        scope["rows"] = rows
+    try:
+        out = eval(expr, {"__builtins__": {}, **names}, scope)  # noqa: S307 (the pages' own text)
+    except Exception as e:  # noqa: BLE001 (named with the marker)
+        raise PageError(f"'{spec}': {type(e).__name__}: {e}") from None
+    if isinstance(out, pd.Series | pd.DataFrame | np.ndarray):
+        if np.size(out) != 1:
+            raise PageError(f"'{spec}': gives {np.size(out)} values; narrow the QUERY or "
+                            f"aggregate (min, max, mean, first)")
+        out = np.asarray(out).ravel()[0]
+    if isinstance(out, np.generic):
+        out = out.item()
+    try:
+        text = format(out, fmt) if fmt else (format(out, "g") if isinstance(out, float)
+                                            else str(out))
+    except (ValueError, TypeError) as e:
+        raise PageError(f"'{spec}': format '{fmt}' does not apply to {out!r}: {e}") from None
+    return text.replace("-", "−") if fmt.startswith("+") and text.startswith("-") else text
+
+
+#: The tables' words for the physical symbols (as the analysis writes them) and how a page
+#: shows them; a code name (gamma_s_nu_c, release_noise) is a single word and stays as it is.
+SYMBOLS = [(r"\\?<H_b>", "⟨H_b⟩"), (r"\\?<E>", "⟨E⟩"), (r"\bGamma_s0\b", "Γ_s⁰"),
+           (r"\bGamma_s\b", "Γ_s"), (r"\bGamma_k\b", "Γ_k"), (r"\bGamma\b", "Γ"),
+           (r"\bnu_c\*", "ν_c*"), (r"\bnu_c\b", "ν_c"), (r"\bnu\b", "ν"), (r"\beps\b", "ε"),
+           (r"\ba0\b", "a⁰"), (r"\bb0\b", "b⁰"), (r"\ba_star\b", "a*"), (r"\+-", "±"),
+           (r">>", "≫"), (r"<=", "≤"), (r">=", "≥"), (r"\bchi2\b", "χ²"),
+           (r"\bn_sigma\b", "n_σ"), (r"-> oo", "→ ∞")]
+
+
+def symbols(text):
+    """A block's text with the tables' ASCII names of the physical symbols shown as symbols."""
+    for pattern, shown in SYMBOLS:
+        text = re.sub(pattern, shown, text)
+    return text
+
+
+def block_of(tables, name):
+    if name not in BLOCKS:
+        raise PageError(f"<!--table {name}-->: no such block; blocks: {', '.join(BLOCKS)}")
+    return symbols(BLOCKS[name](tables))
+
+
+def render(text, tables):
+    """``text`` with every block and bound number made anew from ``tables``."""
+    text = BLOCK.sub(lambda m: f"<!--table {m['name']}-->\n{block_of(tables, m['name'])}\n"
+                               f"<!--/table-->", text)
+    return VALUE.sub(lambda m: f"<!--v {m['spec']}-->{value_of(tables, m['spec'])}<!--/v-->",
+                     text)
+
+
+def unbound_numbers(text):
+    """(line number, number) of every number in the prose of ``text`` that no marker binds:
+    outside fenced code, code spans, HTML comments, link targets, blocks and markers."""
+    text = BLOCK.sub(lambda m: "\n" * m.group(0).count("\n"), text)
+    text = VALUE.sub(lambda m: "\n" * m.group(0).count("\n"), text)
+    text = COMMENT.sub(lambda m: "\n" * m.group(0).count("\n"), text)
+    found, fence = [], None
+    for number, line in enumerate(text.splitlines(), 1):
+        match = FENCE.match(line)
+        if fence is None and match:
+            fence = match.group(1)
+            continue
+        if fence is not None:
+            if line.strip().startswith(fence):
+                fence = None
+            continue
+        line = LINK_TARGET.sub("]()", CODE_SPAN.sub("", line))
+        found += [(number, m.group(0)) for m in NUMBER.finditer(line)]
+    return found
+
+
+def pages(root=ROOT):
+    return sorted(p for g in PAGE_GLOBS for p in Path(root).glob(g))
+
+
+def check(root=ROOT, tables=None):
+    """Every problem of the pages against the committed tables, as messages (none: all hold)."""
+    tables = Path(tables) if tables else Path(root) / "docs" / "tables"
+    problems = []
+    for page in pages(root):
+        where = page.relative_to(root)
+        text = page.read_text(encoding="utf-8")
+        problems += [f"{where}:{n}: '{x}' is a number no table binds (bind it with "
+                     f"<!--v TABLE; QUERY; EXPR; FORMAT-->, or drop it)"
+                     for n, x in unbound_numbers(text)]
+        try:
+            made = render(text, tables)
+        except (PageError, MissingTable) as e:
+            problems.append(f"{where}: {e}")
+            continue
+        if made != text:
+            old, new = text.splitlines(), made.splitlines()
+            line = next((i for i, (a, b) in enumerate(zip(old, new, strict=False), 1)
+                         if a != b), min(len(old), len(new)) + 1)
+            shown = new[line - 1] if line <= len(new) else "(end of page)"
+            problems.append(f"{where}:{line}: differs from the committed tables; made anew it "
+                            f"reads: {shown.strip()[:200]}")
+    return problems
+
+
+def derive(run_tables, out):
+    """The summary tables made here from a run's larger ones (``DERIVED``)."""
+    s = _read_untracked(run_tables, "simulations.parquet", columns=["sweep", "replicate"])
+    runs = s.groupby("sweep").agg(runs=("replicate", "size"),
+                                  replicates=("replicate", "nunique")).reset_index()
+    order = {k: i for i, (k, _) in enumerate(SWEEPS)}
+    runs = runs.sort_values("sweep", key=lambda x: x.map(order).fillna(len(order)))
+    runs.to_csv(out / "runs.csv", index=False)
+
+
+def update(results, root=ROOT):
+    """Copy the tables the pages read from a run's ``results`` into docs/tables/ and rewrite
+    every page's blocks and bound numbers from them. Nothing is written unless every page can
+    be made (an error names the page and the marker)."""
+    import shutil
+    import tempfile
+
+    run_tables = Path(results) / "tables"
+    if not (run_tables / "provenance.json").exists():
+        raise MissingTable(f"{run_tables / 'provenance.json'}: no such table (is this a "
+                           f"complete run of the workflow? pass its results directory with "
+                           f"--results)")
+    staged = Path(tempfile.mkdtemp(prefix="doc-tables-"))
+    try:
+        derive(run_tables, staged)
+        for name in MEASURED:
+            if (Path(root) / "docs" / "tables" / name).exists():
+                shutil.copy2(Path(root) / "docs" / "tables" / name, staged / name)
+        for name in sorted({p.name for p in run_tables.iterdir()} - set(DERIVED)
+                           - set(MEASURED)):
+            if (run_tables / name).is_file():
+                shutil.copy2(run_tables / name, staged / name)
+        _used.clear()
+        _used.add("provenance.json")
+        made = {page: render(page.read_text(encoding="utf-8"), staged) for page in pages(root)}
+        big = [f"{n} ({(staged / n).stat().st_size:,} bytes)" for n in sorted(_used)
+               if (staged / n).stat().st_size > MAX_TABLE_BYTES]
+        if big:
+            raise PageError(f"the pages read tables too large to commit (limit "
+                            f"{MAX_TABLE_BYTES:,} bytes): {', '.join(big)}; quote a summary")
+        dest = Path(root) / "docs" / "tables"
+        dest.mkdir(exist_ok=True)
+        for old in dest.iterdir():
+            if old.name not in _used and old.name != "README.md":
+                old.unlink()
+        for name in sorted(_used):
+            shutil.copy2(staged / name, dest / name)
+        for page, text in made.items():
+            if text != page.read_text(encoding="utf-8"):
+                tmp = page.with_name(page.name + ".tmp")
+                tmp.write_text(text, encoding="utf-8")
+                tmp.replace(page)
+                print(f"readme_tables: rewrote {page.relative_to(root)}")
+        print(f"readme_tables: {len(_used)} tables in {dest.relative_to(root)}")
+    finally:
+        shutil.rmtree(staged, ignore_errors=True)
+
+
+def costs(tables):
+    """What a full run cost on the reference machine (run_costs.csv, measured)."""
+    c = read(tables, "run_costs.csv").iloc[0]
+    return "\n".join([
+        "| full run (`" + f"snakemake -j{c.cores}" + "`, from an empty `results/`) | measured |",
+        "|---|---|",
+        f"| wall time | {c.wall_s / 60:.1f} min ({c.wall_s:.0f} s) on {c.cores} cores |",
+        f"| CPU | {c.core_s:.0f} core-s ({c.core_s / 3600:.2f} core-hours), of which "
+        f"{c.kernel_core_s:.0f} in the simulation kernels |",
+        f"| peak memory | {c.peak_rss_mb:.0f} MB (the largest process) |",
+        f"| disk | {c.results_disk_mb:.0f} MB under `results/` |",
+        f"| the kernels' compile, first use in a fresh environment | {c.compile_core_s:.0f} "
+        f"core-s in each process that compiles first |"])
+
+
+# --- docs/results.md: blocks of its own -----------------------------------------------------
+
+
+def _minus(text):
+    """A signed number as the pages print it: a minus sign, not a hyphen."""
+    return text.replace("-", "−")
+
+
+def eq3_residuals(tables, within=0.10, high=1.5, shown=3):
+    """Eq. (3) with the fitted a0, b, Gamma_s0 against the Fig. 1 points it was fitted to (those
+    in the fit range with at least 2 included runs): how many lie within ``within``, the
+    ``shown`` largest residuals, and the largest one for Gamma >= ``high``."""
+    cfg = read(tables, "provenance.json")["config"]
+    lo, hi = cfg["fit"]["gamma_range"]
+    c = read(tables, "constants.csv").set_index("constant")["value"]
+    p = read(tables, "points_free.csv").dropna(subset=["H"])
+    p = p[(p["gamma"] >= lo - 1e-9) & (p["gamma"] <= hi + 1e-9) & (p["n_seeds"] > 1)]
+    d = (1 - p["eps"]) + c["b"] * (1 - p["eps"]) ** 2
+    p = p.assign(res=c["a0"] * (p["gamma"] - c["Gamma_s0"]) / d / p["H"] - 1)
+    size = p["res"].abs()
+    worst = p.loc[size.sort_values(ascending=False).index[:shown]]
+    top = p[p["gamma"] >= high - 1e-9]["res"].abs()
+    n = cfg["sweeps"]["free"]["n_seeds"]
+    return (f"Eq. (3) / point − 1 is within ±{100 * within:g} % at {int((size <= within).sum())} "
+            f"of the {len(p)} fitted points (median |residual| {100 * size.median():.1f} %). The "
+            f"largest residuals: " + "; ".join(
+                f"{_minus(f'{100 * r.res:+.0f}')} % at ε = {r.eps:.2f}, Γ = {r.gamma:g} "
+                f"({r.n_seeds} of {n} runs included)" for r in worst.itertuples())
+            + f". For Γ ≥ {high:g} the largest is {100 * top.max():.0f} %.")
+
+
+def nu_c_star_units(tables):
+    """The paper's nu_c* law times 2 pi (its nu_c read as a rate per unit of omega t) beside
+    ours, per eps."""
+    c = read(tables, "constants.csv").set_index("constant")
+    pref, expo = c.loc["nu_c_star_prefactor", "paper_value"], c.loc["nu_c_star_exponent",
+                                                                     "paper_value"]
+    n = read(tables, "nu_c_star.csv").sort_values("eps")
+    parts = [f"{2 * np.pi * pref * (1 - r.eps) ** expo:.2f} at ε = {r.eps:.2f} (ours "
+             f"{r.nu_c_star:.2f})" for r in n.itertuples()]
+    return (f"2π × {pref:g} (1 − ε)^{expo:g} = " + ", ".join(parts) + ": the same order, but "
+            f"the exponents differ ({c.loc['nu_c_star_exponent', 'value']:.3g} against "
+            f"{expo:g}).")
+
+
+def eq5_bias(tables, far=0.05):
+    """Detection, and the bias of Eq. (5) at the chaotic settings of the synthetic ramp: the
+    settings above the highest one off by more than ``far``, and each chaotic one below."""
+    e = read(tables, "experiment_energy.parquet")
+    out = (f"{int(e['n_matched'].sum()):,} of {int(e['n_true'].sum()):,} true collisions "
+           f"detected, {int(e['n_false'].sum())} false. ")
+    ch = e[e["true_attractor"] == "chaotic"].sort_values(["gamma", "direction"])
+    off = ch[ch["bias_eq5"].abs() > far]
+    above = ch[ch["gamma"] > off["gamma"].max()] if len(off) else ch
+    below = ch[ch["gamma"] < above["gamma"].min()]
+    out += (f"The bias of Eq. (5) against the true ⟨E⟩ at the {len(above)} chaotic settings with "
+            f"Γ ≥ {above['gamma'].min():g}: within ±{100 * above['bias_eq5'].abs().max():.1f} % "
+            f"(median |bias| {100 * above['bias_eq5'].abs().median():.1f} %)")
+    if len(below):
+        out += "; below, chaotic too: " + ", ".join(
+            f"{_minus(f'{100 * r.bias_eq5:+.1f}')} % at Γ = {r.gamma:g} ({r.direction})"
+            for r in below.sort_values("gamma", ascending=False).itertuples())
+    return out + (f". The estimator with the plate position is within "
+                  f"±{100 * ch['bias_plate'].abs().max():.1f} % at every chaotic setting.")
+
+
+def model_variants_k2(tables, small=0.02):
+    """Every model variant whose orbit bounds reproduce lock_k2, and the highest k = 2
+    stability bound that a harmonic of at most ``small`` gives at constant eps."""
+    m = read(tables, "model_variants.csv")
+    rep = m["reproduced"].fillna("").astype(str).str.split()
+    k2 = m[rep.apply(lambda s: "lock_k2" in s)]
+    out = ["| candidate | harmonic's share of the acceleration | true peak / Γ | lock_k2 | "
+           "lock_k1 | stick | leave_k1 | reproduced |", "|---|---|---|---|---|---|---|---|"]
+    for r in k2.itertuples():
+        out.append(f"| {_candidate(r)} | {100 * r.acceleration_share:.0f} % | "
+                   f"{r.peak_acceleration_ratio:.2f} | {r.lock_k2:.3f} | {r.lock_k1:.3f} | "
+                   f"{r.stick:.3f} | {r.leave_k1:.3f} | {r.n_reproduced} "
+                   f"({', '.join(str(r.reproduced).split())}) |")
+    both = rep.loc[k2.index].apply(lambda s: "lock_k1" in s)
+    weak = m[(m["law"] == "constant") & (m["harmonic"] > 0) & (m["amplitude"] <= small + 1e-12)]
+    out += ["", f"{len(k2)} of {len(m)} candidates reproduce lock_k2, {int(both.sum())} of them "
+            f"lock_k1 too; with a harmonic of at most {100 * small:g} % at constant ε the "
+            f"stability bound of k = 2 is {weak['lock_k2'].max():.3f} at most."]
+    return "\n".join(out)
+
+
+BLOCKS = {
+    "costs": costs,
+    "readme_runs": lambda t: runs(t),
+    "readme_constants": readme_constants,
+    "readme_claims": readme_claims,
+    "results_run": lambda t: provenance(t) + "\n\n" + runs(t),
+    "constants": constants,
+    "sensitivity": sensitivity,
+    "precision": lambda t: precision(t, read(t, "provenance.json")["config"]),
+    "per_eps": per_eps,
+    "deterministic_shift": deterministic_shift,
+    "claims": claims,
+    "random_phase": random_phase,
+    "thresholds": thresholds,
+    "ramp_thresholds": ramp_thresholds,
+    "model_variants": model_variants,
+    "model_ramp": model_ramp,
+    "convergence": convergence,
+    "deterministic": deterministic,
+    "experiment": experiment,
+    "eq3_residuals": eq3_residuals,
+    "nu_c_star_units": nu_c_star_units,
+    "eq5_bias": eq5_bias,
+    "model_variants_k2": model_variants_k2,
+}
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    what = ap.add_mutually_exclusive_group()
+    what.add_argument("--check", action="store_true",
+                      help="say where a page differs from the committed tables (docs/tables/) "
+                           "or quotes a number no table binds; exit status 1 if any")
+    what.add_argument("--update", action="store_true",
+                      help="copy the tables the pages read from --results into docs/tables/ "
+                           "and rewrite every page's blocks and bound numbers from them")
+    what.add_argument("--block", choices=sorted(BLOCKS),
+                      help="print one block, made from --results")
     ap.add_argument("--results", type=Path, default=Path("results"),
-                    help="the run's results directory (default: results)")
-    ap.add_argument("legacy_results", nargs="?", type=Path, help=argparse.SUPPRESS)
-    ap.add_argument("--page", action="append",
-                    help="print only this page's blocks (README.md, docs/results.md, ...); "
-                         "may be repeated")
+                    help="the run's results directory, for --update and --block "
+                         "(default: results)")
     args = ap.parse_args(argv)
-    results = args.legacy_results or args.results
-    tables = results / "tables"
-    blocks = [s for s in sections(tables) if not args.page or s[0] in args.page]
-    if args.page and not blocks:
-        ap.error(f"no blocks for {args.page}; pages: "
-                 + ", ".join(dict.fromkeys(s[0] for s in sections(tables))))
     try:
-        out = [f"<!-- {provenance(tables)} -->\n"]
-        for page, section, make in blocks:
-            out.append(f"## {page}: {section}\n\n{make(tables)}\n")
-    except MissingTable as e:
+        if args.update:
+            update(args.results)
+            return 0
+        if args.block:
+            print(block_of(args.results / "tables", args.block))
+            return 0
+        problems = check()
+    except (MissingTable, PageError) as e:
         print(f"readme_tables: error: {e}", file=sys.stderr)
         return 2
-    print("\n".join(out))
-    return 0
+    for p in problems:
+        print(p)
+    if not problems:
+        print(f"readme_tables: {len(pages())} pages hold to the tables of docs/tables/")
+    return 1 if problems else 0
 
 
 if __name__ == "__main__":

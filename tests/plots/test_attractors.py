@@ -6,8 +6,9 @@ import math
 import numpy as np
 import pandas as pd
 
-from bouncing_bead.analysis.attractors import CATEGORIES
+from bouncing_bead.analysis.attractors import CATEGORIES, category
 from bouncing_bead.plots import attractors
+from bouncing_bead.plots._common import words
 from bouncing_bead.plots.paper import draw
 
 
@@ -21,11 +22,21 @@ def runs():
                          "period": rng.integers(1, 4, len(rows))})
 
 
-def test_atlas_has_a_panel_per_category_and_the_bound_curves():
-    fig = attractors.atlas(runs())
+def test_atlas_has_a_panel_per_category_that_some_run_ends_on_and_the_bound_curves():
+    table = runs()
+    fig = attractors.atlas(table)
     titles = [ax.get_title() for ax in fig.axes]
+    # the categories of the runs (periodic split by period): each a panel with its count
+    cats = [category(a, p) for a, p in zip(table["attractor"], table["period"], strict=True)]
     for name in CATEGORIES:
-        assert any(t.startswith(name + " (") for t in titles), name
+        n = cats.count(name)
+        panel = [t for t in titles if t.startswith(words(name) + " (")]
+        assert panel == ([f"{words(name)} ({n} run{'s' if n != 1 else ''})"] if n else []), name
+    # the others are named in the title, and no panel is empty
+    assert "no run ends " in fig._suptitle.get_text()
+    assert "no collision" not in titles and "without collision" in fig._suptitle.get_text()
+    drawn = [ax for ax in fig.axes if ax.get_visible() and ax.axison]
+    assert all(ax.collections or ax.patches for ax in drawn if ax.get_label() != "<colorbar>")
     ax = fig.axes[0]
     # the first curve is Gamma_1(eps) = pi (1 - eps) / (1 + eps), as a function of eps
     line = ax.get_lines()[0]

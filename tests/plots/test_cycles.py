@@ -13,8 +13,12 @@ def test_convergence_figure_has_a_series_per_point_and_form():
     fig = cycles.convergence(conv, pd.DataFrame())
     ax = fig.axes[0]
     assert ax.get_xscale() == "log"
-    labels = [t.get_text() for t in ax.get_legend().get_texts()]
-    assert len(labels) == len(POINTS)
+    # one key: a colour per point, then a symbol per form of the release
+    key = ax.get_legend()
+    labels = [t.get_text() for t in key.get_texts()]
+    assert len(labels) == len(POINTS) + 3
+    assert labels[-3:] == [cycles.FORMS["release_noise"][1], cycles.FORMS["eps_noise"][1],
+                           "deterministic release (at the left)"]
     # 2 forms + the deterministic marker per point
     assert len(ax.containers) == 3 * len(POINTS)
 

@@ -46,7 +46,7 @@ def test_fig2_one_rescaled_histogram_per_choice_peaking_at_k_over_nu():
     choices = [{"gamma": 0.95, "direction": "down"}, {"gamma": 0.8, "direction": "up"},
                {"gamma": 1.0, "direction": "sideways"}]  # no such direction: left out
     fig = plots.fig2(events(), settings(), choices)
-    (ax,) = fig.axes
+    ax = fig.axes[0]
     steps = [ln for ln in ax.get_lines() if ln.get_drawstyle() == "steps-post"]
     assert len(steps) == 2
     for i, (ln, k) in enumerate(zip(steps, (2, 1), strict=True)):
@@ -58,7 +58,14 @@ def test_fig2_one_rescaled_histogram_per_choice_peaking_at_k_over_nu():
     np.testing.assert_allclose(sorted(xy(ln)[0][0] for ln in marks),
                                1e3 * np.arange(1, int(0.1 * NU) + 1) / NU)
     texts = [t.get_text() for t in ax.texts]
-    assert texts == ["$\\Gamma$ = 0.90 from above, n = 50", "$\\Gamma$ = 0.90 from below, n = 80"]
+    assert texts == ["$\\Gamma$ = 0.90 from above\n$n$ = 50 flights",
+                     "$\\Gamma$ = 0.90 from below\n$n$ = 80 flights"]
+    # each named in its curve's colour
+    assert [t.get_color() for t in ax.texts] == [ln.get_color() for ln in steps]
+    # the dotted lines keyed on the top axis: k / nu
+    (top,) = ax.child_axes
+    np.testing.assert_allclose(top.get_xticks(), 1e3 * np.arange(1, int(0.1 * NU) + 1) / NU)
+    assert top.get_xticklabels()[1].get_text() == "$2/\\nu$"
 
 
 def test_fig3_eq3_fitted_and_papers_eq6_modes_and_the_data():

@@ -80,7 +80,7 @@ def test_fig1_draws_eq3_per_eps_and_the_rescaled_line(tables):
     fig = plots.fig1(**tables, params=PARAMS)
     ax, bx = fig.axes[:2]
     assert len(errorbars(ax)) == len(EPS) and len(errorbars(bx)) == len(EPS)
-    assert [t.get_text() for t in ax.get_legend().get_texts()] == [f"$\\epsilon$ = {e:g}"
+    assert [t.get_text() for t in ax.get_legend().get_texts()] == [f"$\\varepsilon$ = {e:g}"
                                                                     for e in EPS]
     eq3 = curves(ax, "-")
     assert len(eq3) == len(EPS)
@@ -90,7 +90,7 @@ def test_fig1_draws_eq3_per_eps_and_the_rescaled_line(tables):
         assert g.min() == pytest.approx(C["Gamma_s0"])
     ours = line_labelled(bx, "Eq. (3), fitted")
     np.testing.assert_allclose(ours.get_ydata(), C["a0"] * (ours.get_xdata() - C["Gamma_s0"]))
-    theirs = line_labelled(bx, "Eq. (3), paper's")  # a = 3.8, Gamma_s = 0.85 (below Eq. 3)
+    theirs = line_labelled(bx, "Eq. (3), the paper's")  # a = 3.8, Gamma_s = 0.85 (below Eq. 3)
     np.testing.assert_allclose(theirs.get_ydata(), 3.8 * (theirs.get_xdata() - 0.85))
     # the rescaled data collapse on the fitted line
     for cont in errorbars(bx):
@@ -106,7 +106,7 @@ def test_fig1_draws_eq3_per_eps_and_the_rescaled_line(tables):
 def test_fig4_shows_every_nu_c_at_one_eps(tables):
     fig = plots.fig4(**tables, params=PARAMS)
     (ax,) = fig.axes
-    assert ax.get_title() == "Fig. 4: $\\epsilon$ = 0.8"
+    assert ax.get_title() == "Fig. 4: $\\varepsilon$ = 0.8"
     assert len(errorbars(ax)) == len(NU_C)
     assert [t.get_text() for t in ax.get_legend().get_texts()] == [f"$\\nu_c/\\nu$ = {n:g}"
                                                                     for n in NU_C]
@@ -117,7 +117,7 @@ def test_fig5_dashed_lines_are_eqs_3_7_8(tables):
     fig = plots.fig5(**tables, params=PARAMS)
     assert len(fig.axes) == len(PARAMS["fig5_eps"])
     for ax, e in zip(fig.axes, PARAMS["fig5_eps"], strict=True):
-        assert ax.get_title() == f"$\\epsilon$ = {e:g}"
+        assert ax.get_title() == f"$\\varepsilon$ = {e:g}"
         assert len(errorbars(ax)) == len(PARAMS["fig5_nu_c"])
         dashed = curves(ax, "--")
         assert len(dashed) == len(PARAMS["fig5_nu_c"])
@@ -154,7 +154,7 @@ def test_nu_c_star_has_our_power_law_and_the_papers(tables):
     np.testing.assert_allclose(ours.get_ydata(), 2.0 * ours.get_xdata() ** 1.3)
     theirs = line_labelled(ax, "1.4 ")  # nu_c* = 1.4 (1 - eps)^1.5, below Eq. (7)
     np.testing.assert_allclose(theirs.get_ydata(), 1.4 * theirs.get_xdata() ** 1.5)
-    assert theirs.get_label() == "1.4 $(1-\\epsilon)^{1.5}$ (paper)"
+    assert theirs.get_label() == "1.4 $(1-\\varepsilon)^{1.5}$ (paper)"
 
 
 def test_gamma_s_eps_shows_the_lines_the_fit_and_the_papers_band(tables):

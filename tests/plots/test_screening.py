@@ -15,7 +15,8 @@ def test_efficiency_curve_is_the_recovered_fraction_per_bin_with_the_threshold_m
                         "recovered": rec.astype(bool)})
     energy = pd.DataFrame({"file": ["a.parquet"], "gamma": [1.5], "direction": ["down"]})
     fig = screening.efficiency_figure(inj, energy)
-    (ax,) = fig.axes
+    ax, bar = fig.axes  # one panel (one direction) and the colour bar of Gamma
+    assert bar.get_ylabel() == "$\\Gamma$ of the recording"
     curve = [ln for ln in ax.get_lines() if ln.get_label().startswith("$")][0]
     np.testing.assert_allclose(curve.get_ydata(), [0.0, 0.5, 1.0])
     thr = [ln for ln in ax.get_lines() if ln.get_label() == "detection threshold"][0]

@@ -129,7 +129,14 @@ properties:
       `simulation:`); the keys left out take the defaults below
     properties:
       n_transient: {type: integer, minimum: 0, default: 1000, description: periods discarded first}
-      cutoff: {type: number, exclusiveMinimum: 0, default: 1.0e-4, description: sticking cutoff}
+      cutoff:
+        type: number
+        exclusiveMinimum: 0
+        exclusiveMaximum: 6.283185307179586
+        default: 1.0e-4
+        description: >
+          sticking cutoff (units 1/omega): a flight shorter than this ends in sticking; below
+          2 pi = 6.283, one plate period, or every period-1 bounce would stick (paper: 1e-4)
       n_batches: {type: integer, minimum: 2, default: 20, description: batches for sem_H}
       h0_range:
         type: array
@@ -233,11 +240,21 @@ properties:
   convergence:
     type: object
     additionalProperties: false
-    description: the convergence study of the regularised release (rule cycles)
+    default: {}
+    description: >
+      the convergence study of the regularised release (rule cycles); the keys left out take
+      the defaults below (those of config/config.yaml)
     properties:
       points:
         type: array
         minItems: 1
+        default:
+          - {eps: 0.70, gamma: 2.4}
+          - {eps: 0.70, gamma: 1.6}
+          - {eps: 0.80, gamma: 2.0}
+          - {eps: 0.88, gamma: 2.4}
+          - {eps: 0.88, gamma: 1.6}
+          - {eps: 0.95, gamma: 2.0}
         description: the (eps, Gamma) points of the study
         items:
           type: object
@@ -250,21 +267,36 @@ properties:
         type: array
         minItems: 1
         items: {type: number, exclusiveMinimum: 0, maximum: 1}
+        default: [1.0e-9, 1.0e-7, 1.0e-5, 1.0e-3, 1.0e-1]
         description: release delays studied (radians; 0, the deterministic release, is added)
       eps_noise:
         type: array
         minItems: 1
         items: {type: number, exclusiveMinimum: 0, maximum: 0.1}
+        default: [1.0e-9, 1.0e-7, 1.0e-5, 1.0e-3]
         description: impact noises studied
-      n_seeds: {type: integer, minimum: 2, description: independent replicates per point}
-      n_periods: {type: integer, minimum: 1, description: plate periods averaged per run}
-    required: [points, release_noise, eps_noise, n_seeds, n_periods]
+      n_seeds: {type: integer, minimum: 2, default: 16, description: independent replicates per point}
+      n_periods: {type: integer, minimum: 1, default: 100000, description: plate periods averaged per run}
   fit:
-    description: the fit choices of the constants (Eqs. 3, 7, 8) and of their verdicts
-    allOf:
-      - {$ref: "#/definitions/fit_choices"}
-      - required: [gamma_range, exclude_attractors, ensemble, weights, n_bootstrap, confidence,
-                   agreement_sigmas]
+    type: object
+    additionalProperties: false
+    default: {}
+    description: >
+      the fit choices of the constants (Eqs. 3, 7, 8) and of their verdicts; the keys left out
+      take the defaults below (those of config/config.yaml)
+    properties:
+      gamma_range: {$ref: "#/definitions/fit_choices/properties/gamma_range", default: [1.0, 2.5]}
+      exclude_attractors:
+        $ref: "#/definitions/fit_choices/properties/exclude_attractors"
+        default: [periodic, stuck, sticking_cycle]
+      exclude_eps: {$ref: "#/definitions/fit_choices/properties/exclude_eps"}
+      ensemble: {$ref: "#/definitions/fit_choices/properties/ensemble", default: mean}
+      free_sweep: {$ref: "#/definitions/fit_choices/properties/free_sweep"}
+      short_cycle_events: {$ref: "#/definitions/fit_choices/properties/short_cycle_events"}
+      weights: {$ref: "#/definitions/fit_choices/properties/weights", default: relative}
+      n_bootstrap: {$ref: "#/definitions/fit_choices/properties/n_bootstrap", default: 400}
+      confidence: {$ref: "#/definitions/fit_choices/properties/confidence", default: 0.95}
+      agreement_sigmas: {$ref: "#/definitions/fit_choices/properties/agreement_sigmas", default: 2.0}
   sensitivity:
     type: array
     description: >
@@ -417,5 +449,6 @@ properties:
     required: [fig4_eps, fig5_eps, fig5_nu_c]
   experiment:
     type: object
+    default: {}
     description: synthetic-experiment branch, validated by experiment.schema.yaml
-required: [sweeps, fit, figures, convergence, experiment]
+required: [sweeps, figures]

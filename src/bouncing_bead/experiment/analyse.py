@@ -30,7 +30,7 @@ import pandas as pd
 
 from ..sim.orbits import energy_k, gamma_k
 from ..units import G, amplitude, energy_unit
-from .calibrate import MIN_PULSES, calibrate_in_chunks
+from .calibrate import calibrate_in_chunks, failure_message
 from .detect import detect_in_chunks
 from .efficiency import efficiency_at, inject_and_recover, injection_seed, threshold_amplitude
 from .energy import (
@@ -142,17 +142,16 @@ def analyse_recording(row, step, params, eps, g=G, *, chunk_rows=CHUNK_ROWS, cal
         cal, source_label = None, "config"
         f_t, tau_t = float(params["template_frequency"]), float(params["template_decay"])
     else:
+        why = {}
         if calibration is None:
             try:
-                calibration = calibrate_in_chunks(rec, nu, params, exclude=rails[2])
+                calibration = calibrate_in_chunks(rec, nu, params, exclude=rails[2],
+                                                  report=why)
             except ValueError as err:
                 raise _named(err, rec) from None
             calibration_source = "recording"
         if calibration is None:
-            raise ValueError(
-                f"{where}: the sensor's ringing cannot be calibrated (fewer than "
-                f"{MIN_PULSES} strong isolated pulses); set experiment.detect."
-                f"template_frequency (Hz) and template_decay (s)")
+            raise ValueError(f"{where}: {failure_message(why)}")
         cal, source_label = calibration, calibration_source or "recording"
         f_t, tau_t = cal["ring_frequency"], cal["ring_decay"]
     dparams = {**params, "template_frequency": f_t, "template_decay": tau_t}

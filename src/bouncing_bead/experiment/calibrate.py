@@ -111,7 +111,7 @@ def _like_the_others(snips, fs, pre):
     return ok & (np.abs(f / fm - 1.0) < 0.2) & (np.abs(np.log(tau / tm)) < math.log(3.0))
 
 
-def calibrate_in_chunks(source, nu, params, exclude=None):
+def calibrate_in_chunks(source, nu, params, exclude=None, report=None):
     """The ringing's frequency and decay from the strongest isolated pulses of a recording
     (``source``: a ``recordings.Recording`` or a ``stream.ArraySource``; ``params``: the
     detect section: n_harmonics, dead_time, baseline_periods, threshold_sigma, ...).
@@ -120,7 +120,9 @@ def calibrate_in_chunks(source, nu, params, exclude=None):
     fitted, polarity: the sign of most pulses' largest excursion; ``fit_pulses``) or None
     when fewer than ``MIN_PULSES`` pulses qualify or the fit does not determine the ringing
     (a bead at rest, too weak pulses). ``exclude``: sorted sample indices (the converter's
-    rails, ``saturation``) that no fitted snippet may hold: clipped pulses do not calibrate."""
+    rails, ``saturation``) that no fitted snippet may hold: clipped pulses do not calibrate.
+    ``report``: a dict that, when no calibration comes out, receives why (``failure_message``
+    words it): the test that failed and the counts behind it."""
     fs = float(source.fs)
     # a provisional template (it only sets the detector's padding): a ringing of a tenth of
     # the dead time
@@ -158,19 +160,24 @@ def calibrate_in_chunks(source, nu, params, exclude=None):
     if exclude is not None and len(exclude):
         a = np.searchsorted(exclude, pos - pre)
         isolated &= np.searchsorted(exclude, pos + post) == a
-    good = np.flatnonzero(isolated & (h >= MIN_SNR * max(noise, 1e-300)))
+    strong = h >= MIN_SNR * max(noise, 1e-300)
+    good = np.flatnonzero(isolated & strong)
     good = good[np.argsort(h[good])[::-1][:N_FIT]]
     if len(good) < MIN_PULSES:
-        return None
+        return _failed(report, "isolated", pos, h, snip, strong, isolated, reach, fs, pre,
+                       dead_s, exclude)
     sign = np.sign(snip[good, pre])
     like = _like_the_others(snip[good] * sign[:, None], fs, pre)
+    n_isolated = len(good)
     good, sign = good[like], sign[like]
     if len(good) < MIN_PULSES:
-        return None
+        return _failed(report, "alike", pos, h, snip, strong, isolated, reach, fs, pre,
+                       dead_s, exclude, n_alike=len(good), n_tried=n_isolated)
     first = fit_pulses(snip[good] * sign[:, None], fs, pre,
                        polarity=int(np.sign(sign.sum()) or 1))
     if first is None:
-        return None
+        return _failed(report, "fit", pos, h, snip, strong, isolated, reach, fs, pre,
+                       dead_s, exclude, n_tried=len(good))
     # again with the pulses that the first calibration's matched filter finds strongest: the
     # largest excursions favour pulses whose noise raised their first lobe, which shortens
     # the fitted decay when the pulses are weak
@@ -187,6 +194,92 @@ def calibrate_in_chunks(source, nu, params, exclude=None):
     again = fit_pulses(snip[best] * sign[:, None], fs, pre,
                        polarity=int(np.sign(sign.sum()) or 1))
     return again or first
+
+
+def _failed(report, test, pos, h, snip, strong, isolated, reach, fs, pre, dead_s, exclude,
+            **more):
+    """Fill ``report`` (if given) with why the calibration failed at ``test`` ('isolated':
+    fewer than MIN_PULSES strong isolated pulses; 'alike': they do not ring alike; 'fit': the
+    joint fit does not determine the ringing), and return None. The strong pulses are counted
+    as the strong excursions with no stronger one within the isolation reach (a pulse's own
+    ringing, a dead time later, is not another pulse); their ringing is measured where it can
+    be: the median decay of damped-sine fits of the strongest of them."""
+    if report is None:
+        return None
+    heads = np.flatnonzero(strong)
+    heads = heads[[not np.any(h[(np.abs(pos - pos[k]) <= reach) & strong] > h[k])
+                   for k in heads]]
+    decay = math.nan
+    top = heads[np.argsort(h[heads])[::-1][:8]]
+    fits = [fit_damped_sine(snip[k] * np.sign(snip[k, pre]), fs, pre) for k in top]
+    fits = [f for f in fits if f is not None and f[4] > 0.5 and f[1] > 0]
+    if len(fits) >= min(MIN_PULSES, len(top)) and fits:
+        decay = float(np.median([f[1] for f in fits]))
+    n_rails = 0
+    if exclude is not None and len(exclude):
+        n_rails = int(np.sum(np.searchsorted(exclude, pos[strong] + snip.shape[1] - pre)
+                             != np.searchsorted(exclude, pos[strong] - pre)))
+    report.update({"test": test, "n_strong": int(strong.sum()), "n_pulses": len(heads),
+                   "n_isolated": int(np.sum(strong & isolated)), "dead_time": dead_s,
+                   "ring_decay": decay, "n_on_rails": n_rails, "min_pulses": MIN_PULSES,
+                   "min_snr": MIN_SNR, **more})
+    return None
+
+
+def _round_up(x):
+    """``x`` rounded up to one significant digit (0.00193 -> 0.002)."""
+    e = math.floor(math.log10(x))
+    return math.ceil(x / 10**e - 1e-9) * 10**e
+
+
+def failure_message(report):
+    """Why a recording could not be calibrated (``report`` of ``calibrate_in_chunks``) and what
+    to try, in a few sentences; the generic reason if ``report`` says nothing."""
+    if not report or "test" not in report:
+        return (f"the sensor's ringing cannot be calibrated (fewer than {MIN_PULSES} strong "
+                "isolated pulses); set experiment.detect.template_frequency (Hz) and "
+                "template_decay (s)")
+    r = report
+    head = "the sensor's ringing cannot be calibrated from this recording: "
+    give = ("give the ringing instead: experiment.detect.template_frequency (Hz) and "
+            "template_decay (s), or --detect template_frequency=HZ --detect template_decay=S")
+    decay = r["ring_decay"]
+    # isolated: no other excursion above a fifth of the pulse's height within about two dead
+    # times, so a pulse rings out within one when it falls to a fifth in less
+    length = decay * math.log(5.0) if math.isfinite(decay) else math.nan
+    rings = (f" Their ringing has a decay time of {1e3 * decay:.2g} ms: it falls to a fifth "
+             f"in {1e3 * length:.2g} ms." if math.isfinite(decay) else "")
+    if r["test"] == "isolated" and r["n_pulses"] < r["min_pulses"]:
+        return (head + f"it has {r['n_pulses']} strong pulse(s) (excursions of at least "
+                f"{r['min_snr']:g} noise sigmas), fewer than the {r['min_pulses']} needed: a "
+                "bead at rest, or pulses too weak to calibrate on. The workflow then takes the "
+                "calibration of the other recordings; alone, " + give)
+    if r["test"] == "isolated":
+        n_iso = "none is" if r["n_isolated"] == 0 else (
+            f"{r['n_isolated']} {'is' if r['n_isolated'] == 1 else 'are'}")
+        text = (head + f"of its {r['n_pulses']} strong pulses, {n_iso} isolated at dead_time "
+                f"= {r['dead_time']:g} s ({r['min_pulses']} needed; a pulse is isolated when "
+                "no other excursion reaches a fifth of its height within about two dead "
+                "times).")
+        if r.get("n_on_rails"):
+            text += f" {r['n_on_rails']} strong excursions touch the converter's rails."
+        text += rings
+        if length > 0.8 * r["dead_time"]:
+            advice = _round_up(1.5 * length)
+            return (text + f" That is longer than the dead time of {1e3 * r['dead_time']:g} "
+                    "ms. Try a dead time longer than the ringing and shorter than the "
+                    f"shortest flight: --detect dead_time={advice:g} (in the config, "
+                    f"experiment.detect.dead_time: {advice:g}); or " + give)
+        return (text + " The pulses come closer together than they ring out (a chattering "
+                "bead?): try a stretch where the bead bounces higher, or a longer dead time "
+                "(--detect dead_time=S, experiment.detect.dead_time); or " + give)
+    if r["test"] == "alike":
+        return (head + f"of its {r['n_tried']} strong isolated excursions only {r['n_alike']} "
+                "ring alike (the others' frequency or decay differs: electrical glitches or "
+                f"bursts?), fewer than the {r['min_pulses']} needed; " + give)
+    return (head + f"the joint fit of its {r['n_tried']} strong isolated pulses does not "
+            "determine the ringing (its frequency to 1 %, its decay to 10 %)." + rings
+            + " Longer recordings give more pulses; or " + give)
 
 
 def fit_pulses(snippets, fs, pre, polarity=1):

@@ -53,7 +53,7 @@ import numpy as np
 import pandas as pd
 from scipy.signal import find_peaks
 
-from .calibrate import calibrate_in_chunks
+from .calibrate import calibrate_in_chunks, failure_message
 from .detector import Detector
 from .matched import _side_lobe_envelope, subsample_onsets
 from .pickup import HARMONIC_STRIDE
@@ -154,11 +154,11 @@ def _with_template(source, nu, params):
     """``params`` with the template's frequency and decay calibrated from the recording
     (``calibrate.calibrate_in_chunks``) where they are not set."""
     if params.get("template_frequency") is None or params.get("template_decay") is None:
-        cal = calibrate_in_chunks(source, nu, params)
+        why = {}
+        cal = calibrate_in_chunks(source, nu, params, report=why)
         if cal is None:
-            raise ValueError("the sensor's ringing cannot be calibrated from this recording "
-                             "(too few strong isolated pulses): set template_frequency and "
-                             "template_decay")
+            raise ValueError(f"{failure_message(why)} (here: the parameters "
+                             "template_frequency and template_decay)")
         params = {**params, "template_frequency": cal["ring_frequency"],
                   "template_decay": cal["ring_decay"]}
     return params

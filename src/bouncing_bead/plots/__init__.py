@@ -75,3 +75,12 @@ def names(inputs=tuple(INPUTS), paper_only=False):
     only those that reproduce a figure of the paper if ``paper_only``."""
     return [f.name for f in FIGURES.values()
             if f.inputs in inputs and (f.paper is not None or not paper_only)]
+
+
+def style():
+    """The house style of every figure (``bouncing_bead.mplstyle``), as a context: draw a
+    figure of your own inside ``with bouncing_bead.plots.style():`` to match the package's.
+    (Imports matplotlib when called, not when this module is imported.)"""
+    from ._common import style as _style
+
+    return _style()

@@ -8,8 +8,6 @@ Each drawing function takes tables (pandas DataFrames) and returns a matplotlib 
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pandas as pd
 
@@ -17,7 +15,9 @@ from .. import paper
 from ..analysis.fit import eq3_energy
 from ..experiment import read_recording
 from ..sim.orbits import energy_k, gamma_k
-from ._common import constants_of, plt, save
+from ._common import colors, constants_of, figsize, plt, save, style, styled, words
+
+EPS = r"$\varepsilon$"
 
 
 def nearest_setting(settings, gamma, direction):
@@ -34,11 +34,17 @@ def _above_threshold(gamma, eps, a, b, gamma_s):
     return np.where(gamma >= gamma_s, eq3_energy(gamma, eps, a, b, gamma_s), np.nan)
 
 
+@styled
 def fig2(events, settings, choices, max_delta_tau=0.1, bin_width=5e-4):
     """P(Delta_tau) vs Delta_tau at the settings nearest to ``choices`` (list of
-    {gamma, direction}), each rescaled to a peak of 1 and shifted up by 1.2, as in Fig. 2.
-    Dotted lines mark Delta_tau = k / nu."""
-    fig, ax = plt.subplots(figsize=(6, 4.5))
+    {gamma, direction}), each rescaled to a peak of 1 and shifted up by 1.2, as in Fig. 2, and
+    named at the right in its colour. Dotted lines mark Delta_tau = k / nu, labelled on the top
+    axis."""
+    from matplotlib.transforms import blended_transform_factory
+
+    fig, ax = plt.subplots(figsize=figsize("wide", aspect=0.8))
+    right = blended_transform_factory(ax.transAxes, ax.transData)
+    palette = colors(len(choices), "plasma", stop=0.8)
     bins = np.arange(0.0, max_delta_tau + bin_width, bin_width)
     nu = None
     shown = 0
@@ -53,14 +59,20 @@ def fig2(events, settings, choices, max_delta_tau=0.1, bin_width=5e-4):
             hist = hist / hist.max()
         off = 1.2 * shown
         arrow = {"down": "from above", "up": "from below"}.get(row["direction"], "")
-        ax.step(1e3 * bins[:-1], hist + off, where="post", lw=1.0)
-        ax.text(1e3 * max_delta_tau * 0.98, off + 0.45,
-                f"$\\Gamma$ = {row['gamma']:.2f} {arrow}, n = {len(dtau)}", ha="right",
-                fontsize=8)
+        color = palette[shown]
+        ax.step(1e3 * bins[:-1], hist + off, where="post", lw=1.0, color=color)
+        ax.text(1.02, off + 0.15, f"$\\Gamma$ = {row['gamma']:.2f} {arrow}\n"
+                f"$n$ = {len(dtau)} flights", transform=right, ha="left", va="bottom",
+                color=color)
         shown += 1
     if nu:
-        for k in range(1, int(max_delta_tau * nu) + 1):
+        ks = range(1, int(max_delta_tau * nu) + 1)
+        for k in ks:
             ax.axvline(1e3 * k / nu, color="0.6", ls=":", lw=0.8)
+        top = ax.secondary_xaxis("top")
+        top.set_xticks([1e3 * k / nu for k in ks],
+                       [r"$1/\nu$" if k == 1 else f"${k}/\\nu$" for k in ks])
+        top.tick_params(direction="in", length=0)
     ax.set_xlabel(r"$\Delta\tau$ (ms)")
     ax.set_ylabel(r"$P(\Delta\tau)$ (rescaled and shifted)")
     ax.set_xlim(0, 1e3 * max_delta_tau)
@@ -68,8 +80,11 @@ def fig2(events, settings, choices, max_delta_tau=0.1, bin_width=5e-4):
     if {"sampling_rate", "duration_s", "nu"} <= set(settings.columns) and len(settings):
         # the run's own recording parameters, so that no caption has to state them
         fs = settings["sampling_rate"].median()
-        ax.set_title(f"recordings at {fs / 1e3:.4g} kHz, {settings['duration_s'].median():g} s "
-                     rf"per setting, $\nu$ = {settings['nu'].median():g} Hz", fontsize=9)
+        ax.set_title(f"Fig. 2: recordings at {fs / 1e3:.4g} kHz, "
+                     f"{settings['duration_s'].median():g} s per setting, "
+                     rf"$\nu$ = {settings['nu'].median():g} Hz")
+    else:
+        ax.set_title("Fig. 2")
     return fig
 
 
@@ -77,6 +92,7 @@ MODEL_LINES = ("fit", "paper", "none")
 """What Fig. 3 draws beside the data (config experiment.model_line)."""
 
 
+@styled
 def fig3(energy, constants, eps, gamma_max=3.0, k_max=3, model_line="fit"):
     """<E> (units m g^2/omega^2) vs Gamma from the analysed recordings, down- and up-sweeps
     with distinct symbols; the settings whose quality verdict is not 'ok' crossed (red x,
@@ -90,8 +106,9 @@ def fig3(energy, constants, eps, gamma_max=3.0, k_max=3, model_line="fit"):
     if model_line == "fit" and constants is None:
         raise ValueError("experiment.model_line = fit needs the fitted constants "
                          "(results/tables/constants_free.csv)")
-    fig, ax = plt.subplots(figsize=(6, 4.5))
+    fig, ax = plt.subplots(figsize=figsize("wide", aspect=0.8))
     g = np.linspace(0.0, gamma_max, 400)
+    marked = []
     for k in range(1, k_max + 1):
         gk = gamma_k(k, eps)
         if gk >= gamma_max:
@@ -100,20 +117,24 @@ def fig3(energy, constants, eps, gamma_max=3.0, k_max=3, model_line="fit"):
         ax.plot(gg, [energy_k(k, eps, x) for x in gg], "k--", lw=0.8,
                 label="$E_k$, Eq. (6)" if k == 1 else None)
         ax.axvline(gk, ymax=0.04, color="k", lw=1.2)
-        ax.text(gk, 0.05, f"$\\Gamma_{k}$", transform=ax.get_xaxis_transform(), fontsize=8,
-                ha="center")
+        marked.append((gk, f"$\\Gamma_{k}$"))
+    if marked:  # Gamma_k of Eq. (6) on the top axis, clear of the data
+        top = ax.secondary_xaxis("top")
+        top.set_xticks([m[0] for m in marked], [m[1] for m in marked])
+        top.tick_params(direction="in", length=3)
     cst = constants_of(constants) if model_line == "fit" else {}
     if {"a0", "b", "Gamma_s0"} <= cst.keys():
-        ax.plot(g, _above_threshold(g, eps, cst["a0"], cst["b"], cst["Gamma_s0"]), "C3-",
-                lw=1.2, label=f"Eq. (3), fitted to the simulations: a={cst['a0']:.2f}, "
-                              f"b={cst['b']:.2f}, $\\Gamma_s$={cst['Gamma_s0']:.2f}")
+        ax.plot(g, _above_threshold(g, eps, cst["a0"], cst["b"], cst["Gamma_s0"]), "-",
+                color="#009E73", lw=1.2,
+                label=f"Eq. (3), fitted to the simulations: $a$ = {cst['a0']:.2f}, "
+                      f"$b$ = {cst['b']:.2f}, $\\Gamma_s$ = {cst['Gamma_s0']:.2f}")
     if model_line in ("fit", "paper"):
         ax.plot(g, _above_threshold(g, eps, *(paper.value(k) for k in ("a0", "b", "Gamma_s0"))),
-                "C7:", lw=1.2, label="Eq. (3), paper's constants")
+                ":", color="0.45", lw=1.3, label="Eq. (3), paper's constants")
     marks = {"down": ("v", "C0", "down-sweep"), "up": ("^", "C1", "up-sweep")}
     for direction, (m, c, lab) in marks.items():
         d = energy[energy["direction"] == direction]
-        ax.plot(d["gamma"], d["mean_E_eq5_u"], m, color=c, mfc="none", ms=6,
+        ax.plot(d["gamma"], d["mean_E_eq5_u"], m, color=c, mfc="none", ms=5,
                 label=f"Eq. (5), {lab}")
     rest = energy[~energy["direction"].isin(list(marks))]
     if len(rest):
@@ -121,21 +142,24 @@ def fig3(energy, constants, eps, gamma_max=3.0, k_max=3, model_line="fit"):
     if "quality" in energy:  # the settings whose analysis warns (efficiency, false rate, lost)
         bad = energy[energy["quality"].astype(str) != "ok"]
         if len(bad):
-            ax.plot(bad["gamma"], bad["mean_E_eq5_u"], "x", color="C3", ms=7, mew=1.2,
+            ax.plot(bad["gamma"], bad["mean_E_eq5_u"], "x", color="#C00000", ms=7, mew=1.2,
                     label=f"quality: warn ({len(bad)} of {len(energy)})")
     if "true_mean_E_u" in energy:
         ax.plot(energy["gamma"], energy["true_mean_E_u"], ".", color="0.3", ms=3,
                 label="true $\\langle E\\rangle$ (simulation)")
     ax.set_xlabel(r"$\Gamma$")
-    ax.set_ylabel(r"$\langle E\rangle$ / ($m g^2/\omega^2$)")
+    ax.set_ylabel(r"$\langle E\rangle \,/\, (m g^2/\omega^2)$")
     ax.set_xlim(0, gamma_max)
+    # no tick label at Gamma = 0: it would sit on the y axis' 0
+    ax.set_xticks(np.arange(0.5, gamma_max + 1e-9, 0.5))
     top = np.nanmax(energy["mean_E_eq5_u"].to_numpy()) if len(energy) else 1.0
     ax.set_ylim(0, 1.15 * max(top, 1.0))
-    ax.legend(fontsize=7, loc="upper left")
-    ax.set_title(f"$\\epsilon$ = {eps:g} (E_k, Gamma_k and Eq. (3))", fontsize=9)
+    ax.legend(loc="upper left")
+    ax.set_title(f"Fig. 3: {EPS} = {eps:g}")
     return fig
 
 
+@styled
 def detection_figure(recording, events, true_times, start, duration, title=""):
     """A stretch [start, start + duration] s of the raw signal, with the detected onsets
     (triangles) and the true collision times (vertical lines, when known); the lower panel
@@ -148,7 +172,7 @@ def detection_figure(recording, events, true_times, start, duration, title=""):
     det = det[(det >= start) & (det <= start + duration)]
     tru = np.asarray(true_times, dtype=float)
     tru = tru[(tru >= start) & (tru <= start + duration)]
-    fig, (a1, a2) = plt.subplots(2, 1, figsize=(7, 5.5))
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=figsize("double", aspect=0.62))
     for ax, (lo, hi) in ((a1, (start, start + duration)),
                          (a2, ((det[0] - 3e-4, det[0] + 1.2e-3) if len(det)
                                else (start, start + 1.5e-3)))):
@@ -158,14 +182,45 @@ def detection_figure(recording, events, true_times, start, duration, title=""):
         for i, tt in enumerate(tru[(tru >= lo) & (tru <= hi)]):
             ax.axvline(1e3 * tt, color="C2", lw=0.8, label="true collision" if i == 0 else None)
         d = det[(det >= lo) & (det <= hi)]
-        ax.plot(1e3 * d, np.full(len(d), np.max(x[s]) if s.any() else 0.0), "v", color="C3",
+        ax.plot(1e3 * d, np.full(len(d), np.max(x[s]) if s.any() else 0.0), "v", color="#C00000",
                 ms=6, label="detected onset")
         ax.set_xlim(1e3 * lo, 1e3 * hi)
         ax.set_ylabel("signal (V)")
     a2.set_xlabel("time (ms)")
-    a1.legend(fontsize=7, loc="upper right")
-    a1.set_title(title, fontsize=9)
+    a1.legend(loc="upper right", ncol=3)
+    a1.set_title(title)
+    a2.set_title("the first detected pulse of the stretch")
     return fig
+
+
+def draw_figures(events, energy, constants, truth, eps, figures, injections=None,
+                 model_line="fit", worst=True):
+    """The experiment's figures from its tables (DataFrames; ``constants`` the fit rule's or
+    None; ``truth`` the true collisions or None): {registered name: Figure} of fig2, fig3,
+    experiment_detection, experiment_efficiency (given ``injections``) and
+    experiment_worst_flights (if ``worst``). ``figures``: as ``make_figures``."""
+    out = {"fig2": fig2(events, energy, figures["fig2"]),
+           "fig3": fig3(energy, constants, eps, model_line=model_line)}
+    det = figures["detection"]
+    row = nearest_setting(energy, det["gamma"], det["direction"])
+    if row is None:
+        row = energy.iloc[0]
+    true_times = []
+    if truth is not None:
+        true_times = truth.loc[truth["step"] == row["step"], "time_s"].to_numpy()
+    t, x, _ = read_recording(row["file"], row["nu"], min_samples_per_period=1)
+    out["experiment_detection"] = detection_figure(
+        pd.DataFrame({"time_s": t, "signal": x}), events[events["step"] == row["step"]],
+        true_times, det["start"], det["duration"],
+        title=f"setting {int(row['step'])}: $\\Gamma$ = {row['gamma']:.2f}, "
+              f"{words(row['direction'])}")
+    from .screening import efficiency_figure, worst_flights_figure
+
+    if injections is not None:
+        out["experiment_efficiency"] = efficiency_figure(injections, energy)
+    if worst:
+        out["experiment_worst_flights"] = worst_flights_figure(events, energy)
+    return out
 
 
 def make_figures(events, energy, constants, truth, eps, figures, fig2_out, fig3_out,
@@ -182,32 +237,16 @@ def make_figures(events, energy, constants, truth, eps, figures, fig2_out, fig3_
     ``figures``: the config's {fig2: list of {gamma, direction}, detection: {gamma, direction,
     start, duration}}; the detection figure shows the recording of the setting nearest to gamma
     in that direction, over the stretch [start, start + duration] s."""
-    events = pd.read_parquet(events)
-    energy = pd.read_parquet(energy)
-    _save(fig2(events, energy, figures["fig2"]), fig2_out)
-    _save(fig3(energy, None if constants is None else pd.read_csv(constants), eps,
-               model_line=model_line), fig3_out)
-    det = figures["detection"]
-    row = nearest_setting(energy, det["gamma"], det["direction"])
-    if row is None:
-        row = energy.iloc[0]
-    true_times = []
-    if truth:
-        true = pd.read_parquet(truth)
-        true_times = true.loc[true["step"] == row["step"], "time_s"].to_numpy()
-    t, x, _ = read_recording(row["file"], row["nu"], min_samples_per_period=1)
-    fig = detection_figure(pd.DataFrame({"time_s": t, "signal": x}),
-                           events[events["step"] == row["step"]], true_times, det["start"],
-                           det["duration"],
-                           title=f"{Path(row['file']).name}: $\\Gamma$ = {row['gamma']:.2f}, "
-                                 f"{row['direction']}")
-    _save(fig, detection_out)
-    from .screening import efficiency_figure, worst_flights_figure
-
-    if injections and efficiency_out:
-        _save(efficiency_figure(pd.read_parquet(injections), energy), efficiency_out)
-    if worst_out:
-        _save(worst_flights_figure(events, energy), worst_out)
+    drawn = draw_figures(
+        pd.read_parquet(events), pd.read_parquet(energy),
+        None if constants is None else pd.read_csv(constants), eps=eps, figures=figures,
+        truth=pd.read_parquet(truth) if truth else None,
+        injections=pd.read_parquet(injections) if injections and efficiency_out else None,
+        model_line=model_line, worst=bool(worst_out))
+    paths = {"fig2": fig2_out, "fig3": fig3_out, "experiment_detection": detection_out,
+             "experiment_efficiency": efficiency_out, "experiment_worst_flights": worst_out}
+    for name, fig in drawn.items():
+        _save(fig, paths[name])
 
 
 def variant_fig3(energy, constants, eps, outputs):
@@ -216,10 +255,16 @@ def variant_fig3(energy, constants, eps, outputs):
     and saved to every path of ``outputs``."""
     fig = fig3(pd.read_parquet(energy), None if constants is None else pd.read_csv(constants),
                eps, model_line="paper" if constants is None else "fit")
-    fig.axes[0].set_title(f"variant: $\\epsilon$ = {eps:g}, the eps that reproduces the most "
-                          "Fig. 3 thresholds (E_k, Gamma_k and Eq. (3) at this eps)", fontsize=8)
+    variant_title(fig, eps)
     _save(fig, outputs)
 
 
+def variant_title(fig, eps):
+    """The title of Fig. 3 drawn for the threshold variant at ``eps``."""
+    with style():
+        fig.axes[0].set_title(f"Fig. 3 at the {EPS} = {eps:g} that reproduces the most of "
+                              "its thresholds")
+
+
 def _save(fig, paths):
-    save(fig, paths, dpi=150, bbox_inches="tight")
+    save(fig, paths)

@@ -19,37 +19,72 @@ import pandas as pd
 
 from ..experiment import read_recording
 from ..experiment.efficiency import EFFICIENCY_BINS
-from ._common import plt
+from ._common import figsize, plt, styled, words
 
 
+def _efficiency_curve(d):
+    """(bin centres, recovered fraction) of one recording's injections, the empty bins out."""
+    centres = np.sqrt(EFFICIENCY_BINS[:-1] * EFFICIENCY_BINS[1:])
+    x = d["amplitude_over_threshold"].to_numpy()
+    rec = d["recovered"].to_numpy(bool)
+    idx = np.digitize(x, EFFICIENCY_BINS) - 1
+    ok = (idx >= 0) & (idx < len(centres))
+    n = np.bincount(idx[ok], minlength=len(centres))
+    k = np.bincount(idx[ok], weights=rec[ok].astype(float), minlength=len(centres))
+    use = n > 0
+    return centres[use], k[use] / n[use]
+
+
+@styled
 def efficiency_figure(injections, energy):
     """Efficiency vs amplitude / threshold amplitude, one line per recording (``injections``:
-    the analysis' injections table; ``energy``: the per-setting table, for the labels)."""
-    fig, ax = plt.subplots(figsize=(6, 4.2))
-    centres = np.sqrt(EFFICIENCY_BINS[:-1] * EFFICIENCY_BINS[1:])
-    if len(injections) and "amplitude_over_threshold" in injections:
-        files = list(dict.fromkeys(injections["file"]))
-        cmap = plt.get_cmap("viridis")
-        for i, f in enumerate(files):
-            d = injections[injections["file"] == f]
-            x = d["amplitude_over_threshold"].to_numpy()
-            rec = d["recovered"].to_numpy(bool)
-            idx = np.digitize(x, EFFICIENCY_BINS) - 1
-            ok = (idx >= 0) & (idx < len(centres))
-            n = np.bincount(idx[ok], minlength=len(centres))
-            k = np.bincount(idx[ok], weights=rec[ok].astype(float), minlength=len(centres))
-            use = n > 0
-            row = energy[energy["file"] == f]
-            label = (f"$\\Gamma$ = {row['gamma'].iloc[0]:.2f} {row['direction'].iloc[0]}"
-                     if len(row) and "direction" in row else Path(f).stem)
-            ax.plot(centres[use], k[use] / n[use], "-", color=cmap(i / max(len(files) - 1, 1)),
-                    lw=0.8, alpha=0.8, label=label if len(files) <= 8 else None)
-    ax.axvline(1.0, color="C3", ls="--", lw=1.0, label="detection threshold")
-    ax.set_xscale("log")
-    ax.set_ylim(-0.03, 1.05)
-    ax.set_xlabel("injected amplitude / amplitude at the threshold")
-    ax.set_ylabel("fraction recovered (shape test included)")
-    ax.legend(fontsize=7, loc="lower right")
+    the analysis' injections table; ``energy``: the per-setting table, for its Gamma and sweep
+    direction): one panel per sweep direction, each line coloured by its Gamma (colour bar)."""
+    from matplotlib.colors import Normalize
+    from matplotlib.lines import Line2D
+
+    have = len(injections) and "amplitude_over_threshold" in injections
+    files = list(dict.fromkeys(injections["file"])) if have else []
+    meta = energy.drop_duplicates("file").set_index("file") if "file" in energy else None
+
+    def about(f):
+        if meta is None or f not in meta.index:
+            return np.nan, ""
+        r = meta.loc[f]
+        return float(r["gamma"]), str(r["direction"]) if "direction" in meta else ""
+
+    info = {f: about(f) for f in files}
+    directions = list(dict.fromkeys(d for _, d in info.values())) or [""]
+    gammas = np.array([g for g, _ in info.values()], dtype=float)
+    norm = Normalize(*(np.nanmin(gammas), np.nanmax(gammas))) if np.isfinite(gammas).any() \
+        else Normalize(0.0, 1.0)
+    if norm.vmin == norm.vmax:
+        norm = Normalize(norm.vmin - 0.5, norm.vmax + 0.5)
+    cmap = plt.get_cmap("viridis")
+    fig, axes = plt.subplots(1, len(directions), sharey=True, squeeze=False,
+                             figsize=figsize("double" if len(directions) > 1 else "wide",
+                                             height=3.0))
+    for ax, direction in zip(axes[0], directions, strict=True):
+        mine = [f for f in files if info[f][1] == direction]
+        for f in mine:
+            x, y = _efficiency_curve(injections[injections["file"] == f])
+            g = info[f][0]
+            ax.plot(x, y, "-", color=cmap(norm(g)) if np.isfinite(g) else "0.4", lw=0.8,
+                    alpha=0.8, label=f"$\\Gamma$ = {g:.2f} {words(direction)}"
+                    if np.isfinite(g) else Path(f).stem.replace("_", " "))
+        ax.axvline(1.0, color="#C00000", ls="--", lw=1.0, label="detection threshold")
+        ax.set_xscale("log")
+        ax.set_ylim(-0.03, 1.05)
+        ax.set_title(f"{words(direction)}: {len(mine)} recordings" if direction
+                     else f"{len(mine)} recordings")
+        ax.legend([Line2D([], [], color="0.4", lw=0.8), Line2D([], [], color="#C00000", ls="--")],
+                  ["one recording", "detection threshold"], loc="lower right")
+    axes[0, 0].set_ylabel("fraction recovered (shape test included)")
+    fig.supxlabel("injected amplitude / amplitude at the threshold",
+                  fontsize=plt.rcParams["axes.labelsize"])
+    if files:
+        fig.colorbar(plt.cm.ScalarMappable(norm=norm, cmap=cmap), ax=axes[0].tolist(),
+                     label=r"$\Gamma$ of the recording", aspect=30)
     return fig
 
 
@@ -67,15 +102,20 @@ def worst_cases(events, n):
     return pd.concat([rej, rep]).head(n)
 
 
+@styled
 def worst_flights_figure(events, energy, n_panels=6, half_width=0.012):
     """The raw signal about the worst cases of every recording (``worst_cases``): accepted
-    onsets (red triangles), rejected ones (black crosses), the flight's span."""
+    onsets (red triangles), rejected ones (black crosses), keyed above the panels."""
+    from matplotlib.lines import Line2D
+
     cases = worst_cases(events, n_panels)
     n = max(len(cases), 1)
-    fig, axes = plt.subplots(n, 1, figsize=(7, 1.6 * n + 0.6), squeeze=False)
+    fig, axes = plt.subplots(n, 1, figsize=figsize("double", height=1.25 * n + 0.9),
+                             squeeze=False)
     if not len(cases):
         axes[0, 0].text(0.5, 0.5, "no rejected or repaired impact", ha="center",
                         transform=axes[0, 0].transAxes)
+        axes[0, 0].set_axis_off()
         return fig
     cache = {}
     for ax, (_, c) in zip(axes[:, 0], cases.iterrows(), strict=False):
@@ -91,13 +131,20 @@ def worst_flights_figure(events, energy, n_panels=6, half_width=0.012):
                     & (events["time_s"] <= hi)]
         acc = ev["accepted"].to_numpy(bool) if "accepted" in ev else np.ones(len(ev), bool)
         top = float(np.max(x[s])) if s.any() else 0.0
-        ax.plot(1e3 * ev["time_s"][acc], np.full(acc.sum(), top), "v", color="C3", ms=5)
+        ax.plot(1e3 * ev["time_s"][acc], np.full(acc.sum(), top), "v", color="#C00000", ms=5)
         ax.plot(1e3 * ev["time_s"][~acc], np.full((~acc).sum(), top), "x", color="k", ms=6)
-        why = (f"rejected ({c['spurious']})" if not c["accepted"]
+        why = (f"rejected ({words(c['spurious'])})" if not c["accepted"]
                else "a collision put back in the next flight")
-        ax.set_title(f"{Path(row['file']).name}, t = {c['time_s']:.4f} s: {why}", fontsize=8)
-        ax.set_ylabel("V", fontsize=8)
+        setting = f"setting {int(c['step'])}"
+        if "gamma" in row and "direction" in row:
+            setting += f" ($\\Gamma$ = {row['gamma']:.2f}, {words(row['direction'])})"
+        ax.set_title(f"{setting}, $t$ = {c['time_s']:.4f} s: {why}")
+        ax.set_ylabel("signal (V)")
         ax.set_xlim(1e3 * lo, 1e3 * hi)
     axes[-1, 0].set_xlabel("time (ms)")
-    fig.tight_layout()
+    fig.legend([Line2D([], [], color="0.3", lw=0.5),
+                Line2D([], [], ls="", marker="v", color="#C00000", ms=5),
+                Line2D([], [], ls="", marker="x", color="k", ms=6)],
+               ["signal", "accepted onset", "rejected candidate"], loc="outside upper center",
+               ncol=3)
     return fig
