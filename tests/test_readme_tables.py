@@ -145,3 +145,12 @@ def test_gamma_s_per_eps_groups_the_eps_near_the_papers_value():
                           "se_gamma_s": [0.17, 0.01, 0.02, 0.01]})
     assert readme_tables.gamma_s_per_eps(lines) == (
         "Gamma_s = 0.83-0.87 at eps = 0.75, 0.95; 0.76 at 0.88; 0.36 +- 0.17 at 0.7")
+
+
+def test_a_marker_shown_in_code_is_an_example_and_is_left_as_it_is(tmp_path):
+    page = ('Write `<!--v constants.csv; constant == "a0"; value; .3g-->3.0<!--/v-->` to bind '
+            'a0, which is <!--v constants.csv; constant == "a0"; value; .3g-->?<!--/v-->.\n'
+            '```\n<!--v constants.csv; constant == "b"; value-->1<!--/v-->\n```\n')
+    made = readme_tables.render(page, _tree(tmp_path, page, {"constants.csv": CONST})
+                                / "docs" / "tables")
+    assert made == page.replace("-->?<", "-->3.69<")

@@ -371,47 +371,47 @@ def readme_claims(tables):
     return "\n".join(out)
 
 
-#: The bias within which Eq. (5) is said to hold on a setting of the synthetic experiment.
-EQ5_TOLERANCE = 0.01
+#: A bias of Eq. (5) beyond which it is said to fail on a setting of the synthetic experiment.
+EQ5_FAILS = 0.05
 ATTRACTOR_WORDS = {"chaotic": "chaotic", "sticking_cycle": "sticking cycles",
                    "periodic": "periodic"}
 
 
-def eq5_summary(energy, tol=EQ5_TOLERANCE):
-    """What Eq. (5) gives on the synthetic experiment's descending ramp, per attractor of the
-    true trajectory, and a verdict that says where it holds and where it does not (settings
-    where the bead is stuck, with no collision to time, are left out)."""
-    down = energy[(energy["direction"] == "down") & (energy["true_attractor"] != "stuck")]
-    parts = []
-    for kind, word in ATTRACTOR_WORDS.items():
-        g = down[down["true_attractor"] == kind]
-        if g.empty:
-            continue
-        within = g[g["bias_eq5"].abs() <= tol]
-        worst = g.loc[g["bias_eq5"].abs().idxmax()]
-        parts.append(f"{word} (Gamma {g['gamma'].min():g}-{g['gamma'].max():g}): "
-                     f"{100 * g['bias_eq5'].min():+.1f} % to {100 * g['bias_eq5'].max():+.1f} %"
-                     f", {len(within)} of {len(g)} within {100 * tol:g} %, the largest at "
-                     f"Gamma = {worst.gamma:g}")
-    periodic = down[down["true_attractor"] == "periodic"]
+def eq5_summary(energy, fails=EQ5_FAILS):
+    """What Eq. (5) gives on the synthetic experiment (both ramps), and a verdict that says
+    where it holds and where not: the chaotic settings above the last one where its bias
+    passes ``fails`` and their largest bias, then each failing setting with its bias, then
+    the other attractors (settings where the bead is stuck, with no collision to time, are
+    left out)."""
+    e = energy[energy["true_attractor"] != "stuck"]
+    chaotic = e[e["true_attractor"] == "chaotic"]
+    bad = chaotic[chaotic["bias_eq5"].abs() > fails]
+    good = chaotic[chaotic["gamma"] > bad["gamma"].max()] if len(bad) else chaotic
+    parts, verdict = [], "not tested (no chaotic setting)"
+    if len(good):
+        worst = 100 * good["bias_eq5"].abs().max()
+        parts.append(f"chaotic, Gamma >= {good['gamma'].min():g} ({len(good)} settings): "
+                     f"within {worst:.1f} %")
+        verdict = f"holds within {worst:.1f} % for Gamma >= {good['gamma'].min():g}"
+    if len(bad):
+        each = bad.groupby("gamma")["bias_eq5"].agg(["min", "max"])
+        cells = [f"{100 * r['min']:+.1f} % at Gamma = {g:g}" if abs(r["max"] - r["min"]) < 5e-4
+                 else f"{100 * r['min']:+.1f} % to {100 * r['max']:+.1f} % at Gamma = {g:g}"
+                 for g, r in each.iterrows()]
+        parts.append("chaotic below it: " + ", ".join(cells))
+        verdict += "; fails below it, where the bead is still chaotic"
+    for kind in ("sticking_cycle", "periodic"):
+        g = e[e["true_attractor"] == kind]
+        if len(g):
+            parts.append(f"{ATTRACTOR_WORDS[kind]} (Gamma {g['gamma'].min():g}-"
+                         f"{g['gamma'].max():g}): {100 * g['bias_eq5'].min():+.1f} % to "
+                         f"{100 * g['bias_eq5'].max():+.1f} %")
+            verdict += f"; fails on {ATTRACTOR_WORDS[kind]}"
+    periodic = e[e["true_attractor"] == "periodic"]
     if len(periodic):
         parts.append(f"on the periodic orbits the estimator that keeps the plate position is "
                      f"within {100 * periodic['bias_plate'].abs().max():.2f} %")
-    chaotic = down[down["true_attractor"] == "chaotic"]
-    bad = chaotic[chaotic["bias_eq5"].abs() > tol]
-    if chaotic.empty:
-        verdict = "not tested (no chaotic setting)"
-    elif bad.empty:
-        verdict = f"holds within {100 * tol:g} % where the bead is chaotic"
-    else:
-        verdict = (f"holds within {100 * tol:g} % at {len(chaotic) - len(bad)} of "
-                   f"{len(chaotic)} chaotic settings, not at Gamma = "
-                   + ", ".join(f"{g:g}" for g in sorted(bad["gamma"])))
-    others = [ATTRACTOR_WORDS[k] for k in ("sticking_cycle", "periodic")
-              if (down["true_attractor"] == k).any()]
-    if others:
-        verdict += "; fails on " + " and ".join(others)
-    return "bias of Eq. (5) on the synthetic ramp (down): " + "; ".join(parts), verdict
+    return "bias of Eq. (5) on the synthetic ramps: " + "; ".join(parts), verdict
 
 
 def per_eps(tables):
@@ -533,7 +533,7 @@ DERIVED = ("runs.csv",)
 #: --costs docs/tables/run_costs.csv``) and kept by --update as they are.
 MEASURED = ("run_costs.csv",)
 
-VALUE = re.compile(r"<!--v (?P<spec>[^>]*?)-->(?P<text>.*?)<!--/v-->", re.S)
+VALUE = re.compile(r"<!--v (?P<spec>.*?)-->(?P<text>.*?)<!--/v-->", re.S)
 BLOCK = re.compile(r"<!--table (?P<name>[\w-]+)-->\n(?P<body>.*?)\n?<!--/table-->", re.S)
 FENCE = re.compile(r"^ {0,3}(```|~~~)")
 CODE_SPAN = re.compile(r"(`+)(.+?)\1")
@@ -634,12 +634,27 @@ def block_of(tables, name):
     return symbols(BLOCKS[name](tables))
 
 
+#: Code that shows a marker (a fenced block or a code span holding ``<!--``): left as it is.
+SHOWN_MARKER = re.compile(r"^ {0,3}```.*?^ {0,3}```|(`+)[^`\n]*?<!--.*?\1", re.S | re.M)
+
+
 def render(text, tables):
-    """``text`` with every block and bound number made anew from ``tables``."""
+    """``text`` with every block and bound number made anew from ``tables`` (markers shown in
+    code, as examples, are left as they are)."""
+    shown = []
+
+    def keep(m):
+        if "<!--" not in m.group(0):
+            return m.group(0)
+        shown.append(m.group(0))
+        return f"\x00{len(shown) - 1}\x00"
+
+    text = SHOWN_MARKER.sub(keep, text)
     text = BLOCK.sub(lambda m: f"<!--table {m['name']}-->\n{block_of(tables, m['name'])}\n"
                                f"<!--/table-->", text)
-    return VALUE.sub(lambda m: f"<!--v {m['spec']}-->{value_of(tables, m['spec'])}<!--/v-->",
+    text = VALUE.sub(lambda m: f"<!--v {m['spec']}-->{value_of(tables, m['spec'])}<!--/v-->",
                      text)
+    return re.sub("\x00(\\d+)\x00", lambda m: shown[int(m.group(1))], text)
 
 
 def unbound_numbers(text):

@@ -9,16 +9,18 @@ synthetic generator (the workflow's synthetic experiment, one setting of it):
   time-averaged energy <E> of the bead over the recording.
 
 The setting: the paper's steel bead (D = 10 mm, 7800 kg/m^3) at nu = 60 Hz, Gamma = 2.0,
-eps = 0.88 (chaotic motion), settled for 200 plate periods at nu_c = 0 (``bouncing_bead.simulate``,
-seed 3), then recorded for 4 s (``experiment.generate.simulate_setting``, the workflow's
-regularised release 1e-3, seed 3), through the sensor of config/config.yaml's
-``experiment.sensor`` (``experiment.sensor.sensor_signal``, noise seed 2003). The files are
-committed; this script is how they were made, and a rerun gives the same numbers.
+eps = 0.88 (chaotic motion), settled for 200 plate periods at nu_c = 0
+(``bouncing_bead.simulate``, seed 3), then recorded for 4 s
+(``experiment.generate.simulate_setting``, the workflow's regularised release 1e-3, seed 3),
+through the sensor of config/config.yaml's ``experiment.sensor``
+(``experiment.sensor.sensor_signal``, noise seed 2003). The files are committed; this script
+is how they were made, and a rerun gives the same files.
 
 Run:  uv run python examples/data/make_sample_recording.py
 """
 
 import json
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -28,6 +30,7 @@ import bouncing_bead as bb
 from bouncing_bead.experiment.generate import simulate_setting
 from bouncing_bead.experiment.recordings import write_recording
 from bouncing_bead.experiment.sensor import sensor_signal
+from bouncing_bead.io import RECORDS
 from bouncing_bead.units import bead_mass, energy_unit
 
 HERE = Path(__file__).resolve().parent
@@ -54,12 +57,16 @@ def main():
                                                        float_format="%.9g")
     unit = energy_unit(mass, s["nu"], s["g"])
     out = {**s, "mass": mass, "sensor": sensor,
-           "n_impacts": int(len(impacts)), "n_collisions": int((impacts["event"] == "collision").sum()),
+           "n_impacts": int(len(impacts)),
+           "n_collisions": int((impacts["event"] == "collision").sum()),
            "attractor": str(truth["attractor"]),
            "true_mean_E": float(truth["true_mean_E"]),
            "true_mean_E_u": float(truth["true_mean_E"] / unit),
            "energy_unit": float(unit)}
     (HERE / "sample_truth.json").write_text(json.dumps(out, indent=2) + "\n")
+    # the writer's record of the file (io.RECORDS: the workflow's check of its tables) is no
+    # part of the sample
+    shutil.rmtree(HERE / RECORDS, ignore_errors=True)
     for name in ("sample_recording.parquet", "sample_impacts.csv", "sample_truth.json"):
         print(f"{HERE / name}: {(HERE / name).stat().st_size} bytes")
 

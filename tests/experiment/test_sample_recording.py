@@ -52,7 +52,7 @@ def test_the_sample_is_small_and_in_the_documented_format():
 
 def test_the_documented_command_names_the_sample_setting():
     args = documented_command()
-    given = dict(zip(args[2::2], args[3::2]))
+    given = dict(zip(args[2::2], args[3::2], strict=True))
     assert float(given["--nu"]) == TRUTH["nu"] and float(given["--gamma"]) == TRUTH["gamma"]
 
 

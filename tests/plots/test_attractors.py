@@ -30,8 +30,8 @@ def test_atlas_has_a_panel_per_category_that_some_run_ends_on_and_the_bound_curv
     cats = [category(a, p) for a, p in zip(table["attractor"], table["period"], strict=True)]
     for name in CATEGORIES:
         n = cats.count(name)
-        panel = [t for t in titles if t.startswith(words(name) + " (")]
-        assert panel == ([f"{words(name)} ({n} run{'s' if n != 1 else ''})"] if n else []), name
+        panel = [t for t in titles if t.startswith(words(name) + "\n(")]
+        assert panel == ([f"{words(name)}\n({n} run{'s' if n != 1 else ''})"] if n else []), name
     # the others are named in the title, and no panel is empty
     assert "no run ends " in fig._suptitle.get_text()
     assert "no collision" not in titles and "without collision" in fig._suptitle.get_text()

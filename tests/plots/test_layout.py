@@ -1,8 +1,9 @@
 """Every figure the workflow makes can be read alone: no two texts it draws overlap, none leaves
-the figure, no label sits on a curve, and none shows a code name (an underscore outside mathtext), a file path or a
-module. The checks measure the drawn texts (window extents after ``fig.canvas.draw()``); the
-figures are drawn from the tables of a CI run (the session's ``ci_run``) by the functions the
-workflow calls, and the list of figures is checked against the files that run wrote."""
+the figure, no label sits on a curve, and none shows a code name (an underscore outside
+mathtext), a file path or a module. The checks measure the drawn texts (window extents after
+``fig.canvas.draw()``); the figures are drawn from the tables of a CI run (the session's
+``ci_run``) by the functions the workflow calls, and the list of figures is checked against the
+files that run wrote."""
 
 import re
 

@@ -345,3 +345,12 @@ def test_a_stopped_batch_keeps_the_runs_that_finished(monkeypatch):
     assert list(kept["seed"]) == [1, 2]
     alone = bb.simulate_many(table.iloc[:2], threads=1)
     np.testing.assert_array_equal(kept["mean_H"], alone["mean_H"])
+
+
+@pytest.mark.parametrize("cutoff", [2 * np.pi, 10.0])
+def test_a_cutoff_of_a_plate_period_or_more_is_refused_with_the_reason(cutoff):
+    # a flight shorter than the cutoff ends in a stick: a cutoff of one period (2 pi in units
+    # of 1/omega) or more would stick every period-1 bounce, so the API refuses it as the
+    # config's schema does
+    with pytest.raises(ValueError, match=r"cutoff must be in \(0, 2 pi\).*period"):
+        bb.simulate(1.5, 0.8, cutoff=cutoff, n_periods=10)

@@ -74,7 +74,7 @@ def atlas(simulations, params=None, sweep="free", **_):
         _overlay_bounds(ax, ee[0], ee[-1], ge[-1], legend=False)
         ax.set_xlim(ge[0], ge[-1])
         ax.set_ylim(ee[0], ee[-1])
-        ax.set_title(f"{words(name)} ({totals[name]} run{'s' if totals[name] != 1 else ''})")
+        ax.set_title(f"{words(name)}\n({totals[name]} run{'s' if totals[name] != 1 else ''})")
     # the dominant category, its share as the opacity
     ax = panels[0]
     rgba = np.ones((len(eps_v), len(gam_v), 4))
@@ -94,7 +94,7 @@ def atlas(simulations, params=None, sweep="free", **_):
     _overlay_bounds(ax, ee[0], ee[-1], ge[-1], legend=True)
     ax.set_xlim(ge[0], ge[-1])
     ax.set_ylim(ee[0], ee[-1])
-    ax.set_title("dominant (opacity: share)")
+    ax.set_title("dominant attractor\n(opacity: its share)")
     if mesh is not None:
         fig.colorbar(mesh, ax=panels, label=r"share of the runs at ($\Gamma$, $\varepsilon$)",
                      aspect=25, pad=0.02)

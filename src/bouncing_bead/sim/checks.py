@@ -8,7 +8,7 @@ import numpy as np
 
 from .. import defaults
 from .plate_motion import PlateMotion, plate_bounds
-from .records import MAX_HARMONICS
+from .records import MAX_HARMONICS, TWO_PI
 from .restitution import law_parameters
 
 SIM = defaults.simulation()
@@ -57,8 +57,10 @@ def check_parameters(gamma, eps, nu_c=0.0, cutoff=SIM["cutoff"]):
     if nu_c < 0.0:
         raise ValueError(f"nu_c must be >= 0 (bead-bead events per plate period), got {nu_c!r}")
     cutoff = _finite("cutoff", cutoff)
-    if cutoff <= 0.0:
-        raise ValueError(f"cutoff must be > 0 (sticking cutoff, units 1/omega), got {cutoff!r}")
+    if not 0.0 < cutoff < TWO_PI:
+        raise ValueError(f"cutoff must be in (0, 2 pi) (the sticking cutoff, in units of "
+                         f"1/omega: a flight shorter than it ends in a stick, so one of a plate "
+                         f"period or more would stick every bead), got {cutoff!r}")
     return gamma, eps, nu_c, cutoff
 
 
