@@ -214,8 +214,9 @@ def compile_seconds(env):
     process (cached)."""
     fresh = Path(tempfile.mkdtemp(prefix="bench_compile_"))
     try:
-        shutil.copytree(ROOT / "src", fresh / "src",
-                        ignore=shutil.ignore_patterns("__pycache__"))
+        for name in ("src", "workflow"):  # the package reads its defaults from the schema
+            shutil.copytree(ROOT / name, fresh / name,
+                            ignore=shutil.ignore_patterns("__pycache__"))
         code = ("import resource, bouncing_bead as bb; bb.simulate(1.5, 0.8, n_periods=100, "
                 "seed=1); bb.simulate(1.5, 0.8, nu_c=10.0, n_periods=100, seed=1); "
                 "r = resource.getrusage(resource.RUSAGE_SELF); print(r.ru_utime + r.ru_stime)")

@@ -154,3 +154,12 @@ def test_a_marker_shown_in_code_is_an_example_and_is_left_as_it_is(tmp_path):
     made = readme_tables.render(page, _tree(tmp_path, page, {"constants.csv": CONST})
                                 / "docs" / "tables")
     assert made == page.replace("-->?<", "-->3.69<")
+
+
+def test_a_query_can_read_the_runs_config(tmp_path):
+    root = _tree(tmp_path, "<!--v constants.csv; se < @config['fit']['limit']; len(value); d-->"
+                           "?<!--/v-->\n", {"constants.csv": CONST})
+    (root / "docs" / "tables" / "provenance.json").write_text(
+        json.dumps({"config": {"fit": {"limit": 0.005}}}))
+    made = readme_tables.render((root / "README.md").read_text(), root / "docs" / "tables")
+    assert "-->1<!--/v-->" in made

@@ -117,8 +117,8 @@ def deterministic(tables):
     lines = ["| eps | points with sticking cycles | median cycle (periods) | longest | "
              "median abs shift | shifts > 2 sigma |", "|---|---|---|---|---|---|"]
     for eps, r in g.iterrows():
-        lines.append(f"| {eps:g} | {r.points} | {r.cycle_periods:.0f} | {r.max_cycle:.0f} | "
-                     f"{100 * r.median_shift:.1f} % | {r.beyond_2sigma} |")
+        lines.append(f"| {eps:g} | {int(r.points)} | {r.cycle_periods:.0f} | {r.max_cycle:.0f} | "
+                     f"{100 * r.median_shift:.1f} % | {int(r.beyond_2sigma)} |")
     return "\n".join(lines)
 
 
@@ -514,7 +514,8 @@ def model_ramp(tables):
 #                                one number inside a sentence: the rows of TABLE that QUERY
 #                                selects (DataFrame.query; empty: all rows), EXPR evaluated over
 #                                their columns (pandas Series; min, max, mean, median, abs, len,
-#                                first, np), formatted by FORMAT (a format spec; empty: g)
+#                                first, np; ``config``, the run's config, here and in QUERY
+#                                as ``@config``), formatted by FORMAT (a format spec; empty: g)
 #
 # Both read the committed tables of docs/tables/ (copies of the full run's), so that a test can
 # hold every page to them without a run; --update copies the tables from a run and rewrites the
@@ -587,11 +588,16 @@ def value_of(tables, spec):
             raise PageError(f"'{spec}': {name} is JSON: it takes no QUERY")
         scope = dict(data)
     else:
-        rows = data.query(query) if query else data
+        provenance = Path(tables) / "provenance.json"
+        config = read(tables, "provenance.json").get("config", {}) if provenance.exists() else {}
+        try:
+            rows = data.query(query, local_dict={"config": config}) if query else data
+        except Exception as e:  # noqa: BLE001 (named with the marker)
+            raise PageError(f"'{spec}': the query fails: {type(e).__name__}: {e}") from None
         if rows.empty:
             raise PageError(f"'{spec}': the query selects no row of {name}")
         scope = {c: rows[c] for c in rows.columns if isinstance(c, str)}
-        scope["rows"] = rows
+        scope.update(rows=rows, config=config)
     try:
         out = eval(expr, {"__builtins__": {}, **names}, scope)  # noqa: S307 (the pages' own text)
     except Exception as e:  # noqa: BLE001 (named with the marker)
@@ -613,7 +619,9 @@ def value_of(tables, spec):
 
 #: The tables' words for the physical symbols (as the analysis writes them) and how a page
 #: shows them; a code name (gamma_s_nu_c, release_noise) is a single word and stays as it is.
-SYMBOLS = [(r"\\?<H_b>", "⟨H_b⟩"), (r"\\?<E>", "⟨E⟩"), (r"\bGamma_s0\b", "Γ_s⁰"),
+SYMBOLS = [(r"\bnu_c_star_prefactor\b", "ν_c* prefactor"),
+           (r"\bnu_c_star_exponent\b", "ν_c* exponent"), (r"\\?<H_b>", "⟨H_b⟩"),
+           (r"\\?<E>", "⟨E⟩"), (r"\bGamma_s0\b", "Γ_s⁰"),
            (r"\bGamma_s\b", "Γ_s"), (r"\bGamma_k\b", "Γ_k"), (r"\bGamma\b", "Γ"),
            (r"\bnu_c\*", "ν_c*"), (r"\bnu_c\b", "ν_c"), (r"\bnu\b", "ν"), (r"\beps\b", "ε"),
            (r"\ba0\b", "a⁰"), (r"\bb0\b", "b⁰"), (r"\ba_star\b", "a*"), (r"\+-", "±"),
