@@ -484,3 +484,11 @@ def test_the_history_checker_finds_commits_dates_releases_and_arrows(tmp_path):
     assert history_problems(text, tmp_path) == [
         "1: commit dc2642f", "1: date 2026-12-20", "2: before -> after '5.7 -> 4.0'",
         "2: before -> after '12 % → 9 %'", "2: past release 0.1.0"]
+
+
+@pytest.mark.parametrize("page", sorted((ROOT / "docs").glob("*.md")), ids=lambda p: p.name)
+def test_every_page_links_the_symbols_box(page):
+    # the README defines the symbols and units every page uses; each page points to it near
+    # its top, where a reader who meets an unknown symbol looks first
+    head = "\n".join(page.read_text(encoding="utf-8").splitlines()[:8])
+    assert "../README.md#symbols-and-units" in head, f"{page.name}: no link to the symbols box"
