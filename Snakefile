@@ -83,3 +83,8 @@ rule all:
     default_target: True
     input:
         final_outputs(),
+
+
+# Last, with every rule known: the Ctrl-C handler, the corrupt tables set aside (named only,
+# on a dry run), the writability check and the report's config check.
+include: "workflow/rules/startup.smk"

@@ -101,6 +101,9 @@ def test_a_table_changed_behind_the_workflows_back_is_moved_aside(tmp_path):
     kept.write_text("a\n3\n")
     os.utime(kept, ns=(st_kept.st_atime_ns, st_kept.st_mtime_ns))
     paths.append(kept)
+    # the check alone only reads (what a dry run reports): the same three, each in place
+    assert [p for p, _ in io.corrupt_tables(paths)] == [str(par), str(csv), str(same)]
+    assert par.read_bytes() == par_bytes[:100] and not corrupt.exists()
     moved = {p: (what, where) for p, what, where in io.recover_tables(paths, corrupt, "T")}
     assert set(moved) == {str(par), str(csv), str(same)}
     assert "truncated" in moved[str(par)][0] and "truncated" in moved[str(csv)][0]

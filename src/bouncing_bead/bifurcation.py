@@ -26,7 +26,7 @@ import time
 
 import numpy as np
 
-from .pipeline import _common_settings, gamma_grid, label
+from .pipeline import gamma_grid, label, shared_job_settings
 from .seeds import BIFURCATION_STREAM, point_seed, substream_seed
 
 CONFIG_KEY = "bifurcation"
@@ -85,7 +85,7 @@ def job_params(config):
     sim = config["simulation"]
     # the block's own keys after the shared settings: its n_transient, not simulation's, wins
     return {
-        **_common_settings(config, sim),
+        **shared_job_settings(config, sim),
         "eps": [float(e) for e in block["eps"]],
         "gamma": [float(g) for g in gamma_grid(block["gamma"])],
         "n_seeds": int(block["n_seeds"]),

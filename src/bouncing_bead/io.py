@@ -280,8 +280,20 @@ def check_table(path):
     return None
 
 
+def corrupt_tables(paths):
+    """The files of ``paths`` that changed behind the workflow's back (``check_table``), as
+    [(path, what is wrong)], in the order given, each once. Reads only: what a dry run
+    reports."""
+    found = []
+    for p in dict.fromkeys(str(x) for x in paths):
+        what = check_table(p)
+        if what is not None:
+            found.append((p, what))
+    return found
+
+
 def recover_tables(paths, corrupt_dir="results/corrupt", stamp=None):
-    """Check every existing file of ``paths`` against its record (``check_table``) and move
+    """Check every existing file of ``paths`` against its record (``corrupt_tables``) and move
     each one that changed behind the workflow's back to ``corrupt_dir/<name>.<UTC time>`` (never
     deleted), so that the run rebuilds it. Returns [(path, what was wrong, where it went)]."""
     import shutil
@@ -289,10 +301,7 @@ def recover_tables(paths, corrupt_dir="results/corrupt", stamp=None):
 
     stamp = stamp or datetime.now(UTC).strftime("%Y%m%dT%H%M%SZ")
     moved = []
-    for p in dict.fromkeys(str(x) for x in paths):
-        what = check_table(p)
-        if what is None:
-            continue
+    for p, what in corrupt_tables(paths):
         target = Path(corrupt_dir) / f"{Path(p).name}.{stamp}"
         try:
             target.parent.mkdir(parents=True, exist_ok=True)

@@ -18,11 +18,6 @@ from .seeds import point_seed
 SWEEPS = ("free", "collisions")
 """The sweeps every config has; others (e.g. ``deterministic``) are optional."""
 
-SIM_OPTIONS = ("release_noise", "eps_noise", "extrapolate_cycles", "target_rel_se",
-               "max_periods")
-"""Keys of ``simulation`` that a sweep may override under ``sweeps.<name>.simulation``."""
-
-
 RUN_TARGET_MARGIN = 0.5
 """A run's own error is a batch-means estimate from ~20 batches (itself uncertain by ~16 %,
 and at eps = 0.95 below the scatter of independent runs by ~1.6x), and a run that stops when
@@ -402,8 +397,15 @@ SINUSOID_ONLY = {
 impact law they are refused (check_config) rather than compared with the wrong reference."""
 
 
-def _common_settings(config, sim):
-    """The settings every simulation job takes from the config's seed and ``simulation``."""
+def shared_job_settings(config, sim):
+    """The settings every simulation job takes from the config's seed and ``simulation``.
+
+    ``sim``: the job's simulation block (``config["simulation"]``, or a sweep's with its
+    overrides, ``sweep_simulation``). Returns a dict: ``model`` (``model_settings``),
+    ``base_seed``, ``n_transient``, ``cutoff``, ``n_batches``, ``h0_range`` and
+    ``max_events_per_period``; the job's own keys go after it, so that a job's own
+    ``n_transient`` (the bifurcation's) wins. Used by the sweep, convergence and bifurcation
+    jobs, so that they read these keys one way."""
     return {
         "model": model_settings(sim),
         "base_seed": int(config.get("seed", 0)),
@@ -434,7 +436,7 @@ def job_params(config, sweep, eps, nu_c, reuse=True):
         "gamma": [float(g) for g in gamma_grid(s["gamma"])],
         "n_periods": int(s["n_periods"]),
         "n_seeds": int(s["n_seeds"]),
-        **_common_settings(config, sim),
+        **shared_job_settings(config, sim),
         "release_noise": float(sim.get("release_noise", 0.0)),
         "eps_noise": float(sim.get("eps_noise", 0.0)),
         "extrapolate_cycles": bool(sim.get("extrapolate_cycles", False)),
@@ -647,7 +649,7 @@ def convergence_params(config, form):
         "points": [(float(p["eps"]), float(p["gamma"])) for p in conv["points"]],
         "n_seeds": int(conv["n_seeds"]),
         "n_periods": int(conv["n_periods"]),
-        **_common_settings(config, sim),
+        **shared_job_settings(config, sim),
         "extrapolate_cycles": bool(sim.get("extrapolate_cycles", False)),
     }
 

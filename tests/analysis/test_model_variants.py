@@ -80,14 +80,19 @@ def test_bad_settings_are_refused():
 
 
 @pytest.mark.slow
-def test_write_outputs(tmp_path):
+def test_write_tables_then_the_figure(tmp_path):
+    """The rule's two steps: the analysis writes the table and returns it, the plot draws it."""
+    from bouncing_bead.plots.model_variants import save_figure
+
     cfg = {"eps": [0.88], "harmonics": {"orders": [3], "amplitudes": [0.03], "n_phases": 2},
            "anchors": [0.9], "combined": False}
     out = tmp_path / "model_variants.csv"
     figs = [tmp_path / "mv.png", tmp_path / "mv.pdf"]
-    mv.write_outputs(cfg, 0.05, 60.0, 9.81, out, figs)
+    table = mv.write_tables(cfg, 0.05, 60.0, 9.81, out)
     t = pd.read_csv(out)
     assert len(t) == 4 and set(th.BOUNDS) <= set(t.columns)
+    assert list(table.columns) == list(t.columns) and len(table) == len(t)
+    save_figure(table, 0.05, figs)
     assert all(f.stat().st_size > 1000 for f in figs)
 
 

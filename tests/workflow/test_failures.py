@@ -221,6 +221,31 @@ def test_truncated_tables_are_moved_aside_and_one_ordinary_run_rebuilds_them(ref
     assert "Nothing to be done" in smk(work, env, "-n", *TARGETS).stdout
 
 
+def tree(root):
+    """Every path under root, directories included, with its size and mtime (ns); Snakemake's
+    own state (.snakemake/: its I/O cache, written by -n too) left out."""
+    return {str(p.relative_to(root)): (p.lstat().st_size, p.lstat().st_mtime_ns)
+            for p in sorted(root.rglob("*")) if p.relative_to(root).parts[0] != ".snakemake"}
+
+
+def test_a_dry_run_changes_no_file_and_names_the_corrupt_table(reference, tmp_path, env):
+    """The command a cautious user trusts to change nothing: on a truncated table, -n moves
+    nothing (no file or directory of the project changes: not the table, not results/corrupt/,
+    not the directories the writability probe would write in), and says on stderr, in one
+    line, which table a run would set aside and which rule would rerun."""
+    work = tmp_path / "work"
+    shutil.copytree(reference, work, symlinks=True)
+    os.truncate(work / "results/tables/constants.csv", 100)
+    before = tree(work)
+    res = smk(work, env, "-n", *TARGETS)
+    assert tree(work) == before
+    lines = [line for line in res.stderr.splitlines() if "constants.csv has 100 bytes" in line]
+    assert len(lines) == 1, res.stderr[-3000:]
+    assert "a run would move it to results/corrupt/ and rerun rule fit that writes it" in lines[0]
+    assert "this dry run moves nothing" in lines[0]
+    assert not (work / "results/corrupt").exists()
+
+
 # -- bad recordings ---------------------------------------------------------------------------
 
 def recordings_config(files):

@@ -1,16 +1,15 @@
-# What the other modules share: the config (validated here, once), the package sources of
-# each stage, the simulation jobs, every output by stage (final_outputs() is rule all's
-# input), and the input functions.
+# What the other modules share, read only (nothing here writes a file): the config
+# (validated here, once), the package sources of each stage, the simulation jobs, every output
+# by stage (final_outputs() is rule all's input), and the input functions. What the workflow
+# does at parse time beyond reading (the Ctrl-C handler, the corrupt tables set aside, the
+# checks of results/ and of a report) is in startup.smk.
 import glob
 import os
-import signal
-import sys
 
 from snakemake.logging import logger
 
 import bouncing_bead.pipeline as pipeline
-from bouncing_bead import io, plots
-from bouncing_bead.sim.runner import request_stop
+from bouncing_bead import plots
 
 
 # --- config --------------------------------------------------------------------------------
@@ -52,26 +51,6 @@ try:
     USER_RECORDINGS = pipeline.check_recordings(config)
 except ValueError as err:
     raise WorkflowError(str(err)) from None
-
-
-# Ctrl-C stops the simulations at once: the jobs run in threads of this process
-# (force-use-threads), where no KeyboardInterrupt arrives, so the kernels' stop flag is set
-# here, then Snakemake's own handling goes on (jobs that finished stay finished).
-_previous_sigint = signal.getsignal(signal.SIGINT)
-
-
-def _stop_simulations(signum, frame):
-    request_stop()
-    if callable(_previous_sigint):
-        _previous_sigint(signum, frame)
-    else:
-        raise KeyboardInterrupt
-
-
-try:
-    signal.signal(signal.SIGINT, _stop_simulations)
-except ValueError:  # not the main thread of the interpreter: nothing to install
-    pass
 
 
 # --- package sources -------------------------------------------------------------------------
@@ -317,41 +296,6 @@ ALL_TABLES = (
     + EXPERIMENT_TABLES
     + list(VARIANT_TABLES.values())
 )
-
-
-# A table changed behind the workflow's back (truncated, overwritten) would fail every rerun,
-# or pass unnoticed: it is moved aside to results/corrupt/ (never deleted), so that this run
-# rebuilds it. Not in a job's own process (SLURM): the main run has checked.
-if not workflow.remote_exec:
-    for _path, _what, _where in io.recover_tables(
-        ALL_TABLES + ["results/tables/provenance.json"] + sim_outputs()
-    ):
-        logger.warning(
-            f"warning: {_path} {_what}: moved to {_where}; this run rebuilds it"
-        )
-
-
-# Snakemake does not tell a Snakefile that it is building a report: the command line says.
-REPORTING = any(a == "--report" or a.startswith("--report=") for a in sys.argv)
-
-
-# Outputs that cannot be written: one line naming the directory, before any job.
-if not workflow.remote_exec and not workflow.dryrun and not REPORTING:
-    _unwritable = io.unwritable("results")
-    if _unwritable:
-        raise WorkflowError(
-            f"cannot write in {_unwritable[0]}/: {_unwritable[1]} (the workflow writes its "
-            "outputs under results/; make it writable, or run in another directory)"
-        )
-
-
-# A report packages the tables in results/: refuse one whose config is not theirs.
-if REPORTING:
-    _problem = io.report_mismatch(
-        config, CONFIG_FILES, "results/tables/provenance.json"
-    )
-    if _problem:
-        raise WorkflowError(_problem)
 
 
 def final_outputs():

@@ -141,23 +141,21 @@ def summary(table, thresholds=paper.THRESHOLDS):
     return lines
 
 
-def write_outputs(cfg, tolerance, nu, g, table, figures, ramp=None, ramp_config=None,
-                  release_noise=0.0, seed=0):
-    """The model_variants rule: ``variant_table`` written to the CSV ``table`` and drawn
-    (``plots.model_variants.draw``) to each path of ``figures``; with ``ramp`` (a CSV path),
-    the best candidate's synthetic ramp (``ramp_table``, on the experiment's ``ramp_config``)
-    written there."""
-    from ..plots import model_variants as plot
-
+def write_tables(cfg, tolerance, nu, g, table, ramp=None, ramp_config=None, release_noise=0.0,
+                 seed=0):
+    """The model_variants rule's tables: ``variant_table`` written to the CSV ``table`` (its
+    summary printed); with ``ramp`` (a CSV path), the best candidate's synthetic ramp
+    (``ramp_table``, on the experiment's ``ramp_config``) written there. Returns the variant
+    table, which the rule's script then draws (``plots.model_variants.save_figure``)."""
     t = variant_table(cfg, float(tolerance), float(nu), float(g))
     write_csv(t, table)
-    plot.save_figure(t, float(tolerance), figures)
     print("\n".join(summary(t)))
     if ramp is not None:
         seen, _ = ramp_table(best_candidate(t), ramp_config, float(nu), float(g),
                              float(release_noise), int(seed))
         write_csv(seen, ramp)
         print(seen.to_string(index=False))
+    return t
 
 
 # ----------------------------------------------------------------------------------------
