@@ -163,3 +163,11 @@ def test_a_query_can_read_the_runs_config(tmp_path):
         json.dumps({"config": {"fit": {"limit": 0.005}}}))
     made = readme_tables.render((root / "README.md").read_text(), root / "docs" / "tables")
     assert "-->1<!--/v-->" in made
+
+
+def test_the_runs_provenance_on_a_page_names_no_commit():
+    # a page describes today's project: the commit that made the tables stays in
+    # docs/tables/provenance.json, which the block links
+    prov = json.loads((readme_tables.COMMITTED / "provenance.json").read_text())
+    shown = readme_tables.provenance(readme_tables.COMMITTED)
+    assert prov["git_commit"][:7] not in shown and "tables/provenance.json" in shown

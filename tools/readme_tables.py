@@ -31,8 +31,13 @@ class MissingTable(Exception):
     """A table this tool reads is not in the run's results."""
 
 
+_used = set()  # the tables read since the last reset: the ones the pages need (--update)
+
+
 def read(tables, name, **kwargs):
-    """One table of the run: CSV (``#`` lines are comments) or Parquet, by its name."""
+    """One table of the run: CSV (``#`` lines are comments) or Parquet, by its name; its name
+    is noted in ``_used``."""
+    _used.add(name)
     path = Path(tables) / name
     if not path.exists():
         raise MissingTable(f"{path}: no such table (is this a complete run of the workflow? "
@@ -269,9 +274,11 @@ SWEEPS = (("free", "at nu_c = 0"), ("collisions", "with bead-bead events"),
 def provenance(tables):
     prov = read(tables, "provenance.json")
     full = prov.get("full_configuration")
-    return (f"Run: commit {prov['git_commit']}, config hash {prov['config_hash']}, package "
+    return (f"Run: config hash {prov['config_hash']}, package "
             f"{prov.get('bouncing_bead_version', '?')}"
-            + ("" if full is None else f", full configuration: {str(full).lower()}") + ".")
+            + ("" if full is None else f", full configuration: {str(full).lower()}")
+            + "; the commit that made it, and each table's SHA-256, are in "
+              "[tables/provenance.json](tables/provenance.json).")
 
 
 def runs(tables):
@@ -545,17 +552,6 @@ LINK_TARGET = re.compile(r"\]\([^)]*\)")
 NUMBER = re.compile(r"(?<![\w.])[-+−]?(?:\d+(?:\.\d+)?\s?%|\d+\.\d+(?![\w.]|\.\d)"
                     r"|\d{1,3}(?:,\d{3})+(?!\d)|\d+(?:\.\d+)?e[-+]?\d+)")
 
-_used = set()  # the tables read since the last reset (the ones a page needs)
-
-
-def _read_tracked(tables, name, **kwargs):
-    _used.add(name)
-    return _read_untracked(tables, name, **kwargs)
-
-
-_read_untracked, read = read, _read_tracked  # noqa: F811  (every block reads through here)
-
-
 class PageError(Exception):
     """A marker of a page that cannot be evaluated (its text says which and why)."""
 
@@ -717,7 +713,7 @@ def check(root=ROOT, tables=None):
 
 def derive(run_tables, out):
     """The summary tables made here from a run's larger ones (``DERIVED``)."""
-    s = _read_untracked(run_tables, "simulations.parquet", columns=["sweep", "replicate"])
+    s = read(run_tables, "simulations.parquet", columns=["sweep", "replicate"])
     runs = s.groupby("sweep").agg(runs=("replicate", "size"),
                                   replicates=("replicate", "nunique")).reset_index()
     order = {k: i for i, (k, _) in enumerate(SWEEPS)}
