@@ -1,8 +1,8 @@
 """Where a collision's and a renewal's time goes inside the kernel (used by bench_simulate.py).
 
 * ``contact_steps``: the contact-search steps per plate collision, counted by replaying the
-  flights of a recorded trajectory through the kernel's own search (``motion.contact`` from
-  the start ``motion.safe_start_from`` gives), event by event: the same inputs the run's loop
+  flights of a recorded trajectory through the kernel's own search (``sinusoid.contact`` from
+  the start ``sinusoid.flight_start`` gives), event by event: the same inputs the run's loop
   gave it, so the same steps.
 * ``renewal_parts``: the cost of each part of a bead-bead renewal (the exponential draw of the
   next event, the draw of phase and velocity with its rejection test, the flight's start, its
@@ -18,14 +18,14 @@ import numpy as np
 
 import bouncing_bead as bb
 from bouncing_bead._jit import jit
-from bouncing_bead.sim import records, renewal
-from bouncing_bead.sim.motion import contact, safe_start, safe_start_from
+from bouncing_bead.sim import records
+from bouncing_bead.sim.plate import SINUSOID
 from bouncing_bead.sim.renewal import renew
 from bouncing_bead.sim.rng import rng_init, rng_uniform
+from bouncing_bead.sim.sinusoid import contact, flight_start
 
-SKIPS_START = hasattr(renewal, "above_plate")
-"""Whether this code's renewal starts an accepted flight's search at 0 without flight_start
-(from 0.5.0; an older checkout's parts are those of its own path)."""
+SKIPS_START = True
+"""The kernel starts an accepted renewal's search at 0 without flight_start."""
 
 RENEWAL_STAGES = ("next event drawn", "phase and velocity drawn (renew)", "flight start",
                   "contact search")
@@ -45,14 +45,11 @@ def _replay(p, phase, v_after, kind, t):
         z = math.cos(th)
         vp = -math.sin(th)
         v = v_after[i]
-        if kind[i] == records.KIND_RELEASE:
-            s0 = safe_start(p, None, z, v, th)
-        else:
-            s0 = safe_start_from(p, None, z, v, th, z, vp)
-        s, it, _, _ = contact(p, None, z, v, th, s0, (t[i + 1] - t[i]) * 2.0 + 1.0)
-        if s >= 0.0:
+        s0 = flight_start(SINUSOID, p.gamma, z, v, th, z, vp)
+        found = contact(SINUSOID, p.gamma, z, v, th, s0, (t[i + 1] - t[i]) * 2.0 + 1.0)
+        if found.found == records.SEARCH_FOUND:
             flights += 1
-            steps += it + 1  # the evaluation that finds the root counts
+            steps += found.steps + 1  # the evaluation that finds the root counts
     return flights, steps
 
 
@@ -87,15 +84,14 @@ def _renewals(p, big_h, n, stage, seed, skip_start):
         horizon = -math.log(1.0 - rng_uniform(rng)) / rate
         acc += horizon
         if stage >= 1:
-            theta, h, v, ok = renew(big_h, p.gamma, theta, h, v, rng)
+            theta, h, v, ok = renew(SINUSOID, big_h, p.gamma, theta, h, v, rng)
             acc += h
         s0 = 0.0
         if stage >= 2 and not (ok and skip_start):
-            s0 = safe_start(p, None, h, v, theta)
+            s0 = flight_start(SINUSOID, p.gamma, h, v, theta, math.cos(theta), -math.sin(theta))
             acc += s0
         if stage >= 3:
-            s, _, _, _ = contact(p, None, h, v, theta, s0, horizon)
-            acc += s
+            acc += contact(SINUSOID, p.gamma, h, v, theta, s0, horizon).s
     return acc
 
 

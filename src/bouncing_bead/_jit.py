@@ -6,19 +6,20 @@ floating-point operations and break the bitwise reproducibility that the workflo
 (same seed, same numbers, in every process).
 
 Where the cache lives. Numba keys a function's cache on its own source file only, but the
-kernel is split over several modules (``sim/``) whose functions are compiled into each other:
-an edit to ``sim/steps.py`` would leave ``sim/loop.py``'s cached loop, with the old steps
-inlined, in use. So the cache directory is named by a hash of every module that holds jitted
-code and of the package's modules they import from, whose constants they compile in
-(``kernel_sources``): any edit to any of them starts a fresh cache, and every kernel is
-compiled anew once. The directory is under the package's ``__pycache__/numba`` (or under
-``$NUMBA_CACHE_DIR`` if set, or ``~/.cache/bouncing_bead`` where the package is not writable).
+kernel spans the modules of ``KERNEL_MODULES``, whose functions are compiled into each other: an
+edit to ``sim/plate.py`` would leave ``sim/loop.py``'s cached loop, with the old plate inlined,
+in use. So the cache directory is named by a hash of those modules: any edit to any of them
+starts a fresh cache, and every kernel is compiled anew once. The list is written out below;
+``tests/sim/test_kernel_cache.py`` checks it against the package (every module that compiles
+code, or whose constants compiled code reads, is on it). The directory is under the package's
+``__pycache__/numba`` (or under ``$NUMBA_CACHE_DIR`` if set, or ``~/.cache/bouncing_bead``
+where the package is not writable).
 """
 
 import functools
 import hashlib
 import os
-import re
+import warnings
 from pathlib import Path
 
 import numba
@@ -26,40 +27,27 @@ import numba
 PACKAGE = Path(__file__).resolve().parent
 
 
-_RELATIVE_IMPORT = re.compile(r"^from (\.+)([\w.]*) import \(?([\w, ]*)", re.MULTILINE)
-
-
-def _imported_modules(path):
-    """The files of the package that the module at ``path`` imports from (its relative
-    imports: ``from .x import a``, ``from .. import x``)."""
-    out = set()
-    for dots, name, names in _RELATIVE_IMPORT.findall(path.read_text()):
-        base = path.parent
-        for _ in range(len(dots) - 1):
-            base = base.parent
-        target = base.joinpath(*name.split(".")) if name else base
-        candidates = [target.with_suffix(".py"), target / "__init__.py"]
-        if not name:  # from . import a, b: each a submodule (or a name of the package)
-            candidates = [base / f"{n.strip().split(' ')[0]}.py" for n in names.split(",")
-                          if n.strip()] + [base / "__init__.py"]
-        out.update(c for c in candidates if c.is_file())
-    return out
+KERNEL_MODULES = (
+    "_jit.py",
+    "sim/records.py",
+    "sim/restitution.py",
+    "sim/rng.py",
+    "sim/plate.py",
+    "sim/sinusoid.py",
+    "sim/series.py",
+    "sim/renewal.py",
+    "sim/tally.py",
+    "sim/attractors.py",
+    "sim/loop.py",
+)
+"""The package's modules that the kernels are compiled from (paths under the package): those
+with jitted code, and those whose constants, records or plain functions jitted code reads
+(``sim.records``; ``sim.restitution``, whose law the loop compiles)."""
 
 
 def kernel_sources():
-    """The package's modules that hold jitted code (they import this module's decorators), and
-    every module of the package that those import from, and so on: the kernels compile in the
-    constants and record layouts of ``sim.records`` and of the modules of the models' inputs
-    (``sim.restitution``), so an edit of those must start a fresh cache too. The search adds
-    each file at most once, so it ends after at most as many steps as the package has files."""
-    found = {p for p in PACKAGE.rglob("*.py")
-             if p.name == "_jit.py" or "from .._jit import" in p.read_text()}
-    todo = sorted(found)
-    while todo:
-        for path in _imported_modules(todo.pop()) - found:
-            found.add(path)
-            todo.append(path)
-    return sorted(found)
+    """The files of ``KERNEL_MODULES``."""
+    return [PACKAGE / name for name in KERNEL_MODULES]
 
 
 def kernel_cache_dir():
@@ -84,6 +72,15 @@ def kernel_cache_dir():
 
 numba.config.CACHE_DIR = str(kernel_cache_dir())
 
+# The plate's operations are inlined into the loop through ``numba.extending.overload``
+# (``sim.plate``). On Python 3.11 numba's check of the inlined IR then warns that branch-local
+# variables of the inlined functions are "not in scope" (numba issue 9489, open: a pedantic
+# check of its SSA pass, the compiled code unaffected). The tables of a full run are the same,
+# bit for bit, as those of the code before the interface (tools/compare_results.py), so this
+# one warning of that one pass is silenced.
+warnings.filterwarnings("ignore", message=r"variable '.*' is not in scope",
+                        category=numba.core.errors.NumbaIRAssumptionWarning)
+
 jit = functools.partial(numba.njit, cache=True, nogil=True, error_model="numpy")
 """Decorator for serial kernels."""
 
@@ -95,9 +92,9 @@ jit_parallel = functools.partial(
 jit_step = functools.partial(
     numba.njit, cache=True, nogil=True, error_model="numpy", inline="always"
 )
-"""Decorator for the steps of the event loop (``sim.steps``, ``sim.repeats``) and the small
+"""Decorator for the steps of the event loop (``sim.loop``, ``sim.attractors``) and the small
 functions each event calls (the random stream, the phase's reduction, the sinusoid's contact
-search, the renewal's draw, the batches, ``sim.motion``): numba inlines them into the loop
+search, the renewal's draw, the tally): numba inlines them into the loop
 before compiling it, so that the loop runs as one function. A call that LLVM does not inline
 costs a few ns, and a renewal makes about ten: inlining them took a renewal from ~110 to ~50 ns
 (bench_simulate), for ~10 s more of compile time, once per cache."""

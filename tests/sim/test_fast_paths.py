@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from bouncing_bead._jit import jit
-from bouncing_bead.sim import flight, records, renewal
+from bouncing_bead.sim import plate, records, renewal, sinusoid
 from bouncing_bead.sim.rng import rng_init, rng_uniform
 
 
@@ -26,7 +26,7 @@ def _renew_reference(big_h, gamma, theta, h, v, rng):
 
 
 @jit
-def _renewal_mismatches(n, seed):
+def _renewal_mismatches(n, seed, sinus):
     """n renewals at energies and Gammas drawn around the crest (h near 1, where the shortcut's
     test and the cosine's disagree most often if they can), and below the trough (H_b < 0):
     (renewals whose outcome differs, accepted renewals whose flight_start is not 0,
@@ -46,11 +46,12 @@ def _renewal_mismatches(n, seed):
         for k in range(4):
             a[k] = draws[k] + np.uint64(i)
             b[k] = a[k]
-        t1, h1, v1, ok1 = renewal.renew(big_h, gamma, 0.5, 2.0, 0.1, a)
+        t1, h1, v1, ok1 = renewal.renew(sinus, big_h, gamma, 0.5, 2.0, 0.1, a)
         t2, h2, v2, ok2 = _renew_reference(big_h, gamma, 0.5, 2.0, 0.1, b)
         if t1 != t2 or h1 != h2 or v1 != v2 or ok1 != ok2 or a[0] != b[0] or a[3] != b[3]:
             differ += 1
-        if ok1 and flight.flight_start(gamma, h1, v1, t1) != 0.0:
+        if ok1 and sinusoid.flight_start(sinus, gamma, h1, v1, t1, math.cos(t1),
+                                              -math.sin(t1)) != 0.0:
             not_zero += 1
         if ok1 and h1 - 1.0 > records.GAP_TOL:
             above += 1
@@ -63,7 +64,7 @@ def test_renewal_fast_path_takes_the_same_decisions_on_ten_million_renewals():
     the crest and below the trough) every outcome, and the random stream after it, equals the
     plain computation's, and every accepted state is one whose flight_start is 0."""
     n = 10_000_000
-    differ, not_zero, above = _renewal_mismatches(n, 12345)
+    differ, not_zero, above = _renewal_mismatches(n, 12345, plate.SINUSOID)
     assert differ == 0
     assert not_zero == 0
     assert above > n // 10  # the shortcut was taken often, so the comparison means something
@@ -83,7 +84,8 @@ def test_above_plate_decides_as_the_cosine_does_at_the_crest():
                              np.linspace(-4e-6, 4e-6, 81)])
     for hh in heights:
         for th in phases:
-            assert renewal.above_plate(hh, th) == (hh - math.cos(th) > records.GAP_TOL), (hh, th)
+            want = hh - math.cos(th) > records.GAP_TOL
+            assert sinusoid.above(plate.SINUSOID, hh, th) == want, (hh, th)
 
 
 @jit
@@ -99,7 +101,7 @@ def _wrap_both(values):
     got = np.empty_like(values)
     ref = np.empty_like(values)
     for i in range(values.shape[0]):
-        got[i] = flight.wrap_phase(values[i])
+        got[i] = plate.wrap_phase(values[i])
         ref[i] = _wrap_reference(values[i])
     return got, ref
 

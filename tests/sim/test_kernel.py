@@ -6,8 +6,23 @@ import numpy as np
 import pytest
 from scipy import integrate, stats
 
-from bouncing_bead.sim import averages, flight, records, renewal, rng
+from bouncing_bead.sim import plate, records, renewal, rng, sinusoid, tally
 from tests.support import brute_first_root, gap
+
+S = plate.SINUSOID
+
+
+def flight_start(gamma, h, v, theta):
+    """The sinusoid's first safe time of a flight from (h, v) at phase theta."""
+    return sinusoid.flight_start(S, gamma, h, v, theta, math.cos(theta), -math.sin(theta))
+
+
+def first_root(gamma, h, v, theta, s, s_max):
+    """The root the sinusoid's contact search reports in [s, s_max], or None if it finds that
+    there is none (a search that hits its step bound fails the test)."""
+    found = sinusoid.contact(S, gamma, h, v, theta, s, s_max)
+    assert found.found != records.SEARCH_BUDGET
+    return found.s if found.found == records.SEARCH_FOUND else None
 
 
 def random_flights(n, seed):
@@ -24,11 +39,11 @@ def test_first_contact_matches_brute_force_on_random_flights():
     checked = 0
     for gamma, h, v, theta in random_flights(150, seed=1):
         s_max = 30.0
-        root, _, z, vp = flight.first_contact(gamma, h, v, theta,
-                                              flight.flight_start(gamma, h, v, theta), s_max)
+        found = sinusoid.contact(S, gamma, h, v, theta, flight_start(gamma, h, v, theta), s_max)
+        root, z, vp = found.s, found.z, found.vp
         ref = brute_first_root(gamma, h, v, theta, 0.0, s_max)
         if ref < 0:
-            assert root == -1.0
+            assert found.found == records.SEARCH_NONE and root == s_max
             assert math.isnan(z) and math.isnan(vp)
         else:
             assert root == pytest.approx(ref, abs=1e-7), (gamma, h, v, theta)
@@ -54,7 +69,7 @@ def test_each_step_of_the_search_keeps_the_gap_positive():
         if rng.random() < 0.5:  # a take-off from the plate
             h = math.cos(theta)
             v = -math.sin(theta) + rng.exponential(0.05)
-            d = flight.takeoff_step(v + math.sin(theta), inv_g - math.cos(theta), m, 1.0)
+            d = plate.takeoff_step(v + math.sin(theta), inv_g - math.cos(theta), m, 1.0)
             f0 = 0.0
         else:  # coming down onto the plate, a little above it
             h = math.cos(theta) + rng.exponential(1e-3)
@@ -63,7 +78,7 @@ def test_each_step_of_the_search_keeps_the_gap_positive():
             fp = v + math.sin(theta)
             if f0 <= 0.0 or fp >= 0.0:
                 continue
-            d = flight.contact_step(f0, fp, inv_g - math.cos(theta), m, 1.0)
+            d = plate.contact_step(f0, fp, inv_g - math.cos(theta), m, 1.0)
             local_used += 1.0 * d > 2.0 * f0 / (math.sqrt(fp * fp + 2 * m * f0) - fp) * 1.000001
         assert d > 0.0
         u = np.linspace(0.0, d, 4001)[1:]
@@ -88,12 +103,12 @@ def test_a_local_step_stops_short_of_the_root_of_its_bound_and_close_to_it():
         kc = max(curv, 0.0)
         if not m3 * f < 3.0 * (m - kc) * -fp:
             continue  # the global bound: the exact root, as before
-        d = flight.contact_step(f, fp, curv, m, m3)
+        d = plate.contact_step(f, fp, curv, m, m3)
         k = np.longdouble(kc) + np.longdouble(m3) * (np.longdouble(f) / -np.longdouble(fp)) / 3
         ff, ffp = np.longdouble(f), np.longdouble(fp)
         root = 2 * ff / (np.sqrt(ffp * ffp + 2 * k * ff) - ffp)
         e = float(2 * k * ff / (ffp * ffp))
-        if e > flight.SERIES_STEP_MAX:
+        if e > plate.SERIES_STEP_MAX:
             assert d == pytest.approx(float(root), rel=1e-14)
             continue
         series += 1
@@ -124,29 +139,31 @@ def test_grazing_contacts_are_never_missed(gamma, theta_g, offset):
     theta0 = theta_g - tau
     v0 = v_g + tau / gamma
     h0 = math.cos(theta0)  # on the plate, moving away from it
-    start = flight.flight_start(gamma, h0, v0, theta0)
-    root, *_ = flight.first_contact(gamma, h0, v0, theta0, start, tau + 3.0)
+    start = flight_start(gamma, h0, v0, theta0)
+    root = first_root(gamma, h0, v0, theta0, start, tau + 3.0)
     if offset < -1e-12:
         width = math.sqrt(2 * -offset / f2)
         assert tau - 1.5 * width <= root <= tau + 1e-12
         assert abs(gap(gamma, h0, v0, theta0, root)) < 1e-10
     else:
-        assert root == -1.0 or root > tau + 1e-3
+        assert root is None or root > tau + 1e-3
 
 
 def test_flight_starting_on_the_plate_does_not_report_its_own_takeoff():
     gamma, theta = 2.0, 1.0
     h, v = math.cos(theta), -math.sin(theta) + 0.5  # moving away from the plate
-    start = flight.flight_start(gamma, h, v, theta)
+    start = flight_start(gamma, h, v, theta)
     assert start > 0
-    root, *_ = flight.first_contact(gamma, h, v, theta, start, 50.0)
+    root = first_root(gamma, h, v, theta, start, 50.0)
     assert root == pytest.approx(brute_first_root(gamma, h, v, theta, 1e-3, 50.0), abs=1e-7)
 
 
 def test_release_happens_where_gamma_cos_equals_one_with_cos_increasing():
     for gamma in (1.01, 1.5, 2.0, 4.0):
         for theta in np.linspace(0, 2 * np.pi, 13)[:-1]:
-            d = flight.release_delay(gamma, theta)
+            found = sinusoid.release_delay(S, gamma, theta)
+            assert found.found == records.SEARCH_FOUND
+            d = found.s
             th = theta + d
             if math.cos(theta) >= 1 / gamma:
                 assert d == 0.0
@@ -154,8 +171,11 @@ def test_release_happens_where_gamma_cos_equals_one_with_cos_increasing():
                 assert gamma * math.cos(th) == pytest.approx(1.0, abs=1e-12)
                 assert math.sin(th) < 0  # d cos / dt = -sin > 0
                 assert 0 <= d < 2 * np.pi
-    assert flight.release_delay(1.0, 3.0) == math.inf
-    assert flight.release_delay(0.7, 0.0) == math.inf
+    for gamma, theta in ((1.0, 3.0), (0.7, 0.0)):
+        never = sinusoid.release_delay(S, gamma, theta)
+        assert never.found == records.SEARCH_NONE and never.s == math.inf
+        assert sinusoid.never_releases(S, gamma)
+    assert not sinusoid.never_releases(S, 1.01)
 
 
 @pytest.mark.parametrize("gamma,theta,s", [(0.8, 0.0, 2 * np.pi), (2.0, 1.3, 0.7), (3.0, 5.0, 9.1)])
@@ -164,7 +184,7 @@ def test_stuck_integral_matches_quadrature(gamma, theta, s):
         lambda u: 0.5 * gamma * math.sin(theta + u) ** 2 + math.cos(theta + u), 0, s,
         epsabs=1e-13, limit=200,
     )
-    assert flight.stuck_integral(gamma, theta, s) == pytest.approx(ref, abs=1e-11)
+    assert sinusoid.stuck_integral(S, gamma, theta, s) == pytest.approx(ref, abs=1e-11)
 
 
 def test_accumulate_splits_an_interval_exactly_over_batches():
@@ -174,12 +194,13 @@ def test_accumulate_splits_an_interval_exactly_over_batches():
     p = params[0]
     batch = np.zeros(5)
     # stuck interval starting before the window and ending inside batch 3
-    averages.accumulate(batch, 1.0, 4.0, 0.0, True, 0.4, p, None)
-    whole = flight.stuck_integral(gamma, 0.4 + (t_w - 1.0), 3.0)
+    inside, _ = tally.accumulate(batch, 1.0, 4.0, 0.0, True, 0.4, p, S)
+    assert inside == pytest.approx(3.0, abs=1e-14)  # the part of [1, 5] in the window
+    whole = sinusoid.stuck_integral(S, gamma, 0.4 + (t_w - 1.0), 3.0)
     assert batch.sum() == pytest.approx(whole, abs=1e-12)
     assert batch[4] == 0.0 and batch[3] != 0.0
     batch[:] = 0
-    averages.accumulate(batch, 0.0, 100.0, 2.5, False, 0.0, p, None)
+    tally.accumulate(batch, 0.0, 100.0, 2.5, False, 0.0, p, S)
     np.testing.assert_allclose(batch, 2.5 * batch_len, rtol=1e-13)
 
 
@@ -212,7 +233,7 @@ def test_renewal_keeps_the_energy_and_follows_the_papers_distribution(big_h, gam
     rng.rng_init(7, state)
     vs = []
     for _ in range(4000):
-        th, h, v, ok = renewal.renew(big_h, gamma, 0.0, math.nan, math.nan, state)
+        th, h, v, ok = renewal.renew(S, big_h, gamma, 0.0, math.nan, math.nan, state)
         assert ok
         assert 0.5 * gamma * v * v + h == pytest.approx(big_h, rel=1e-14, abs=1e-14)
         assert h > math.cos(th)

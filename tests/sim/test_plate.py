@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 from scipy import integrate, optimize
 
-from bouncing_bead.sim import flight
-from bouncing_bead.sim import plate as PL
+from bouncing_bead.sim import plate, records, sinusoid
 from bouncing_bead.sim import plate_motion as PM
+from bouncing_bead.sim import series as PL
 from bouncing_bead.sim.plate_motion import PlateMotion
 
 TWO_PI = 2 * math.pi
@@ -34,6 +34,38 @@ def as_harm(terms, spare=1):
     if terms:
         harm[: len(terms)] = terms
     return harm, len(terms)
+
+
+def series_of(harm, n):
+    """The kernel's plate (``plate.Series``) of the harmonics ``harm`` (first n rows)."""
+    crest, m2, m3, m4 = PM.plate_bounds(harm, n)
+    return plate.Series(harm, n, crest, -crest, m2, m3, m4)
+
+
+def series_start(gamma, harm, n, h, v, theta):
+    """The series' first safe time of a flight (it evaluates the plate's state itself)."""
+    return PL.flight_start(series_of(harm, n), gamma, h, v, theta, math.nan, math.nan)
+
+
+def series_delay(gamma, harm, n, theta):
+    """The series' release delay: +inf where it finds none (a search that hits its step bound
+    fails the test)."""
+    found = PL.release_delay(series_of(harm, n), gamma, theta)
+    assert found.found != records.SEARCH_BUDGET
+    return found.s
+
+
+def root_of(found):
+    """The root of a contact search, or None where it found that there is none."""
+    assert found.found != records.SEARCH_BUDGET
+    return found.s if found.found == records.SEARCH_FOUND else None
+
+
+S = plate.SINUSOID
+
+
+def sinusoid_start(gamma, h, v, theta):
+    return sinusoid.flight_start(S, gamma, h, v, theta, math.cos(theta), -math.sin(theta))
 
 
 def plates(seed, count):
@@ -157,9 +189,8 @@ def brute_first_contact(terms, gamma, h, v, theta, s0, s_max, points=200_001):
 
 def search(terms, gamma, h, v, theta, s_max):
     harm, n = as_harm(terms)
-    crest, m2, m3, m4 = PM.plate_bounds(harm, n)
-    start = PL.series_flight_start(gamma, harm, n, m2, m3, m4, h, v, theta)
-    return PL.series_first_contact(gamma, harm, n, crest, m2, m3, h, v, theta, start, s_max)
+    start = series_start(gamma, harm, n, h, v, theta)
+    return PL.contact(series_of(harm, n), gamma, h, v, theta, start, s_max)
 
 
 def test_first_contact_matches_brute_force_on_random_flights():
@@ -174,11 +205,12 @@ def test_first_contact_matches_brute_force_on_random_flights():
             h, v = z0 + rng.exponential(0.5), rng.uniform(-3, 3)
         else:  # a take-off from the plate
             h, v = z0, float(z_numpy(terms, np.array(theta), 1)) + rng.uniform(0.01, 3)
-        root, steps, z_root, dz_root = search(terms, gamma, h, v, theta, 30.0)
+        res = search(terms, gamma, h, v, theta, 30.0)
+        root, z_root, dz_root = root_of(res), res.z, res.vp
         ref = brute_first_contact(terms, gamma, h, v, theta, 1e-9 if h == z0 else 0.0, 30.0)
-        assert steps < 1000
+        assert res.steps < 1000
         if ref < 0:
-            assert root == -1.0, (terms, gamma, h, v, theta)
+            assert root is None, (terms, gamma, h, v, theta)
         else:
             assert root == pytest.approx(ref, abs=1e-8), (terms, gamma, h, v, theta)
             # the plate's state handed to the impact is the series' at the root
@@ -215,49 +247,47 @@ def test_near_grazing_contacts_are_never_missed(offset):
         if 0 <= ref < u_g - 0.01:  # the plate catches the bead elsewhere first
             continue
         harm, n = as_harm(terms)
-        crest, m2, m3, _ = PM.plate_bounds(harm, n)
-        root, *_ = PL.series_first_contact(gamma, harm, n, crest, m2, m3, h, v, theta, 0.0,
-                                          u_g + 0.3)
+        root = root_of(PL.contact(series_of(harm, n), gamma, h, v, theta, 0.0, u_g + 0.3))
         if offset < 0:
             assert ref >= 0 and root == pytest.approx(ref, abs=1e-6), (terms, gamma, x_g)
             assert root <= ref + 1e-12
         else:
-            assert ref < 0 and root == -1.0, (terms, gamma, x_g)
+            assert ref < 0 and root is None, (terms, gamma, x_g)
         checked += 1
 
 
 def test_sinusoid_kernels_agree_with_flight():
     rng = np.random.default_rng(6)
     harm, n = as_harm((), spare=2)
-    crest, m2, m3, m4 = PM.plate_bounds(harm, n)
     for _ in range(200):
         gamma = rng.uniform(1.05, 5.0)
         theta = rng.uniform(0, TWO_PI)
         h = math.cos(theta) + (rng.exponential(0.5) if rng.random() < 0.5 else 0.0)
         v = rng.uniform(-3, 3)
-        start = flight.flight_start(gamma, h, v, theta)
-        assert PL.series_flight_start(gamma, harm, n, m2, m3, m4, h, v, theta) == pytest.approx(
-            start, abs=1e-12)
+        start = sinusoid_start(gamma, h, v, theta)
+        assert series_start(gamma, harm, n, h, v, theta) == pytest.approx(start, abs=1e-12)
         # the same steps; the sinusoid's cosine and sine are trig.cos_sin's, the series' libm's
         # (both within 1 ulp), so the root and the plate's state there agree to rounding
         # (NaN where there is no root)
-        got = PL.series_first_contact(gamma, harm, n, crest, m2, m3, h, v, theta, start, 30.0)
-        ref = flight.first_contact(gamma, h, v, theta, start, 30.0)
-        assert got[1] == ref[1]
-        np.testing.assert_allclose(got[0], ref[0], rtol=1e-14, atol=1e-14)
-        np.testing.assert_allclose(got[2:], ref[2:], rtol=0, atol=1e-15)
-        assert PL.series_release_delay(gamma, harm, n, m3, m4, theta) == pytest.approx(
-            flight.release_delay(gamma, theta), abs=1e-12)
+        got = PL.contact(series_of(harm, n), gamma, h, v, theta, start, 30.0)
+        ref = sinusoid.contact(S, gamma, h, v, theta, start, 30.0)
+        assert got.found == ref.found and got.steps == ref.steps
+        np.testing.assert_allclose(got.s, ref.s, rtol=1e-14, atol=1e-14)
+        np.testing.assert_allclose([got.z, got.vp], [ref.z, ref.vp], rtol=0, atol=1e-15)
+        delay = sinusoid.release_delay(S, gamma, theta).s
+        assert series_delay(gamma, harm, n, theta) == pytest.approx(delay, abs=1e-12)
         s = rng.uniform(0, 20)
-        assert PL.series_stuck_integral(gamma, harm, n, theta, s) == pytest.approx(
-            flight.stuck_integral(gamma, theta, s), abs=1e-12)
+        assert PL.stuck_integral(series_of(harm, n), gamma, theta, s) == pytest.approx(
+            sinusoid.stuck_integral(S, gamma, theta, s), abs=1e-12)
         # just released (model's release phase): the gap curves upward until cos = 1/Gamma
-        th_r = flight.wrap_phase(theta + flight.release_delay(gamma, theta))
+        th_r = plate.wrap_phase(theta + delay)
         if th_r != theta:
             hv = (math.cos(th_r), -math.sin(th_r), th_r)
-            assert PL.series_flight_start(gamma, harm, n, m2, m3, m4, *hv) == pytest.approx(
-                flight.flight_start(gamma, *hv), abs=1e-12)
-    assert PL.series_release_delay(0.9, harm, n, m3, m4, 1.0) == math.inf
+            assert series_start(gamma, harm, n, *hv) == pytest.approx(sinusoid_start(gamma, *hv),
+                                                                     abs=1e-12)
+    assert series_delay(0.9, harm, n, 1.0) == math.inf
+    assert PL.never_releases(series_of(harm, n), 0.9)
+    assert not PL.never_releases(series_of(harm, n), 1.1)
 
 
 def curvature_gap(terms, theta, gamma, sign):
@@ -281,10 +311,9 @@ def test_release_delay_matches_grid_and_brentq():
     for _ in range(40):
         terms = random_plate(rng)
         harm, n = as_harm(terms)
-        crest, m2, m3, m4 = PM.plate_bounds(harm, n)
         gamma = rng.uniform(1.2, 4.0)
         theta = rng.uniform(0, TWO_PI)
-        delay = PL.series_release_delay(gamma, harm, n, m3, m4, theta)
+        delay = series_delay(gamma, harm, n, theta)
         ref = first_crossing(curvature_gap(terms, theta, gamma, 1.0), TWO_PI)
         assert delay == pytest.approx(ref, abs=1e-12), (terms, gamma, theta)
         if delay > 0:
@@ -294,7 +323,7 @@ def test_release_delay_matches_grid_and_brentq():
             # the flight that starts there: the gap curves upward until z'' = -1/Gamma again
             th_r = theta + delay
             h, v = PL.plate_derivative(harm, n, th_r, 0), PL.plate_derivative(harm, n, th_r, 1)
-            start = PL.series_flight_start(gamma, harm, n, m2, m3, m4, h, v, th_r)
+            start = series_start(gamma, harm, n, h, v, th_r)
             ref = first_crossing(curvature_gap(terms, th_r, gamma, -1.0), TWO_PI)
             assert start == pytest.approx(ref, abs=1e-12)
             # from the safe side: the gap's curvature is still >= 0 there
@@ -309,11 +338,10 @@ def test_release_near_the_threshold(margin):
     for _ in range(5):
         terms = random_plate(rng)
         harm, n = as_harm(terms)
-        _, _, m3, m4 = PM.plate_bounds(harm, n)
         peak = PlateMotion(terms)._extremum(2, -1.0)[0]  # max of -z''
         gamma = (1 + margin) / peak
         theta = rng.uniform(0, TWO_PI)
-        delay = PL.series_release_delay(gamma, harm, n, m3, m4, theta)
+        delay = series_delay(gamma, harm, n, theta)
         if margin < 0:
             assert delay == math.inf
             continue
@@ -335,7 +363,7 @@ def test_stuck_integral_matches_quadrature(terms):
 
         for s in (1e-6, rng.uniform(0, 1), rng.uniform(1, 25)):
             ref, _ = integrate.quad(energy, theta, theta + s, epsabs=0, epsrel=1e-13, limit=400)
-            assert PL.series_stuck_integral(gamma, harm, n, theta, s) == pytest.approx(
+            assert PL.stuck_integral(series_of(harm, n), gamma, theta, s) == pytest.approx(
                 ref, rel=1e-10)
 
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from bouncing_bead.sim import restitution as R
-from bouncing_bead.sim.motion import impact_eps
+from bouncing_bead.sim.loop import law_eps as impact_eps
 from bouncing_bead.sim.restitution import ViscoelasticRestitution
 
 
@@ -38,7 +38,7 @@ def test_speed_beyond_the_series_range_gives_minus_one():
     b, gamma = 0.5, 2.0
     w_max = (5 / 6 / b) ** 5  # x = 5/6 here
     for w in (w_max * (1 + 1e-12), 2 * w_max, 1e9):
-        assert impact_eps(R.LAW_VISCOELASTIC, b, 0.5, gamma, w / gamma) == -1.0
+        assert math.isnan(impact_eps(R.LAW_VISCOELASTIC, b, 0.5, gamma, w / gamma))
         with pytest.raises(ValueError, match="beyond the range"):
             ViscoelasticRestitution(b)(w)
     below = impact_eps(R.LAW_VISCOELASTIC, b, 0.5, gamma, w_max * (1 - 1e-9) / gamma)

@@ -1,4 +1,4 @@
-"""``trig.cos_sin`` against cos and sin in long double (80-bit on x86-64: 11 more bits than the
+"""``sinusoid.cos_sin`` against cos and sin in long double (80-bit on x86-64: 11 more bits than the
 double results), on random arguments over the ranges the contact search meets and beyond,
 at the multiples of pi/2 and their neighbours, and past its range (libm's values)."""
 
@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from bouncing_bead._jit import jit
-from bouncing_bead.sim import trig
+from bouncing_bead.sim import sinusoid as trig
 
 pytestmark = pytest.mark.skipif(np.finfo(np.longdouble).eps > 1e-18,
                                 reason="needs an extended long double as the reference")

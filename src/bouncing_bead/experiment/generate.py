@@ -24,6 +24,7 @@ import pandas as pd
 from .. import defaults, sim
 from ..seeds import RAMP_RECORD_STREAM, RAMP_WAIT_STREAM, substream_seed
 from ..sim.orbits import gamma_k, orbit_state, stability_bound
+from ..sim.plate_motion import PlateMotion
 from ..sim.results import State
 from ..units import G, amplitude, bead_mass
 from .recordings import write_recording, write_table
@@ -115,10 +116,8 @@ def carry_state(state, gamma_old, gamma_new, eps, plate=None):
 
 
 def _plate(plate, phase):
-    """(z, z') of the plate at ``phase``: cos and -sin for the sinusoid (plate None)."""
-    if plate is None or plate.is_sinusoid:
-        return math.cos(phase), -math.sin(phase)
-    return float(plate.z(phase)), float(plate.dz(phase))
+    """(z, z') of the plate (a ``PlateMotion``; None: the sinusoid) at ``phase``."""
+    return (plate or PlateMotion()).state(phase)
 
 
 def tap(state, kick, plate=None):

@@ -1,14 +1,16 @@
 """The simulator.
 
-The kernel, jitted, in parts: ``records`` (codes, tolerances and the named records it works
-on), ``rng`` (the runs' random stream), ``flight`` (one flight over the sinusoid, in closed
-forms), ``averages`` (time averages in batches), ``renewal`` (bead-bead events), ``steps``
-and ``repeats`` (the steps of the event loop), ``attractors`` (what a run ended on) and
-``loop`` (the event loop and its entry points).
+The kernel, jitted, in rooms: ``loop`` (the event loop, its steps and entry points),
+``plate`` (the plate's interface, with one module per plate motion: ``sinusoid``, the paper's,
+in closed forms, and ``series``, a Fourier series), ``restitution`` (the impact law, also as an
+input), ``renewal`` (bead-bead events), ``tally`` (what a run counts and averages),
+``attractors`` (the orbit's repeats: cycles found as the run goes, and what it ended on),
+``rng`` (the runs' random stream) and ``records`` (the codes, tolerances and records they
+share).
 
 Around it: ``api`` (the public API), ``checks`` (its input checks), ``runner`` (the
-interrupt runner), ``results`` (what a run returns), and ``orbits`` (the exact period-k
-orbits of the bouncing map, in closed forms).
+interrupt runner), ``results`` (what a run returns), ``plate_motion`` (the plate as an input)
+and ``orbits`` (the exact period-k orbits of the bouncing map, in closed forms).
 """
 
 import importlib

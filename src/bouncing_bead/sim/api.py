@@ -23,7 +23,8 @@ from .checks import (
     check_parameters,
     law_of,
 )
-from .flight import wrap_phase
+from .plate import SINUSOID, Series, wrap_phase
+from .plate_motion import PlateMotion
 from .results import EVENTS, STATUSES, SimulationResult, State, decode
 from .runner import STOP, SimulationInterrupted, _call_kernel, _raise_if_stopped
 
@@ -82,10 +83,8 @@ def initial_state(seed, *, h0=None, v0=None, phase0=None, h0_range=DEFAULT_H0_RA
 
 
 def _plate_at(plate, phase):
-    """The plate's height at ``phase``: cos for the sinusoid (plate None or without harmonics)."""
-    if plate is None or plate.is_sinusoid:
-        return math.cos(phase)
-    return float(plate.z(phase))
+    """The plate's height at ``phase`` (``plate``: a ``PlateMotion``; None: the sinusoid)."""
+    return (plate or PlateMotion()).state(phase)[0]
 
 
 def _params_record(gamma, eps, nu_c, cutoff, n_transient, n_periods, state, max_events,
@@ -452,16 +451,20 @@ def _column_params(cols, options, n_batches, max_events_per_period, h0_range):
 
 
 def plate_of(params):
-    """The ``plate`` argument of the kernel's entry points for the runs ``params`` (PARAMS
-    records): None when they run on the sinusoid, else their harmonics, which one call of the
-    kernel shares (every run of one ``simulate_columns`` call has the same model)."""
+    """The plate of the runs ``params`` (PARAMS records) as the kernel's entry points take it:
+    ``plate.SINUSOID``, or a ``plate.Series`` of their harmonics and bounds, which one call of
+    the kernel shares (every run of one ``simulate_columns`` call has the same model)."""
     n = params["n_harmonics"]
     if not n.any():
-        return None
-    first = params[0]["harmonics"]
-    if not (np.all(n == n[0]) and np.all(params["harmonics"] == first)):
+        return SINUSOID
+    first = params[0]
+    same = ["harmonics", "n_harmonics", "plate_crest", "plate_m2", "plate_m3", "plate_m4"]
+    if not all(np.all(params[key] == first[key]) for key in same):
         raise ValueError("the runs of one kernel call must share their plate harmonics")
-    return np.ascontiguousarray(first)
+    return Series(harm=np.ascontiguousarray(first["harmonics"]), n=int(first["n_harmonics"]),
+                  crest=float(first["plate_crest"]), trough=-float(first["plate_crest"]),
+                  m2=float(first["plate_m2"]), m3=float(first["plate_m3"]),
+                  m4=float(first["plate_m4"]))
 
 
 def _run_params(params, out, done, threads):
@@ -544,9 +547,8 @@ def trajectory(gamma, eps, *, h0, v0, phase0, n_collisions, cutoff=SIM["cutoff"]
         raise ValueError(f"t_max must be > 0, got {t_max!r}")
     phase0 = _finite("phase0", phase0)
     if stuck:
-        state = State(phase=float(wrap_phase(phase0)), h=_plate_at(model.plate, phase0),
-                      v=-math.sin(phase0) if model.n == 0 else float(model.plate.dz(phase0)),
-                      stuck=True)
+        z, vp = model.plate.state(phase0)
+        state = State(phase=float(wrap_phase(phase0)), h=z, v=vp, stuck=True)
     else:
         state = initial_state(0, h0=h0, v0=v0, phase0=phase0, plate=model.plate)
     rec = _params_record(gamma, eps, 0.0, cutoff, 0, 1, state, 4 * n_collisions + 16, 2, seed,

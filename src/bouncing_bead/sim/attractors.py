@@ -1,22 +1,38 @@
-"""What a run ended on, from its last events: a periodic orbit, a sticking cycle, stuck for good
-or chaotic (``classify``), and the two tests a sticking cycle is found by under a deterministic
-and a noisy release (``seen_release``, ``release_pattern``)."""
+"""The orbit's repeats: what a run ended on, and the cycles found as it goes.
+
+At the end of a run, from its last events: a periodic orbit, a sticking cycle, stuck for good
+or chaotic (``classify``), with the two tests a sticking cycle is found by under a
+deterministic and a noisy release (``seen_release``, ``release_pattern``). During the run,
+each event in the window is counted, remembered, and looked at for a repeat (``in_window``);
+an exact cycle found there may stand for the whole cycles that follow (``measure_cycle``).
+"""
+
+import math
 
 import numpy as np
 
-from .._jit import jit
+from .._jit import jit, jit_step
 from .records import (
     ATTRACTOR_CHAOTIC,
     ATTRACTOR_PERIODIC,
     ATTRACTOR_STICKING_CYCLE,
     ATTRACTOR_STUCK,
+    CYCLE_DONE,
+    CYCLE_IDLE,
+    CYCLE_MEASURING,
+    EXACT_TOL,
+    HIST_LEN,
     KIND_RELEASE,
     KIND_STICK,
     N_PATTERN,
+    N_RELEASES,
     NOISE_TOL_FACTOR,
     PERIOD_TOL,
+    TALLY_COLLISIONS,
+    TALLY_H,
     TWO_PI,
 )
+from .tally import accumulate, add_scaled, collision, count
 
 
 @jit
@@ -134,3 +150,142 @@ def seen_release(rel_theta, n_rel, theta):
         if rel_theta[j] == theta:
             return j
     return -1
+
+
+# --------------------------------------------------------------------------------------------
+# Repeats found as the run goes (each event in the window)
+# --------------------------------------------------------------------------------------------
+# With a deterministic release every stick leads to the same release state, so a run that
+# sticks repeats itself: a release at a phase seen before, bit for bit, is a sticking cycle of
+# any length (``release_repeat``). A run whose last events repeat to EXACT_TOL is on an exact
+# cycle (``exact_repeat``). With ``extrapolate_cycles``, either starts the measurement of one
+# more cycle (its tally); the whole cycles that fit before the end of the window (or the next
+# bead-bead event) are then added from it, and the last ones are simulated
+# (``measure_cycle``). mean_H agrees with running to the end to ~1e-13 relative.
+
+
+@jit_step
+def start_cycle(cyc, n_events, n_periods, theta):
+    """Start measuring one cycle of n_events events over n_periods plate periods."""
+    cyc.mode = CYCLE_MEASURING
+    cyc.p = n_events
+    cyc.q = n_periods
+    cyc.left = n_events
+    cyc.tally[:] = 0.0
+    cyc.theta = theta
+
+
+@jit_step
+def remember(bead, hist, rel, kind, t):
+    """Write the event into the history, and a release's events and periods into the ring."""
+    i = hist.n % HIST_LEN
+    hist.theta[i] = bead.theta
+    hist.t[i] = t
+    hist.kind[i] = kind
+    hist.n += 1
+    if kind == KIND_RELEASE:
+        j = rel.n_ring % (N_PATTERN + 1)
+        rel.ring_ev[j] = hist.n_kind
+        rel.ring_per[j] = bead.n_per if bead.frac < math.pi else bead.n_per + 1
+        rel.n_ring += 1
+
+
+@jit_step
+def release_repeat(bead, win, hist, cyc, rel, t, can_jump):
+    """A release under a deterministic release: a sticking cycle if its phase was seen before
+    (then noted in ``rel``), else remembered. Returns whether a cycle measurement started."""
+    n_coll = count(win.tally, TALLY_COLLISIONS)
+    j = seen_release(rel.theta, rel.n, bead.theta)
+    if j < 0:
+        j = rel.n % N_RELEASES
+        rel.theta[j] = bead.theta
+        rel.t[j] = t
+        rel.ev[j] = hist.n_kind
+        rel.coll[j] = n_coll
+        rel.n += 1
+        return False
+    rel.cycle_events = hist.n_kind - rel.ev[j]
+    rel.cycle_periods = int(round((t - rel.t[j]) / TWO_PI))
+    rel.cycle_bounces = n_coll - rel.coll[j]
+    rel.t[j] = t  # the next repeat then measures one cycle, not several
+    rel.ev[j] = hist.n_kind
+    rel.coll[j] = n_coll
+    if cyc.mode == CYCLE_IDLE and can_jump and rel.cycle_periods > 0:
+        start_cycle(cyc, rel.cycle_events, rel.cycle_periods, bead.theta)
+        return True
+    return False
+
+
+@jit_step
+def exact_repeat(bead, hist, cyc):
+    """Every HIST_LEN events, look for an exact cycle among them. Returns whether a cycle
+    measurement started."""
+    if hist.n % HIST_LEN != 0:
+        return False
+    pp, qq, _ = detect_period(hist.theta, hist.t, hist.kind, hist.n, EXACT_TOL)
+    if pp > 0:
+        start_cycle(cyc, pp, qq, bead.theta)
+        return True
+    return False
+
+
+@jit_step
+def measure_cycle(p, plate, bead, win, hist, cyc, rel, batch, t, t_next):
+    """One more event of the cycle being measured; at its last, add the whole cycles that fit
+    before ``t_next`` (the window's end or the next bead-bead event) from its measurement, if
+    the cycle closed to EXACT_TOL: its H_b into the batches, its whole tally into the window's.
+    Returns the plate periods that those cycles cover (0 for none), by which the bead's clock
+    moves on."""
+    cyc.left -= 1
+    if cyc.left != 0:
+        return 0
+    cyc.mode = CYCLE_DONE
+    d = bead.theta - cyc.theta
+    d -= TWO_PI * round(d / TWO_PI)
+    cyc_len = TWO_PI * cyc.q
+    n_jump = int(math.floor((t_next - t) / cyc_len)) - 1
+    if abs(d) > EXACT_TOL or n_jump < 1:
+        return 0
+    span = n_jump * cyc_len
+    accumulate(batch, t, span, cyc.tally[TALLY_H] / cyc_len, False, bead.theta, p, plate)
+    add_scaled(win.tally, cyc.tally, n_jump)
+    win.extrapolated += n_jump * cyc.q
+    coll = count(cyc.tally, TALLY_COLLISIONS)
+    for k in range(HIST_LEN):
+        hist.t[k] += span
+    for k in range(N_RELEASES):
+        rel.t[k] += span
+        rel.coll[k] += n_jump * coll
+    return n_jump * cyc.q
+
+
+@jit_step
+def in_window(p, plate, bead, win, hist, cyc, rel, batch, kind, t, t_next, repeats):
+    """An event in the averaging window: counted, remembered, looked at for a repeat.
+    ``repeats``: (deterministic, can_jump) of the run (``loop.events``). Returns (started,
+    periods): whether a cycle measurement started with it (the event is then the measurement's
+    origin, and is not recorded), and the plate periods by which a measured cycle's
+    extrapolation moved the clock on (0 for none)."""
+    deterministic, can_jump = repeats
+    if kind != KIND_RELEASE:
+        collision(win, cyc, kind == KIND_STICK)
+    remember(bead, hist, rel, kind, t)
+    if kind == KIND_RELEASE and deterministic and release_repeat(bead, win, hist, cyc, rel, t,
+                                                                 can_jump):
+        return True, 0
+    if cyc.mode == CYCLE_IDLE and can_jump and exact_repeat(bead, hist, cyc):
+        return True, 0
+    if cyc.mode == CYCLE_MEASURING:
+        return False, measure_cycle(p, plate, bead, win, hist, cyc, rel, batch, t, t_next)
+    return False, 0
+
+
+@jit_step
+def forget(hist, cyc, rel):
+    """The orbit so far says nothing about the one after a bead-bead renewal."""
+    hist.n = 0
+    rel.n = 0
+    rel.n_ring = 0
+    rel.cycle_events = 0
+    if cyc.mode == CYCLE_MEASURING:
+        cyc.mode = CYCLE_IDLE

@@ -97,6 +97,12 @@ def check_options(release_noise=SIM["release_noise"], eps_noise=SIM["eps_noise"]
     return regularisation, (target, max_periods)
 
 
+LAW_CHECK_EPS = 0.9
+"""The eps at which ``check_model`` checks a law's spec (its keys, u_ref, nu and g) before any
+run's eps is known: any eps a law can be anchored at serves (the viscoelastic law takes
+eps in (7/12, 1]). Each run's own eps is checked with the law when its record is made
+(``law_of``), with an error naming that eps."""
+
 Model = namedtuple("Model", ["plate", "harm", "n", "bounds", "peak", "restitution", "nu", "g"])
 """A run's model, checked: the plate (``plate_motion.PlateMotion``), its series as the kernel
 takes it (``harm``, rows (k, a_k, phi_k), the first ``n`` in use), its bounds
@@ -137,7 +143,7 @@ def check_model(plate_harmonics=(), restitution=None, nu=None, g=SIM["g"]):
     g = _finite("g", g)
     if g <= 0 or (nu is not None and nu <= 0):
         raise ValueError(f"nu and g must be > 0 (Hz, m/s^2), got nu={nu!r}, g={g!r}")
-    law_parameters(spec, 0.9, nu, g)  # the spec's own checks, at an eps the law can take
+    law_parameters(spec, LAW_CHECK_EPS, nu, g)  # the spec's own checks
     if spec.get("law") == "viscoelastic" and nu is None:
         raise ValueError("restitution law 'viscoelastic' needs the drive frequency nu (Hz; "
                          "simulation.nu in the config): the law is stated in physical units")

@@ -1,10 +1,14 @@
-"""The event loop of one run (``run_point``) and the kernel's entry points.
+"""The event loop of one run (``run_point``), its steps, and the kernel's entry points.
 
 A run moves the bead from event to event: a collision with the plate (Eq. 2), a stick (a
 bounce after a flight shorter than the cutoff), a release, a bead-bead renewal, or the end of
-the averaging window. Each step is a function of ``steps`` or ``repeats`` on the records of
-``records``; the loop below only orders them. ``run_point``'s docstring states what a run
-does; the public wrappers with input checks and docstrings for users are in ``simulate``.
+the averaging window. One collision, followed through the code: ``events`` asks ``advance`` to
+move the bead, which finds the contact through the plate's interface (``plate.contact``: the
+sinusoid's closed forms in ``sinusoid``, a series in ``series``) and adds the flight to the
+tally (``tally.flight``); ``land`` applies the event, ``impact`` with the impact law
+(``restitution.impact_eps``); the event is then counted and looked at for a repeat
+(``attractors.in_window``). ``run_point``'s docstring states what a run does; the public
+wrappers, with input checks and docstrings for users, are in ``api``.
 """
 
 import math
@@ -12,11 +16,11 @@ import math
 import numpy as np
 from numba import prange
 
-from .._jit import jit, jit_parallel
-from .attractors import classify, release_pattern
-from .averages import batch_statistics
-from .flight import wrap_phase
-from .motion import never_released
+from .._jit import jit, jit_parallel, jit_step
+from . import plate as plates
+from . import tally
+from .attractors import classify, forget, in_window, release_pattern
+from .plate import wrap_phase
 from .records import (
     ATTRACTOR_CHAOTIC,
     ATTRACTOR_NO_COLLISION,
@@ -26,24 +30,225 @@ from .records import (
     CYCLE,
     EVENT,
     HISTORY,
-    KIND_LAW_RANGE,
+    KIND_COLLISION,
+    KIND_NONE,
     KIND_RELEASE,
+    KIND_STICK,
     RELEASES,
     RENEWALS,
+    SEARCH_BUDGET,
+    SEARCH_FOUND,
     STATUS_EVENT_BUDGET,
     STATUS_INTERRUPTED,
     STATUS_LAW_RANGE,
     STATUS_OK,
     STATUS_ROOT_BUDGET,
+    TALLY_COLLISIONS,
+    TALLY_FLIGHT,
+    TALLY_REJECTED,
+    TALLY_RENEWALS,
+    TALLY_STICKS,
+    TALLY_STUCK,
     TWO_PI,
+    TWO_PI_INSIDE,
     WINDOW,
     Bead,
+    Landing,
+    Step,
 )
-from .repeats import forget, in_window
+from .renewal import renew
+from .restitution import impact_eps
 from .rng import rng_init, rng_uniform
-from .steps import advance, elapsed, extend_window, land, renewal, take_off, time_on_plate
+
+law_eps = jit_step(impact_eps)
+"""The impact law of ``restitution``, compiled into the loop."""
 
 
+# --------------------------------------------------------------------------------------------
+# The bead
+# --------------------------------------------------------------------------------------------
+@jit_step
+def bead_with(b, theta=None, h=None, v=None, stuck=None, n_per=None, frac=None, start=None,
+              cut=None, stuck_left=None):
+    """The bead ``b`` with the fields given changed (numba has no ``_replace``; an omitted
+    field costs nothing, it is resolved when the loop is compiled)."""
+    return Bead(theta=b.theta if theta is None else theta, h=b.h if h is None else h,
+                v=b.v if v is None else v, stuck=b.stuck if stuck is None else stuck,
+                n_per=b.n_per if n_per is None else n_per,
+                frac=b.frac if frac is None else frac,
+                start=b.start if start is None else start, cut=b.cut if cut is None else cut,
+                stuck_left=b.stuck_left if stuck_left is None else stuck_left)
+
+
+@jit_step
+def elapsed(b):
+    """Elapsed time of the run (1/omega)."""
+    return TWO_PI * b.n_per + b.frac
+
+
+@jit_step
+def take_off(p, plate, b, z, vp):
+    """A flight starts, the plate at z with velocity vp: where its contact search may begin."""
+    return bead_with(b, start=plates.flight_start(plate, p.gamma, b.h, b.v, b.theta, z, vp))
+
+
+@jit_step
+def time_on_plate(p, plate, theta, ren):
+    """A bead sticks at phase theta: its time on the plate under a noisy release, drawn once
+    (with a deterministic release it is recomputed where needed, ``plate.release_delay``)."""
+    if p.release_noise > 0.0:
+        return (plates.release_delay(plate, p.gamma, theta).s
+                + p.release_noise * rng_uniform(ren.rng))
+    return math.inf
+
+
+# --------------------------------------------------------------------------------------------
+# The steps
+# --------------------------------------------------------------------------------------------
+@jit_step
+def advance(p, plate, b, win, cyc, batch, horizon):
+    """Move the bead to its next event, or by ``horizon`` if none comes first, adding the
+    flight or the stay on the plate to the tally (and to the cycle being measured).
+
+    Returns a ``records.Step``: the bead moved along with the plate's phase and the clock (its
+    height and velocity are for ``land`` to set), and for a collision the plate's position and
+    velocity there, from the evaluation of the contact search that found it."""
+    t = elapsed(b)
+    kind = KIND_NONE
+    stuck_left = b.stuck_left
+    z = math.nan
+    vp = math.nan
+    if b.stuck:
+        big_h = 0.0
+        if p.release_noise == 0.0:
+            found = plates.release_delay(plate, p.gamma, b.theta)
+            if found.found == SEARCH_BUDGET:
+                return Step(STATUS_ROOT_BUDGET, 0.0, kind, big_h, b, z, vp)
+            s = found.s
+        else:
+            s = stuck_left
+        if s <= horizon:
+            kind = KIND_RELEASE
+        else:
+            s = horizon
+        stuck_left -= s
+        tally.on_plate(win, cyc, batch, t, s, b.theta, p, plate)
+    else:
+        big_h = 0.5 * p.gamma * b.v * b.v + b.h
+        found = plates.contact(plate, p.gamma, b.h, b.v, b.theta, b.start, horizon)
+        if found.found == SEARCH_BUDGET:
+            return Step(STATUS_ROOT_BUDGET, 0.0, kind, big_h, b, z, vp)
+        s = found.s
+        if found.found == SEARCH_FOUND:
+            kind = KIND_COLLISION
+            z = found.z
+            vp = found.vp
+        tally.flight(win, cyc, batch, t, s, big_h, b.theta, p, plate)
+    # the clock and the plate
+    frac = b.frac + s
+    n_per = b.n_per
+    if not 0.0 < frac < TWO_PI_INSIDE:  # (inside, w below is 0 and frac unchanged: skip it)
+        w = math.floor(frac / TWO_PI)
+        n_per += int(w)
+        frac -= TWO_PI * w
+    theta = wrap_phase(b.theta + s)
+    moved = bead_with(b, theta=theta, n_per=n_per, frac=frac, stuck_left=stuck_left)
+    return Step(STATUS_OK, s, kind, big_h, moved, z, vp)
+
+
+@jit_step
+def impact(p, plate, b, ren, s, v_in, z, vp):
+    """A collision with the plate (Eq. 2) at the bead's phase, the plate at height z with
+    velocity vp; a bounce after a flight shorter than the cutoff is a stick instead. Returns a
+    ``records.Landing``: STATUS_LAW_RANGE (the bead unchanged) for an impact speed outside the
+    range of the impact law."""
+    e = law_eps(p.law, p.law_b, p.eps, p.gamma, vp - v_in)
+    if math.isnan(e):
+        return Landing(STATUS_LAW_RANGE, KIND_COLLISION, v_in, b)
+    if p.eps_noise > 0.0:
+        e = min(max(e + p.eps_noise * (2.0 * rng_uniform(ren.rng) - 1.0), 0.0), 1.0)
+    v = (1.0 + e) * vp - e * v_in
+    if b.cut + s < p.cutoff:  # the whole flight, if a window boundary cut it
+        left = time_on_plate(p, plate, b.theta, ren)
+        stuck_left = left if p.release_noise > 0.0 else b.stuck_left
+        return Landing(STATUS_OK, KIND_STICK, v_in,
+                       bead_with(b, h=z, v=vp, stuck=True, stuck_left=stuck_left))
+    return Landing(STATUS_OK, KIND_COLLISION, v_in,
+                   take_off(p, plate, bead_with(b, h=z, v=v, stuck=False), z, vp))
+
+
+@jit_step
+def land(p, plate, step, ren):
+    """The bead's state at the end of the step ``step`` (``advance``). Returns a
+    ``records.Landing``: the event (a collision may become a stick), the velocity before it,
+    and the bead after it."""
+    b = step.bead
+    s = step.s
+    kind = step.kind
+    v_in = b.v - s / p.gamma
+    if b.stuck:
+        z, vp = plates.state(plate, b.theta)
+        v_in = vp
+        b = bead_with(b, h=z, v=vp, stuck=kind != KIND_RELEASE)
+        if kind == KIND_RELEASE:
+            b = take_off(p, plate, b, z, vp)
+    elif kind == KIND_COLLISION:
+        landed = impact(p, plate, b, ren, s, v_in, step.z, step.vp)
+        if landed.status != STATUS_OK:
+            return landed
+        kind = landed.kind
+        b = landed.bead
+    else:
+        b = bead_with(b, h=b.h + (b.v - 0.5 * s / p.gamma) * s, v=v_in, stuck=False)
+    # flight time since the bead left the plate (by a bounce or a release), which the sticking
+    # cutoff is on: window boundaries and bead-bead renewals cut a flight without ending it
+    # (a renewal is not a bounce; resetting here made every collision within the cutoff of
+    # a renewal a stick, ~1.6 % of them at nu_c = 1000)
+    cut = b.cut + s if (kind == KIND_NONE and not b.stuck) else 0.0
+    return Landing(STATUS_OK, kind, v_in, bead_with(b, cut=cut))
+
+
+@jit_step
+def extend_window(p, plate, b, win, batch):
+    """At the end of the window of an adaptive run: one batch more if the standard error is
+    still above its target (and the longest window is not reached). Returns (extended,
+    bead)."""
+    if win.t_stop >= p.t_end:
+        return False, b
+    k = int(round((win.t_stop - p.t_window) / p.batch_len))
+    mean, sem = tally.batch_statistics(batch[:k], win.t_stop - p.t_window, p.batch_len)
+    if abs(sem) <= p.target_rel_se * abs(mean):
+        return False, b
+    win.t_stop = p.t_window + (k + 1) * p.batch_len
+    if b.stuck:
+        return True, b
+    # the flight goes on from where the window cut it: search from there
+    z, vp = plates.state(plate, b.theta)
+    return True, take_off(p, plate, b, z, vp)
+
+
+@jit_step
+def renewal(p, plate, b, win, ren, big_h):
+    """A bead-bead event: the same energy, a new phase and velocity (``renewal.renew``), and
+    the time of the next one. Returns (renewed, bead)."""
+    if b.stuck:
+        big_h = 0.5 * p.gamma * b.v * b.v + b.h
+    th, hh, vv, ok = renew(plate, big_h, p.gamma, b.theta, b.h, b.v, ren.rng)
+    if ren.t_event >= p.t_window:
+        tally.renewal(win, ok)
+    if ok:
+        # renew accepted it above the plate by GAP_TOL: flight_start's first case, start 0
+        b = bead_with(b, theta=th, h=hh, v=vv, stuck=False, start=0.0)
+    elif not b.stuck:
+        z, vp = plates.state(plate, b.theta)
+        b = take_off(p, plate, b, z, vp)
+    ren.t_event -= math.log(1.0 - rng_uniform(ren.rng)) / ren.rate
+    return ok, b
+
+
+# --------------------------------------------------------------------------------------------
+# The run
+# --------------------------------------------------------------------------------------------
 @jit
 def start(p, plate, win, ren):
     """The state at elapsed time 0: the window's end, the first bead-bead event, and the bead
@@ -57,8 +262,12 @@ def start(p, plate, win, ren):
     stuck_left = math.inf
     if p.stuck0:
         stuck_left = time_on_plate(p, plate, theta, ren)
-    b = Bead(theta, p.h0, p.v0, p.stuck0, 0, 0.0, 0.0, 0.0, stuck_left)
-    return b if p.stuck0 else take_off(p, plate, b)
+    b = Bead(theta=theta, h=p.h0, v=p.v0, stuck=p.stuck0, n_per=0, frac=0.0, start=0.0,
+             cut=0.0, stuck_left=stuck_left)
+    if p.stuck0:
+        return b
+    z, vp = plates.state(plate, theta)
+    return take_off(p, plate, b, z, vp)
 
 
 @jit
@@ -92,21 +301,26 @@ def events(p, plate, b, win, hist, cyc, rel, ren, batch, rec, control):
             return STATUS_INTERRUPTED, b
         by_event = ren.t_event < win.t_stop
         horizon = max((ren.t_event if by_event else win.t_stop) - elapsed(b), 0.0)
-        s, kind, big_h, b, z, vp = advance(p, plate, b, win, cyc, batch, horizon)
-        if s == -2.0:
-            return STATUS_ROOT_BUDGET, b
-        kind, v_in, b = land(p, plate, b, ren, s, kind, z, vp)
-        if kind == KIND_LAW_RANGE:
-            return STATUS_LAW_RANGE, b
-        if kind >= 0:  # an event of the bead and the plate
+        step = advance(p, plate, b, win, cyc, batch, horizon)
+        if step.status != STATUS_OK:
+            return step.status, step.bead
+        landed = land(p, plate, step, ren)
+        b = landed.bead
+        if landed.status != STATUS_OK:
+            return landed.status, b
+        kind = landed.kind
+        if kind != KIND_NONE:  # an event of the bead and the plate
             hist.n_kind += 1
             t = elapsed(b)
             if t >= p.t_window:
-                started, b = in_window(p, plate, b, win, hist, cyc, rel, batch, kind, t,
-                                       min(win.t_stop, ren.t_event), deterministic, can_jump)
+                started, periods = in_window(p, plate, b, win, hist, cyc, rel, batch, kind, t,
+                                             min(win.t_stop, ren.t_event),
+                                             (deterministic, can_jump))
+                if periods > 0:
+                    b = bead_with(b, n_per=b.n_per + periods)
                 if started:
                     continue
-            if record(rec, win, p, t, b, v_in, kind):
+            if record(rec, win, p, t, b, landed.v_in, kind):
                 return STATUS_OK, b
         elif not by_event:  # the end of the window
             if adaptive:
@@ -115,7 +329,7 @@ def events(p, plate, b, win, hist, cyc, rel, ren, batch, rec, control):
                     continue
             return STATUS_OK, b
         else:  # a bead-bead event
-            renewed, b = renewal(p, plate, b, win, ren, big_h)
+            renewed, b = renewal(p, plate, b, win, ren, step.big_h)
             if renewed:
                 forget(hist, cyc, rel)
     return STATUS_EVENT_BUDGET, b
@@ -125,15 +339,16 @@ def events(p, plate, b, win, hist, cyc, rel, ren, batch, rec, control):
 def attractor_of(p, plate, b, win, hist, rel):
     """(attractor, period, bounces, events) of the run's end (see ``attractors.classify``),
     with the sticking cycles that a repeated release found, and the runs with no collision."""
-    attractor, period, bounces, n_ev = classify(b.stuck and never_released(p, plate), hist.theta,
-                                                hist.t, hist.kind, hist.n, p.release_noise,
-                                                p.eps_noise)
+    attractor, period, bounces, n_ev = classify(
+        b.stuck and plates.never_releases(plate, p.gamma), hist.theta, hist.t, hist.kind, hist.n,
+        p.release_noise, p.eps_noise)
     if rel.cycle_events > 0 and attractor not in (ATTRACTOR_STUCK, ATTRACTOR_STICKING_CYCLE):
         attractor = ATTRACTOR_STICKING_CYCLE
         period = rel.cycle_periods
         n_ev = rel.cycle_events
         bounces = rel.cycle_bounces
-    if attractor == ATTRACTOR_CHAOTIC and win.n_coll == 0 and not b.stuck:
+    if (attractor == ATTRACTOR_CHAOTIC and tally.count(win.tally, TALLY_COLLISIONS) == 0
+            and not b.stuck):
         attractor = ATTRACTOR_NO_COLLISION
     if attractor == ATTRACTOR_CHAOTIC:
         pattern_events, pattern_periods = release_pattern(rel.ring_ev, rel.ring_per, rel.n_ring)
@@ -150,19 +365,21 @@ def finish(p, plate, out, status, b, win, hist, rel, batch):
     adaptive = p.n_batches_max > p.n_batches
     window = win.t_stop - p.t_window
     k = int(round(window / p.batch_len)) if adaptive else batch.shape[0]
-    mean, sem = batch_statistics(batch[:k], window, p.batch_len)
+    mean, sem = tally.batch_statistics(batch[:k], window, p.batch_len)
     attractor, period, bounces, n_ev = attractor_of(p, plate, b, win, hist, rel)
+    counts = win.tally
     out.mean_H = mean
     out.sem_H = sem
-    out.n_collisions = win.n_coll
-    out.n_bead_events = win.n_bead
-    out.n_rejected_renewals = win.n_rej
-    out.stuck_fraction = win.stuck_time / window
+    out.n_collisions = tally.count(counts, TALLY_COLLISIONS)
+    out.n_bead_events = tally.count(counts, TALLY_RENEWALS)
+    out.n_rejected_renewals = tally.count(counts, TALLY_REJECTED)
+    out.stuck_fraction = counts[TALLY_STUCK] / window
+    out.flight_fraction = counts[TALLY_FLIGHT] / window
     out.attractor = attractor
     out.period = period
     out.n_bounces = bounces
     out.status = status
-    out.n_sticks = win.n_sticks
+    out.n_sticks = tally.count(counts, TALLY_STICKS)
     sticking = attractor == ATTRACTOR_STICKING_CYCLE
     out.cycle_events = n_ev if sticking else math.nan
     out.cycle_periods = period if sticking else math.nan
@@ -179,8 +396,8 @@ def finish(p, plate, out, status, b, win, hist, rel, batch):
 @jit
 def run_point(p, plate, out, rec, control):
     """Simulate one bead (parameters ``p``, a PARAMS record) from elapsed time 0 and write its
-    observables into ``out`` (an OBSERVABLES record). ``plate``: None for the sinusoid, or the
-    run's harmonics (p.harmonics), see ``motion``.
+    observables into ``out`` (an OBSERVABLES record). ``plate``: the run's plate, a
+    ``plate.Sinusoid`` or a ``plate.Series`` (the loop is compiled once for each).
 
     * Averages are taken over a window that starts at p.t_window and is split into batches of
       p.batch_len. With p.n_batches_max = p.n_batches the window ends at p.t_end. Otherwise
@@ -191,8 +408,8 @@ def run_point(p, plate, out, rec, control):
       Poisson process drawn from p.seed's stream. So are the regularisations: each release is
       delayed by a phase uniform in [0, p.release_noise] and each impact uses a restitution
       coefficient uniform in eps +- p.eps_noise. A zero consumes no draw.
-    * Sticking cycles and exact cycles are found as the run goes (``repeats``); with
-      p.extrapolate_cycles an exact cycle's average stands for the whole cycles that fit
+    * Sticking cycles and exact cycles are found as the run goes (``attractors``); with
+      p.extrapolate_cycles an exact cycle's tally stands for the whole cycles that fit
       before the end.
     * Events (collisions, releases) are written into ``rec`` (EVENT records) while it has
       room; with p.record_stop > 0 the run stops after that many recorded collisions. The loop
@@ -212,11 +429,14 @@ def run_point(p, plate, out, rec, control):
     finish(p, plate, out, status, b, win[0], hist[0], rel[0], batch)
 
 
+# --------------------------------------------------------------------------------------------
+# Entry points
+# --------------------------------------------------------------------------------------------
 @jit
 def run_recorded(params, out, rec, control, plate):
     """Serial entry point: one run (``params``, ``out``: arrays of one record) with an event
     record ``rec`` (EVENT records; empty for none). ``control``: int64 array, [0] the stop
-    flag (see ``run_point``). ``plate``: None, or the harmonics of every run (``motion``)."""
+    flag (see ``run_point``). ``plate``: the run's plate (``plate.Sinusoid``, ``plate.Series``)."""
     run_point(params[0], plate, out[0], rec, control)
 
 
@@ -236,8 +456,8 @@ def _run_unrecorded(params, out, i, control, done, plate):
 def run_rows(params, out, control, done, plate):
     """Serial loop over the runs of ``params``: the same numbers as ``run_many``, without the
     start-up cost of the parallel runtime (for one-thread jobs). ``done[i]`` is set when run i
-    has finished (progress); the loop stops early when control[0] is set. ``plate``: None
-    (the sinusoid) or the harmonics that every run of ``params`` shares (see ``motion``)."""
+    has finished (progress); the loop stops early when control[0] is set. ``plate``: the plate
+    that every run of ``params`` shares."""
     for i in range(params.shape[0]):
         _run_unrecorded(params, out, i, control, done, plate)
 
@@ -245,7 +465,8 @@ def run_rows(params, out, control, done, plate):
 @jit_parallel
 def run_many(params, out, control, done, plate):
     """Parallel entry point: every run of ``params`` (PARAMS records), one thread per run at a
-    time, into ``out`` (OBSERVABLES records); ``control`` and ``done`` as in ``run_rows``.
+    time, into ``out`` (OBSERVABLES records); ``control``, ``done`` and ``plate`` as in
+    ``run_rows``.
 
     Each run seeds its own generator from its seed, so the results do not depend on which
     thread runs which point, nor on their order."""

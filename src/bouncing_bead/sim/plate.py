@@ -1,282 +1,184 @@
-"""Jitted kernels of a plate that moves as a Fourier series, for the event-driven simulation.
+"""The plate as the event loop sees it: one interface, one module per plate motion.
 
-Units are the kernel's (``records``): lengths in units of the fundamental's amplitude A, times in
-units of 1/omega, gravity 1/Gamma. The plate is the series of ``plate_motion.PlateMotion``,
-    z(theta) = cos theta + sum_k a_k cos(k theta + phi_k)                        (P1)
-handed to the kernels as ``harm``, a float64 array of shape (m, 3) with rows (k, a_k, phi_k), of
-which the first ``n`` are used (n = 0: the sinusoid of ``flight``). The bead flies on
-h(u) = h + v u - u^2 / (2 Gamma); the gap is f(u) = h(u) - z(theta + u).
+A plate is a small named tuple whose type says which motion it is: ``Sinusoid`` (the paper's
+z = cos theta, module ``sinusoid``) or ``Series`` (a Fourier series, module ``series``). Each
+module provides the same operations, and the loop calls them through the functions below, which
+numba resolves by the plate's type when it compiles: the loop never tests which plate it has,
+and each plate's loop is compiled without the other's code.
 
-The searches below are the ones of ``flight`` with the sinusoid's constants replaced by bounds
-of the series (``plate_motion.plate_bounds``, once per run): z <= crest = 1 + sum a_k and
-|z^(j)| <= m_j = 1 + sum k^j a_k. With n = 0 they return the numbers of ``flight`` to rounding.
-The tolerances are the kernel's (``records``), applied by the same rules.
+===================  ===========================================================================
+``state``            (z, z'): the plate's position and velocity at a phase
+``contact``          the first contact of a flight in [s, s_max], a ``records.Search``
+``flight_start``     where the contact search of a flight that starts now may begin
+``release_delay``    how long a bead stuck at a phase stays on the plate, a ``records.Search``
+``never_releases``   a stuck bead stays stuck for good
+``stuck_integral``   the exact integral of H_b for a bead that moves with the plate
+``above``            a state clears the plate by more than GAP_TOL
+===================  ===========================================================================
+
+Each operation takes the plate first and gamma second where it needs gravity. Both plates also
+carry their ``crest`` (z <= crest) and ``trough`` (z >= trough) as fields. Adding a plate motion
+is one module that defines these operations on its own named tuple, and one line in
+``IMPLEMENTATIONS``. The safe steps that every contact search takes (``contact_step``,
+``takeoff_step``) and the reduction of a phase (``wrap_phase``) are here too: they do not
+depend on the plate.
 """
 
+import functools
+import importlib
 import math
+from collections import namedtuple
 
-from .._jit import jit
-from .flight import contact_step, takeoff_step
-from .records import GAP_REL_TOL, GAP_TOL, MAX_ROOT_ITER, RELEASE_TOL, TAKEOFF_TOL, TWO_PI
+from numba.extending import overload
 
-REFINE_LEVEL = 1e-9
-"""Value of |z'' + 1/Gamma| below which the curvature search stops its safe steps and brackets
-the crossing (only a switch: the crossing is then found to full precision)."""
-TANGENT_STEP = 1e-15
-"""Step (radians) past a point where z'' + 1/Gamma and z''' both vanish to rounding, where the
-bound gives no step (an exact tangency, which is not a crossing)."""
-MAX_BISECT = 200
-"""Bound on the bisection steps of one bracketed crossing (~55 reach adjacent doubles)."""
+from .._jit import jit_step
+from .records import TWO_PI, TWO_PI_INSIDE
 
+Sinusoid = namedtuple("Sinusoid", ["crest", "trough"])
+"""The plain sinusoid z = cos theta (``sinusoid``); ``SINUSOID`` is the one instance."""
+SINUSOID = Sinusoid(1.0, -1.0)
 
-@jit
-def _cos_derivative(c, s, order):
-    """d^order/dx^order of cos x, from c = cos x and s = sin x."""
-    r = order % 4
-    if r == 0:
-        return c
-    if r == 1:
-        return -s
-    if r == 2:
-        return -c
-    return s
+Series = namedtuple("Series", ["harm", "n", "crest", "trough", "m2", "m3", "m4"])
+"""A plate z = cos theta + sum_k a_k cos(k theta + phi_k) (``series``): ``harm`` its rows
+(k, a_k, phi_k), the first ``n`` in use, and its bounds (``plate_motion.plate_bounds``):
+crest = -trough = 1 + sum a_k, |z^(j)| <= m_j."""
+
+IMPLEMENTATIONS = {Sinusoid: "sinusoid", Series: "series"}
+"""The module of this package that implements each plate."""
 
 
-@jit
-def plate_triple(harm, n, x, order):
-    """(z^(order)(x), z^(order + 1)(x), z^(order + 2)(x)): one cos and one sin per term of the
-    series. The contact search takes (z, z', z'') from one call (order 0)."""
-    c = math.cos(x)
-    s = math.sin(x)
-    d0 = _cos_derivative(c, s, order)
-    d1 = _cos_derivative(c, s, order + 1)
-    d2 = _cos_derivative(c, s, order + 2)
-    for i in range(n):
-        k = harm[i, 0]
-        y = k * x + harm[i, 2]
-        c = math.cos(y)
-        s = math.sin(y)
-        ak = harm[i, 1] * k**order
-        d0 += ak * _cos_derivative(c, s, order)
-        d1 += ak * k * _cos_derivative(c, s, order + 1)
-        d2 += ak * k * k * _cos_derivative(c, s, order + 2)
-    return d0, d1, d2
+def _operation(stub):
+    """Make ``stub`` an operation of the interface: numba replaces a call of it by the function
+    of the same name (and the same arguments) in the module of the plate's type, inlined. Called
+    from Python, the stub says so."""
+    name = stub.__name__
+
+    @functools.wraps(stub)
+    def resolve(plate, *args):
+        module = IMPLEMENTATIONS.get(getattr(plate, "instance_class", None))
+        if module is None:
+            return None  # not a plate: numba reports no implementation for its type
+        return getattr(importlib.import_module(f".{module}", __package__), name).py_func
+
+    @functools.wraps(stub)
+    def refuse(*args):
+        raise TypeError(f"plate.{name} is an operation of the compiled loop; call the plate "
+                        f"module's own function (sinusoid.{name}, series.{name}) from Python")
+
+    overload(refuse, inline="always")(resolve)
+    return refuse
 
 
-@jit
-def plate_pair(harm, n, x, order):
-    """(z^(order)(x), z^(order + 1)(x)): the first two of ``plate_triple``."""
-    d0, d1, _ = plate_triple(harm, n, x, order)
-    return d0, d1
+@_operation
+def state(plate, theta):
+    """(z, z'): the plate's position and velocity at phase theta (units A, A omega)."""
 
 
-@jit
-def plate_derivative(harm, n, theta, order):
-    """d^order z / d theta^order at theta, Eq. (P1), fundamental included (order 0..4)."""
-    return plate_pair(harm, n, theta, order)[0]
+@_operation
+def contact(plate, gamma, h, v, theta, s, s_max):
+    """The first contact in [s, s_max] of the flight h + v u - u^2 / (2 Gamma) that starts at
+    phase theta, a ``records.Search``. The caller guarantees a positive gap on (0, s)
+    (``flight_start``); a contact is a gap of at most GAP_TOL + GAP_REL_TOL times the size of
+    its terms, and no root is stepped over."""
 
 
-@jit
-def _safe_step(g, gp, m):
-    """Positive root d of g + gp d - m d^2 / 2 = 0 (g >= 0): g stays >= 0 over the step when
-    |g''| <= m. Written without cancellation on either sign of gp."""
-    root = math.sqrt(gp * gp + 2.0 * m * g)
-    if gp > 0.0:
-        return (gp + root) / m
-    if root - gp > 0.0:
-        return 2.0 * g / (root - gp)
-    return 0.0
+@_operation
+def flight_start(plate, gamma, h, v, theta, z, vp):
+    """The first safe time of a flight that starts now in state (h, v) at phase theta, the plate
+    at z with velocity vp there: the gap is positive on (0, start)."""
 
 
-@jit
-def _above(gamma, inv_g, h, v, level):
-    """(s_lo, s_hi): the parabola h + v u - u^2 / (2 Gamma) is above ``level`` on (s_lo, s_hi)
-    (an empty interval, inf and -inf, if it never is); inv_g = 1 / Gamma."""
-    disc = v * v + 2.0 * (h - level) * inv_g
-    if not disc > 0.0:
-        return math.inf, -math.inf
-    r = math.sqrt(disc)
-    return gamma * (v - r), gamma * (v + r)
+@_operation
+def release_delay(plate, gamma, theta):
+    """How long a bead stuck at phase theta stays on the plate, until the plate's downward
+    acceleration exceeds g, a ``records.Search`` (SEARCH_NONE, s = inf: never)."""
 
 
-@jit
-def series_first_contact(gamma, harm, n, crest, m2, m3, h, v, theta, s, s_max):
-    """First root in [s, s_max] of the gap f(u) = h + v u - u^2/(2 Gamma) - z(theta + u).
-
-    ``flight.first_contact`` for the series: the caller guarantees f > 0 on (0, s)
-    (``series_flight_start``). While the parabola is above the crest (h(u) > crest >= z) the
-    search jumps to where it comes down through it (a quadratic, solved exactly); elsewhere it
-    steps by ``flight.contact_step``, from the curvature -f'' = 1/Gamma + z'' at the point,
-    |f''| <= M = 1/Gamma + m2 and |f'''| <= m3: f stays positive over the step, no root is
-    skipped. A root is reported where
-    f <= GAP_TOL + GAP_REL_TOL (|h| + |v u| + u^2 / (2 Gamma)). With n = 0 the operations are
-    those of ``flight.first_contact`` in its order: the same bits.
-
-    Returns (root, n_steps, z, z'): root in [s, s_max], -1.0 if f > 0 on all of [s, s_max],
-    -2.0 if the step bound MAX_ROOT_ITER was hit; the plate's position and velocity at the root
-    (NaN without one).
-    """
-    inv_g = 1.0 / gamma
-    m = inv_g + m2
-    s_lo, s_hi = _above(gamma, inv_g, h, v, crest)
-    for it in range(MAX_ROOT_ITER):
-        if s > s_lo and s < s_hi:
-            s = s_hi
-        if s > s_max:
-            return -1.0, it, math.nan, math.nan
-        z, dz, d2z = plate_triple(harm, n, theta + s, 0)
-        f = h + v * s - 0.5 * s * s * inv_g - z
-        tol = GAP_TOL + GAP_REL_TOL * (abs(h) + abs(v * s) + 0.5 * s * s * inv_g)
-        if f <= tol:
-            return s, it, z, dz
-        s += contact_step(f, v - s * inv_g - dz, inv_g + d2z, m, m3)
-    return -2.0, MAX_ROOT_ITER, math.nan, math.nan
+@_operation
+def never_releases(plate, gamma):
+    """A stuck bead stays stuck for good: the plate's downward acceleration never exceeds g."""
 
 
-@jit
-def _curvature_gap(harm, n, x, inv_g, sign):
-    """g = sign (z''(x) + 1/Gamma) and g' = sign z'''(x)."""
-    z2, z3 = plate_pair(harm, n, x, 2)
-    return sign * (z2 + inv_g), sign * z3
+@_operation
+def stuck_integral(plate, gamma, theta, s):
+    """The exact integral of H_b over the phases theta to theta + s of a bead that moves with
+    the plate."""
 
 
-@jit
-def _bisect(harm, n, theta, inv_g, sign, lo, hi):
-    """Shrink [lo, hi] (g(lo) >= 0 > g(hi), g monotone) until the plate phases theta + lo and
-    theta + hi are adjacent doubles."""
-    for _ in range(MAX_BISECT):
-        mid = 0.5 * (lo + hi)
-        x = theta + mid
-        if mid <= lo or mid >= hi or x == theta + lo or x == theta + hi:
-            break
-        if _curvature_gap(harm, n, x, inv_g, sign)[0] < 0.0:
-            hi = mid
-        else:
-            lo = mid
-    return lo, hi
+@_operation
+def above(plate, h, theta):
+    """The height h clears the plate at phase theta by more than GAP_TOL."""
 
 
-@jit
-def _curvature_crossing(harm, n, theta, inv_g, sign, m3, m4, s_max):
-    """First downward zero in [0, s_max] of g(s) = sign (z''(theta + s) + 1/Gamma).
-
-    Safe steps: |g'| <= m3 and |g''| <= m4 give g >= 0 over the larger of g / m3 and the
-    positive root of g + g' d - m4 d^2 / 2. Near the zero (g <= REFINE_LEVEL, g' < 0) the
-    upper bound g + g' d + m4 d^2 / 2 is negative past its first root d_neg and g is monotone
-    up to -g' / m4: a bracket with a unique zero, shrunk by bisection.
-
-    Returns (lo, hi): g >= 0 on [0, lo] (by the bound, to the rounding of g; as evaluated at
-    lo), g(hi) <= 0 (< 0 but where g rounds to 0 exactly), theta + lo and theta + hi adjacent
-    doubles (lo = hi = 0 if g(0) <= 0 and g'(0) <= 0); (s, inf) with s > s_max if g has no
-    zero there; (s, -2.0) if MAX_ROOT_ITER was hit, g >= 0 on [0, s].
-    """
-    s = 0.0
-    prev = 0.0  # the last point with g > 0
-    for _ in range(MAX_ROOT_ITER):
-        if s > s_max:
-            return s, math.inf
-        g, gp = _curvature_gap(harm, n, theta + s, inv_g, sign)
-        if gp <= 0.0 and g <= REFINE_LEVEL and gp * gp > 2.0 * m4 * g:
-            if g <= 0.0:  # at 0, or a step that converged onto the zero to rounding
-                return _bisect(harm, n, theta, inv_g, sign, prev, s) if s > 0.0 else (s, s)
-            d_safe = _safe_step(g, gp, m4)
-            d_neg = 2.0 * g / (math.sqrt(gp * gp - 2.0 * m4 * g) - gp)
-            d_mid = -gp / m4
-            tight = s + min(2.0 * d_neg - d_safe, d_mid)
-            if _curvature_gap(harm, n, theta + tight, inv_g, sign)[0] < 0.0:
-                lo = s + d_safe
-                if _curvature_gap(harm, n, theta + lo, inv_g, sign)[0] < 0.0:
-                    lo = s  # rounding: start from the point evaluated
-                return _bisect(harm, n, theta, inv_g, sign, lo, tight)
-            wide = s + d_mid  # rounding defeated the tight bracket: g >= 0 up to ``tight``
-            if _curvature_gap(harm, n, theta + wide, inv_g, sign)[0] < 0.0:
-                return _bisect(harm, n, theta, inv_g, sign, tight, wide)
-            s = wide
-            continue
-        gc = max(g, 0.0)
-        if g > 0.0:
-            prev = s
-        d = max(_safe_step(gc, gp, m4), gc / m3)
-        s += d if d > TANGENT_STEP else TANGENT_STEP
-    return s, -2.0
+# --------------------------------------------------------------------------------------------
+# What does not depend on the plate
+# --------------------------------------------------------------------------------------------
+ONE_THIRD = 1.0 / 3.0
+SERIES_STEP_MAX = 0.5
+"""Largest e = 2 k f / fp^2 at which ``contact_step`` takes the series of its root."""
 
 
-@jit
-def series_flight_start(gamma, harm, n, m2, m3, m4, h, v, theta):
-    """First safe time of a flight that starts at u = 0 in state (h, v), plate phase theta
-    (``flight.flight_start`` for the series; the search of the gap may start there).
-
-    * Bead above the plate (f(0) > GAP_TOL): 0.
-    * Bead on the plate moving away from it (f'(0) > TAKEOFF_TOL, just after a bounce): the
-      first step from 0 (``flight.takeoff_step``, at most 2 f'(0) / M, M = 1/Gamma + m2).
-    * Bead on the plate moving with it (just released, f = f' = 0, -Gamma z''(theta) >=
-      1 - RELEASE_TOL): f'' = -1/Gamma - z''(theta + u) >= 0 until z'' rises back to
-      -1/Gamma; that time, from below (f'' >= 0 up to it), by a search that cannot skip it.
-    * Bead on the plate moving into it: 0, the search reports a contact at once.
-
-    ``m2``, ``m3``, ``m4``: the series' bounds (``plate_motion.plate_bounds``).
-    """
-    z0, z1, z2 = plate_triple(harm, n, theta, 0)
-    if h - z0 > GAP_TOL:
-        return 0.0
-    fp0 = v - z1
-    if fp0 > TAKEOFF_TOL:
-        inv_g = 1.0 / gamma
-        return takeoff_step(fp0, inv_g + z2, inv_g + m2, m3)
-    if fp0 >= -TAKEOFF_TOL and -gamma * plate_derivative(harm, n, theta, 2) >= 1.0 - RELEASE_TOL:
-        lo, _ = _curvature_crossing(harm, n, theta, 1.0 / gamma, -1.0, m3, m4, TWO_PI)
-        return lo
-    return 0.0
+@jit_step
+def wrap_phase(theta):
+    """Reduce a phase to [0, 2 pi)."""
+    if 0.0 < theta < TWO_PI_INSIDE:
+        # floor(theta / 2 pi) is 0 here, and theta - 2 pi * 0 is theta: the same number as the
+        # line below gives, without its division (most phases after a short step)
+        return theta
+    r = theta - TWO_PI * math.floor(theta / TWO_PI)
+    if r >= TWO_PI:  # rounding of the line above for theta just below a multiple of 2 pi
+        r -= TWO_PI
+    return r
 
 
-@jit
-def series_release_delay(gamma, harm, n, m3, m4, theta):
-    """Time a bead stuck at phase theta stays on the plate: the first s >= 0 at which
-    z''(theta + s) < -1/Gamma (the plate's downward acceleration exceeds g).
+@jit_step
+def contact_step(f, fp, curv, m, m3):
+    """A step d > 0 from a point u of a flight over which the gap f stays positive.
 
-    0 if z''(theta) <= -1/Gamma already (``flight.release_delay``'s rule), +inf if
-    z'' >= -1/Gamma over a whole period. The crossing is found by safe steps that cannot skip
-    it and a bisection to adjacent doubles of the phase; the result is the first phase past it
-    (z'' < -1/Gamma there). -2.0 if the step bound MAX_ROOT_ITER was hit (never in practice).
-    """
-    inv_g = 1.0 / gamma
-    if plate_derivative(harm, n, theta, 2) + inv_g <= 0.0:
-        return 0.0
-    _, hi = _curvature_crossing(harm, n, theta, inv_g, 1.0, m3, m4, TWO_PI)
-    return hi
+    Inputs: the gap f > 0 and its slope fp at u, curv = -f''(u) (the gap's curvature at u, as
+    evaluated), and bounds over the whole flight: |f''| <= m and |f'''| <= m3.
+
+    The step is the positive root of f + fp d - k d^2 / 2, a lower bound of f(u + d) over it:
+    * everywhere with k = m;
+    * on [0, D] with k = max(curv, 0) + m3 D / 3, since -f''(u + x) <= max(curv, 0) + m3 x
+      there. Where the bead comes down onto the plate (fp < 0) D = f / -fp, where the
+      tangent reaches 0; the root of the bound is before it, so the bound holds over the
+      whole step. This k is used where it is the smaller.
+
+    Near a simple root the local bound's error is O(d^3), against O(d^2) for m alone: the
+    search needs fewer evaluations, most in the chattering, where the flights are short and
+    the gap's curvature is far below m. The comparison of the two k is made without the
+    division, which far from the contact (after most bead-bead renewals) is then not made.
+
+    With the local k, the root is D g(e), g(e) = 2 / (1 + sqrt(1 + e)), e = 2 k f / fp^2:
+    for e <= SERIES_STEP_MAX the step is D times the series of g to e^3, 1 - e/4 + e^2/8 -
+    5 e^3/64, which is below g (an alternating series of decreasing terms, stopped after a
+    negative one) by at most 7 e^4/128 of it: a step at most 0.4 % shorter than the root,
+    and far less near the contact, where e -> 0 with f; for one division where the root
+    takes two and a square root, in the chain of dependent operations of every evaluation."""
+    kc = curv if curv > 0.0 else 0.0
+    k = m
+    if fp < 0.0 and m3 * f < 3.0 * (m - kc) * -fp:
+        r = 1.0 / -fp
+        big_d = f * r
+        k = kc + m3 * big_d * ONE_THIRD
+        e = 2.0 * k * big_d * r
+        if e <= SERIES_STEP_MAX:
+            return big_d * (1.0 + e * (-0.25 + e * (0.125 - 0.078125 * e)))
+    root = math.sqrt(fp * fp + 2.0 * k * f)
+    if fp > 0.0:
+        return (fp + root) / k
+    return 2.0 * f / (root - fp)
 
 
-@jit
-def _cos_integral(k, c, theta, s):
-    """Integral of cos(k phi + c) over [theta, theta + s], without cancellation for small s."""
-    if k == 0.0:
-        return s * math.cos(c)
-    half = 0.5 * k * s
-    return 2.0 * math.cos(k * theta + c + half) * math.sin(half) / k
-
-
-@jit
-def _term(harm, j):
-    """(k, a, phi) of term j of the series: j = 0 the fundamental, j >= 1 row j - 1."""
-    if j == 0:
-        return 1.0, 1.0, 0.0
-    return harm[j - 1, 0], harm[j - 1, 1], harm[j - 1, 2]
-
-
-@jit
-def series_stuck_integral(gamma, harm, n, theta, s):
-    """Exact integral of H_b = Gamma z'^2 / 2 + z over the plate phase from theta to theta + s
-    (a stuck bead moves with the plate), from the product of the two series:
-    z' = -sum_i A_i k_i sin(alpha_i) and sin a sin b = (cos(a - b) - cos(a + b)) / 2.
-    O(n^2) terms."""
-    int_z = 0.0
-    int_v2 = 0.0
-    for i in range(n + 1):
-        ki, ai, pi_ = _term(harm, i)
-        int_z += ai * _cos_integral(ki, pi_, theta, s)
-        for j in range(i, n + 1):
-            kj, aj, pj = _term(harm, j)
-            w = ai * aj * ki * kj * (1.0 if i == j else 2.0)
-            int_v2 += 0.5 * w * (_cos_integral(ki - kj, pi_ - pj, theta, s)
-                                 - _cos_integral(ki + kj, pi_ + pj, theta, s))
-    return 0.5 * gamma * int_v2 + int_z
+@jit_step
+def takeoff_step(fp, curv, m, m3):
+    """``contact_step``'s bound for a flight that leaves the plate (f = 0, fp > 0): on
+    [0, D] with D = 2 fp / kc, the root of the local quadratic fp d - kc d^2 / 2
+    (kc = max(curv, 0)), k = kc + m3 D / 3; the step 2 fp / k where that k is below m, else
+    2 fp / m. 2 fp / k is written 6 fp kc / (3 kc^2 + 2 m3 fp): one division."""
+    kc = curv if curv > 0.0 else 0.0
+    den = 3.0 * kc * kc + 2.0 * m3 * fp
+    if den < 3.0 * m * kc:
+        return 6.0 * fp * kc / den
+    return 2.0 * fp / m

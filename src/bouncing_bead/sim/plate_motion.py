@@ -112,6 +112,13 @@ class PlateMotion:
             total = term if total is None else total + term
         return np.float64(out + total)
 
+    def state(self, theta):
+        """(z, z') at one phase theta, as floats: cos and -sin, the kernel's own numbers, on
+        the sinusoid (``derivative`` would give cos(theta + pi/2) for -sin theta)."""
+        if self.is_sinusoid:
+            return math.cos(theta), -math.sin(theta)
+        return float(self.z(theta)), float(self.dz(theta))
+
     def z(self, theta):
         return self.derivative(theta, 0)
 

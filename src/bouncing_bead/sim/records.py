@@ -15,7 +15,8 @@ other records are the loop's own state, one per concern (``loop.run_point`` make
 =============  =================================================================================
 
 A new observable is one field of OBSERVABLES, written once in ``loop.finish``; the wrappers
-and the tables take it by name.
+and the tables take it by name. A new time average or count is also one slot of the tally
+(``TALLY_*``), added to in ``tally`` once per event kind.
 """
 
 import math
@@ -29,11 +30,15 @@ TWO_PI_INSIDE = 6.28
 or a clock in (0, TWO_PI_INSIDE) needs no reduction (its floor(x / 2 pi) is 0 exactly)."""
 
 # Event kinds written into the trajectory record and the attractor history.
-KIND_NONE = -1  # a step that ends at a horizon (window boundary or bead-bead event), no event
+KIND_NONE = -1  # a step that ends at its horizon (window boundary or bead-bead event)
 KIND_COLLISION = 0
 KIND_STICK = 1  # a collision after which the bead sticks (flight shorter than the cutoff)
 KIND_RELEASE = 2  # a stuck bead leaves the plate
-KIND_LAW_RANGE = -2  # not an event: an impact outside the range of the impact law
+
+# Outcomes of a search along a flight or along the plate (``Search.found``).
+SEARCH_FOUND = 0  # the root (a contact, a release) was found
+SEARCH_NONE = 1  # there is none in the range searched (a release: the plate never lets go)
+SEARCH_BUDGET = 2  # the search hit its bound on steps (MAX_ROOT_ITER)
 
 # Attractor codes of the observables.
 ATTRACTOR_CHAOTIC = 0  # no period found among the recorded events (chaotic, or longer period)
@@ -92,6 +97,16 @@ N_PATTERN = 16
 N_RELEASES = 64
 """Release states kept to recognise a sticking cycle (a release state seen before)."""
 
+# The tally: what a window (and a cycle being measured) holds, one slot each (see ``tally``).
+TALLY_H = 0  # integral of H_b over time (units A / omega)
+TALLY_FLIGHT = 1  # time in flight (1/omega)
+TALLY_STUCK = 2  # time stuck on the plate (1/omega)
+TALLY_COLLISIONS = 3  # bead-plate collisions, sticks included
+TALLY_STICKS = 4  # collisions after which the bead stuck
+TALLY_RENEWALS = 5  # bead-bead events
+TALLY_REJECTED = 6  # of those, renewals that found no state above the plate
+N_TALLY = 7
+
 # --------------------------------------------------------------------------------------------
 # What crosses the kernel boundary
 # --------------------------------------------------------------------------------------------
@@ -138,6 +153,7 @@ OBSERVABLES = np.dtype(
         ("n_bead_events", np.int64),  # bead-bead events in the window
         ("n_rejected_renewals", np.int64),  # of those, renewals that found no state above the plate
         ("stuck_fraction", np.float64),  # share of the window spent stuck on the plate
+        ("flight_fraction", np.float64),  # share of the window spent in flight
         ("attractor", np.int64),  # ATTRACTOR_* code
         ("period", np.int64),  # plate periods of the orbit (periodic runs), else 0
         ("n_bounces", np.int64),  # collisions per orbit period (periodic runs), else 0
@@ -177,24 +193,36 @@ EVENT = np.dtype(
 Bead = namedtuple("Bead", ["theta", "h", "v", "stuck", "n_per", "frac", "start", "cut",
                            "stuck_left"])
 """The bead and the clock, the loop's hot state (a tuple, so that it lives in registers; the
-steps return a new one):
+steps return a new one, built by keyword or by ``loop.bead_with``):
 
 * theta: plate phase t + phi, reduced to [0, 2 pi); h, v: height (A) and velocity (A omega);
   stuck: resting on the plate;
 * n_per, frac: the elapsed time TWO_PI * n_per + frac, kept as whole plate periods and a reduced
   remainder so that neither loses precision over 10**7 periods;
-* start: the contact search of this flight may start there (``flight.flight_start``);
+* start: the contact search of this flight may start there (``plate.flight_start``);
 * cut: flight time since the last bounce or release (what the sticking cutoff is on);
 * stuck_left: time left on the plate (a noisy release)."""
+
+Search = namedtuple("Search", ["found", "s", "steps", "z", "vp"])
+"""What a search along a flight (the first contact) or along the plate (the release) gives:
+``found`` (SEARCH_*), the time s to the root (the end of the range searched if there is none;
++inf for a release that never comes), the steps it took, and for a contact the plate's position
+z and velocity vp there, from the evaluation that found it (NaN otherwise)."""
+
+Step = namedtuple("Step", ["status", "s", "kind", "big_h", "bead", "z", "vp"])
+"""One move of the loop (``loop.advance``): STATUS_OK or the status that ends the run, the time
+moved, the KIND_* of the event that ends it (KIND_NONE at its horizon), H_b of the flight (0 for
+a stuck bead), the bead moved with the clock, and the plate's position and velocity at a
+collision (NaN otherwise)."""
+
+Landing = namedtuple("Landing", ["status", "kind", "v_in", "bead"])
+"""The event applied (``loop.land``): STATUS_OK or STATUS_LAW_RANGE, the event (a collision may
+become a stick), the bead's velocity just before it, and the bead after it."""
 
 WINDOW = np.dtype(
     [
         ("t_stop", np.float64),  # the window ends there (moves on for an adaptive length)
-        ("n_coll", np.int64),  # collisions in the window
-        ("n_sticks", np.int64),
-        ("n_bead", np.int64),  # bead-bead events in the window, and the rejected ones
-        ("n_rej", np.int64),
-        ("stuck_time", np.float64),
+        ("tally", np.float64, (N_TALLY,)),  # what the window holds (``tally``)
         ("extrapolated", np.float64),  # plate periods added from an exact cycle's average
         ("n_rec", np.int64),  # events written into the event record, and collisions among them
         ("n_rec_coll", np.int64),
@@ -215,16 +243,17 @@ HISTORY = np.dtype(
 )
 """The last events, from which the attractor is classified and an exact cycle is found."""
 
+CYCLE_IDLE = 0  # CYCLE.mode: no cycle measured yet
+CYCLE_MEASURING = 1  # one cycle being measured
+CYCLE_DONE = 2  # measured (and extrapolated if it closed)
+
 CYCLE = np.dtype(
     [
-        ("mode", np.int64),  # 0 idle, 1 measuring one cycle, 2 done
+        ("mode", np.int64),  # CYCLE_*
         ("p", np.int64),  # events of the cycle
         ("q", np.int64),  # plate periods of the cycle
         ("left", np.int64),  # events left to measure
-        ("integral", np.float64),  # integral of H_b over the cycle
-        ("stuck", np.float64),  # stuck time, collisions and sticks in the cycle
-        ("coll", np.int64),
-        ("sticks", np.int64),
+        ("tally", np.float64, (N_TALLY,)),  # what the cycle holds (``tally``)
         ("theta", np.float64),  # plate phase where the measurement started
     ],
     align=True,

@@ -4,11 +4,11 @@ The law is handed to the kernel as a code (``LAW_CONSTANT``, ``LAW_VISCOELASTIC`
 parameter b of the viscoelastic law, Eq. (V1) (``ViscoelasticRestitution``):
     eps(w) = 1 - x + (3/5) x^2,  x = b w^{1/5},  w = Gamma u
 with u = v_plate - v_bead the relative impact speed in the kernel's units (A omega), so that w
-is in units of g / omega. ``law_parameters`` builds (code, b) from a spec; the kernel evaluates
-the law with this module's constants (``motion.impact_eps``); the classes below are the laws
-as inputs (their checks, their physical units), which ``analysis.periodic`` uses too. The codes
-live with the kernel's others in ``records``. Nothing here is compiled: the workflow checks a
-config's law at every Snakemake start without importing numba.
+is in units of g / omega. ``law_parameters`` builds (code, b) from a spec; ``impact_eps`` is
+the law itself, once: the kernel compiles it (``loop.impact``), and the classes below, the laws
+as inputs (their checks, their physical units, which ``analysis.periodic`` uses too), call it.
+The codes live with the kernel's others in ``records``. Nothing here is compiled on import: the
+workflow checks a config's law at every Snakemake start without importing numba.
 """
 
 import math
@@ -22,8 +22,23 @@ VISCO_C2_OVER_C1_SQ = 3.0 / 5.0
 VISCO_X_MAX = 5.0 / 6.0
 """The truncated series 1 - x + (3/5) x^2 decreases with the speed for x = b w^{1/5} below
 this (eps > 7/12 there); beyond it the law is not used."""
-OUT_OF_RANGE = -1.0
-"""What ``impact_eps`` returns for an impact speed beyond the viscoelastic series' range."""
+
+
+def impact_eps(law, b, eps, gamma, u):
+    """Restitution of an impact at relative speed u = v_plate - v_bead_in >= 0 (units of
+    A omega): ``eps`` for LAW_CONSTANT; for LAW_VISCOELASTIC eps(w) of Eq. (V1) with
+    w = gamma u (a negative u, a rounding of a grazing impact, counts as 0), or NaN (no
+    coefficient) where x = b w^{1/5} >= VISCO_X_MAX, beyond the range of the series.
+
+    Plain Python that numba compiles into the kernel (``loop.impact``); with gamma = 1 it takes
+    w itself (``ViscoelasticRestitution``)."""
+    if law == LAW_CONSTANT:
+        return eps
+    w = gamma * max(u, 0.0)
+    x = b * w**0.2
+    if x >= VISCO_X_MAX:
+        return math.nan
+    return 1.0 - x + VISCO_C2_OVER_C1_SQ * x * x
 
 _KEYS = {"constant": ("law",), "viscoelastic": ("law", "u_ref")}
 
@@ -166,20 +181,21 @@ class ViscoelasticRestitution:
         """gamma_1 in (s/m)^{1/5} at drive frequency nu (Hz) and gravity g (m/s^2)."""
         return self.b * (TWO_PI * nu / g) ** 0.2
 
-    def _x(self, w):
-        x = self.b * w**0.2
-        if x >= VISCO_X_MAX:
-            raise ValueError(f"viscoelastic law: impact speed w={w!r} (units of g/omega) is "
-                             "beyond the range of the second-order series (b w^{1/5} < 5/6)")
-        return x
+    def _out_of_range(self, w):
+        return ValueError(f"viscoelastic law: impact speed w={w!r} (units of g/omega) is "
+                          "beyond the range of the second-order series (b w^{1/5} < 5/6)")
 
     def __call__(self, w):
-        x = self._x(w)
-        return 1.0 - x + VISCO_C2_OVER_C1_SQ * x * x
+        e = impact_eps(LAW_VISCOELASTIC, self.b, math.nan, 1.0, w)
+        if math.isnan(e):
+            raise self._out_of_range(w)
+        return e
 
     def derivative(self, w):
         """d eps / d w."""
-        x = self._x(w)
+        x = self.b * w**0.2
+        if x >= VISCO_X_MAX:
+            raise self._out_of_range(w)
         return (-1.0 + 2.0 * VISCO_C2_OVER_C1_SQ * x) * 0.2 * x / w
 
     def describe(self):
