@@ -3,8 +3,8 @@
 Runs of their own at nu_c = 0 (seeds from the point, as in the workflow), each settled for
 n_transient plate periods and then recorded for its next impacts, with the period-1 and
 period-2 orbits' impact phases from the closed forms (sim/orbits.py) overlaid. The same package
-functions as the workflow's rule bifurcation and its figure: ``bifurcation.job_params``,
-``bifurcation.simulate_bifurcation`` and ``plots.attractors.bifurcation``.
+functions as the workflow's rule bifurcation and its figure: ``pipeline.bifurcation_params``,
+``analysis.bifurcation.simulate_bifurcation`` and ``plots.attractors.bifurcation``.
 (The workflow's version: ``uv run snakemake -j2 results/figures/bifurcation.png``.)
 
 Run:  uv run python examples/02_bifurcation.py           (-> examples/output/02_bifurcation.png)
@@ -17,7 +17,8 @@ from pathlib import Path
 import pandas as pd
 import yaml
 
-from bouncing_bead import bifurcation
+from bouncing_bead import pipeline
+from bouncing_bead.analysis import bifurcation
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -30,7 +31,7 @@ def main(argv=None):
     args = p.parse_args(argv)
 
     config = yaml.safe_load((ROOT / "config/config.yaml").read_text())
-    block = bifurcation.block_of(config)
+    block = pipeline.bifurcation_block(config)
     block["eps"] = [args.eps]
     if args.small:
         block.update(gamma={"start": 0.5, "stop": 3.0, "step": 0.25}, n_seeds=2,
@@ -38,7 +39,7 @@ def main(argv=None):
     else:  # a lighter grid than the workflow's: a few seconds
         block.update(gamma={"start": 0.5, "stop": 3.0, "step": 0.02}, n_seeds=4)
     config["bifurcation"] = block
-    job = bifurcation.job_params(config)
+    job = pipeline.bifurcation_params(config)
     table, _ = bifurcation.simulate_bifurcation(job)
 
     from bouncing_bead.plots._common import save

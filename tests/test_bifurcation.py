@@ -1,4 +1,4 @@
-"""The bifurcation diagram's runs (bouncing_bead.bifurcation): the recorded impacts of runs
+"""The bifurcation diagram's runs (bouncing_bead.analysis.bifurcation): the recorded impacts of runs
 settled on the period-1 orbit sit at its closed-form phase, the seeds derive from the point,
 the table records what it was made from, and bad config values name their key."""
 
@@ -9,7 +9,8 @@ import pandas as pd
 import pytest
 import yaml
 
-from bouncing_bead import bifurcation
+from bouncing_bead import pipeline
+from bouncing_bead.analysis import bifurcation
 from bouncing_bead.io import PROVENANCE_FIELDS, read_metadata
 from bouncing_bead.pipeline import gamma_grid
 from bouncing_bead.seeds import point_seed
@@ -28,7 +29,7 @@ def small_config(ci_config, **block):
 @pytest.fixture(scope="module")
 def table_path(tmp_path_factory):
     cfg = small_config(yaml.safe_load((ROOT / "config/ci.yaml").read_text()))
-    job = bifurcation.job_params(cfg)
+    job = pipeline.bifurcation_params(cfg)
     path = tmp_path_factory.mktemp("bif") / "bifurcation.parquet"
     bifurcation.run_bifurcation(job, path, PROVENANCE, threads=1, log=lambda msg: None)
     return path, job, cfg
@@ -73,7 +74,7 @@ def test_a_run_stuck_for_good_is_one_row_without_a_phase(ci_config):
     # Gamma < 1: a bead that sticks never leaves
     cfg = small_config(ci_config, eps=[0.5], gamma={"start": 0.6, "stop": 0.6, "step": 0.1},
                        n_seeds=3, n_transient=200)
-    t, _ = bifurcation.simulate_bifurcation(bifurcation.job_params(cfg), threads=1,
+    t, _ = bifurcation.simulate_bifurcation(pipeline.bifurcation_params(cfg), threads=1,
                                             log=lambda m: None)
     t = pd.DataFrame(t)
     stuck = t[t["attractor"] == "stuck"]
@@ -84,7 +85,7 @@ def test_a_run_stuck_for_good_is_one_row_without_a_phase(ci_config):
 
 def test_the_config_files_keep_the_schemas_defaults_as_their_one_home():
     full = yaml.safe_load((ROOT / "config/config.yaml").read_text())["bifurcation"]
-    assert full == bifurcation.schema_defaults()
+    assert full == pipeline.bifurcation_defaults()
     assert full["eps"] == [0.88, 0.95]
     ci = yaml.safe_load((ROOT / "config/ci.yaml").read_text())["bifurcation"]
     n_ci = len(gamma_grid(ci["gamma"])) * ci["n_seeds"] * len(ci["eps"])
@@ -101,7 +102,7 @@ def test_the_config_files_keep_the_schemas_defaults_as_their_one_home():
 ])
 def test_bad_values_name_their_key(ci_config, block, match):
     with pytest.raises(ValueError, match=match):
-        bifurcation.job_params(small_config(ci_config, **block))
+        pipeline.bifurcation_params(small_config(ci_config, **block))
 
 
 @pytest.mark.parametrize("edit, key, allowed", [
@@ -110,7 +111,6 @@ def test_bad_values_name_their_key(ci_config, block, match):
     (lambda b: b.update(eps=[1.5]), "bifurcation.eps", "1.5"),
 ])
 def test_the_schema_names_the_key_of_a_bad_value(tmp_path, edit, key, allowed):
-    from bouncing_bead import pipeline
 
     cfg = yaml.safe_load((ROOT / "config/ci.yaml").read_text())
     edit(cfg["bifurcation"])
@@ -123,15 +123,14 @@ def test_the_schema_names_the_key_of_a_bad_value(tmp_path, edit, key, allowed):
 
 
 def test_a_config_without_the_block_takes_the_schemas_defaults(tmp_path):
-    from bouncing_bead import pipeline
 
     cfg = yaml.safe_load((ROOT / "config/ci.yaml").read_text())
     del cfg["bifurcation"]
     path = tmp_path / "nob.yaml"
     path.write_text(yaml.safe_dump(cfg))
     checked = pipeline.check_config_file(path, ROOT / "workflow/schemas")
-    assert checked["bifurcation"] == bifurcation.schema_defaults()
-    job = bifurcation.job_params(checked)
+    assert checked["bifurcation"] == pipeline.bifurcation_defaults()
+    job = pipeline.bifurcation_params(checked)
     assert len(job["gamma"]) == 251 and job["n_impacts"] == 100
     # the block's transient (the schema's 2000 here), not simulation.n_transient
     assert job["n_transient"] == 2000 != checked["simulation"]["n_transient"]

@@ -20,7 +20,7 @@ from tests.support import ROOT
 SRC = ROOT / "src" / "bouncing_bead"
 PACKAGE = "bouncing_bead"
 
-WORKFLOW = ("pipeline", "bifurcation", "report", "cli", "__main__")
+WORKFLOW = ("pipeline", "report", "cli", "__main__")
 """The modules of the workflow and the command line: the layer above every subpackage."""
 
 MUST_NOT_IMPORT = {
@@ -136,9 +136,9 @@ def test_no_two_parts_of_the_package_import_each_other():
 
 
 def test_the_graph_sees_imports_at_the_top_and_inside_functions():
-    pipeline = {target for target, _ in import_graph()["bouncing_bead.pipeline"]}
-    assert "bouncing_bead.seeds" in pipeline  # at the top: from .seeds import point_seed
-    assert "bouncing_bead.sim.api" in pipeline  # in a function: from .sim.api import ...
+    run = {target for target, _ in import_graph()["bouncing_bead.pipeline.run"]}
+    assert "bouncing_bead.seeds" in run  # at the top: from ..seeds import point_seed
+    assert "bouncing_bead.sim.api" in run  # in a function: from ..sim.api import ...
     assert set(MUST_NOT_IMPORT) <= {part(module) for module in import_graph()}
 
 

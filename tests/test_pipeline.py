@@ -195,7 +195,9 @@ def test_a_config_without_a_simulation_block_gets_the_recommended_release(tmp_pa
         assert cfg["simulation"][key] == full[key], key
     assert pipeline.config_warnings(cfg) == []
     # the API and the CLI take the same defaults from the same schema
-    assert bb.simulate.__kwdefaults__["release_noise"] == full["release_noise"]
+    from bouncing_bead.sim.api import MODEL_KEYWORDS
+
+    assert MODEL_KEYWORDS["release_noise"] == full["release_noise"]
     assert bb.simulate.__kwdefaults__["extrapolate_cycles"] is full["extrapolate_cycles"]
     from bouncing_bead import cli
 

@@ -36,7 +36,7 @@ def test_an_edit_of_a_module_the_kernels_compile_in_starts_a_fresh_cache(package
     assert _after_edit(package, module) != _jit.kernel_cache_dir().name
 
 
-@pytest.mark.parametrize("module", ["pipeline.py", "sim/api.py", "analysis/fit.py",
+@pytest.mark.parametrize("module", ["pipeline/jobs.py", "sim/api.py", "analysis/fit.py",
                                     "sim/plate_motion.py"])
 def test_an_edit_elsewhere_keeps_the_compiled_kernels(package, module):
     assert _after_edit(package, module) == _jit.kernel_cache_dir().name

@@ -2,18 +2,18 @@
 # rule figure from simulations.parquet (the free sweep's attractor labels); the bifurcation
 # diagram needs the last impacts of settled runs, which no sweep records (record_events keeps
 # a run's first events, and a new column in the sweeps would change their tables): it has runs
-# of its own (bouncing_bead.bifurcation), written to results/tables/bifurcation.parquet.
-from bouncing_bead import bifurcation as bifurcation_runs
+# of its own (bouncing_bead.analysis.bifurcation), written to
+# results/tables/bifurcation.parquet.
 
 try:
-    BIFURCATION_JOB = bifurcation_runs.job_params(config)
+    BIFURCATION_JOB = pipeline.bifurcation_params(config)
 except ValueError as err:
     raise WorkflowError(str(err)) from None
 
 
 rule bifurcation:
     input:
-        sources("sim", "pipeline.py", "bifurcation.py"),
+        sources("sim", "pipeline", "analysis/bifurcation.py"),
     output:
         report(
             BIFURCATION_TABLE,

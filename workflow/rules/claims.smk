@@ -7,7 +7,7 @@ from bouncing_bead.analysis import thresholds
 
 rule renewal_limit:
     input:
-        sources("analysis", "pipeline.py"),
+        sources("analysis", "pipeline"),
     output:
         CLAIM_FIGURE_INPUTS["limit"],
     log:

@@ -76,7 +76,7 @@ def sources(*stages):
     return list(dict.fromkeys(files))
 
 
-SIM_SOURCES = sources("sim", "pipeline.py")
+SIM_SOURCES = sources("sim", "pipeline")
 FIT_SOURCES = sources("analysis", "paper.py")
 FIGURE_SOURCES = sources("analysis", "plots", "paper.py")
 

@@ -1,9 +1,9 @@
 """Simulate the bifurcation diagram's runs into results/tables/bifurcation.parquet
-(bouncing_bead.bifurcation), with the provenance in the file's metadata."""
+(bouncing_bead.analysis.bifurcation), with the provenance in the file's metadata."""
 
 from pathlib import Path
 
-from bouncing_bead.bifurcation import run_bifurcation
+from bouncing_bead.analysis.bifurcation import run_bifurcation
 from bouncing_bead.io import log_to, provenance
 
 

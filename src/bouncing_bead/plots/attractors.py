@@ -1,7 +1,7 @@
 """The attractor atlas (the share of each attractor over the free sweep's runs in the
 (Gamma, eps) plane, the period-k orbits' bounds overlaid) and the bifurcation diagram (impact
 phases of settled runs against Gamma, the period-1 and period-2 orbits overlaid); see
-``bouncing_bead.analysis.attractors`` and ``bouncing_bead.bifurcation``."""
+``bouncing_bead.analysis.attractors`` and ``bouncing_bead.analysis.bifurcation``."""
 
 from __future__ import annotations
 

@@ -5,6 +5,7 @@ what a run returns in ``results``."""
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 from dataclasses import replace
 
 import numpy as np
@@ -34,8 +35,63 @@ OPTION_FIELDS = ("release_noise", "eps_noise", "extrapolate_cycles", "target_rel
                  "max_periods")
 """How a run was made beside its point, length and cutoff: fields of SimulationResult and
 columns of every table of runs (target_rel_se and max_periods NaN for a fixed length)."""
+MODEL_KEYWORDS = {
+    "release_noise": SIM["release_noise"],
+    "eps_noise": SIM["eps_noise"],
+    "plate_harmonics": tuple(SIM["plate_harmonics"]),
+    "restitution": SIM["restitution"],
+    "nu": SIM["nu"],
+    "g": SIM["g"],
+}
+"""The model's keywords, with their defaults (the config schema's ``simulation`` block): every
+call of the API that runs the model (``simulate``, ``simulate_columns``, ``simulate_many``,
+``trajectory``) takes these and no other, checked once by ``model_keywords``."""
 MODEL_OPTIONS = ("plate_harmonics", "restitution", "nu", "g")
-"""The model's inputs (``checks.check_model``): the plate series and the impact law."""
+"""The model's inputs among them (``checks.check_model``): the plate series and the impact law;
+the other two are the regularisations (``checks.check_options``)."""
+
+MODEL_DOC = """    release_noise : float
+        Regularised release: each release of a stuck bead is delayed by a plate phase uniform
+        in [0, release_noise] (radians, in [0, 1]), drawn from the run's stream; default 1e-3,
+        the recommended value. 0 is the paper's deterministic release (an explicit choice),
+        after which every stick leads to the same state, so that a run that sticks ends on one
+        sticking cycle and runs from different seeds are not independent.
+    eps_noise : float
+        Another regularisation: each impact uses a restitution coefficient uniform in
+        [eps - eps_noise, eps + eps_noise] (clipped to [0, 1]); 0 (default) for none.
+    plate_harmonics : sequence of (k, amplitude, phase) or of {k, amplitude, phase}
+        The plate's displacement beyond the fundamental: z(theta) = cos(theta) + sum a_k
+        cos(k theta + phase_k), in units of the fundamental's amplitude A (k an integer >= 2,
+        at most 8 of them, sum k^2 a_k < 1). Gamma stays the fundamental's peak acceleration;
+        the result's ``gamma_peak`` is the series' true one. Empty (default): the sinusoid.
+    restitution : mapping
+        The impact law: {'law': 'constant'} (default; eps is the coefficient) or
+        {'law': 'viscoelastic', 'u_ref': m/s or None}: eps(u) = 1 - gamma_1 u^(1/5) +
+        (3/5) gamma_1^2 u^(2/5) of viscoelastic spheres (Ramirez et al. 1999), u the impact
+        speed relative to the plate, anchored at eps(u_ref) = eps (u_ref None: the period-1
+        impact speed of the sinusoid at constant eps). In the kernel's units, eps =
+        1 - b (Gamma u)^(1/5) + (3/5) b^2 (Gamma u)^(2/5) with b = gamma_1 (g/omega)^(1/5)
+        (the result's ``restitution_b``).
+    nu, g : float
+        Drive frequency (Hz; required by the viscoelastic law) and gravity (m/s^2, 9.81).
+"""
+"""The model's keywords as the docstrings of the API state them (``{model}`` there)."""
+
+
+def model_keywords(where, given):
+    """The model's keywords of a call (``given``, a dict), the missing ones at their defaults;
+    TypeError naming an unknown one and the allowed ones."""
+    unknown = sorted(set(given) - set(MODEL_KEYWORDS))
+    if unknown:
+        raise TypeError(f"{where}() got unexpected keyword argument(s) {unknown}; its model "
+                        f"keywords are {list(MODEL_KEYWORDS)}")
+    return {**MODEL_KEYWORDS, **given}
+
+
+def _with_model_doc(func):
+    """``func`` with the model's keywords stated in its docstring (``{model}``)."""
+    func.__doc__ = func.__doc__.replace("    {model}\n", MODEL_DOC)
+    return func
 MODEL_FIELDS = ("plate_harmonics", "restitution", "restitution_b", "gamma_peak")
 """What model a run was made with, in fields of SimulationResult and columns of the tables of
 runs: the plate series and the law (JSON), the law's parameter b at the run's eps (0 for a
@@ -128,9 +184,9 @@ def _event_budget(n_transient, n_periods, max_events_per_period):
 
 def _prepare(gamma, eps, nu_c, cutoff, n_periods, n_transient, seed, h0, v0, phase0, state,
              n_batches, max_events_per_period, h0_range, options=None, model=None):
-    """The PARAMS record, seed, initial state and how-it-was-made of one run. ``model``: the
-    ``checks.Model`` when the caller has checked it (a batch of runs shares one); otherwise it
-    is checked from the model's keys of ``options``."""
+    """One run checked and made ready (a ``Prepared``). ``model``: the ``checks.Model`` when the
+    caller has checked it (a batch of runs shares one); otherwise it is checked from the model's
+    keys of ``options``."""
     options = dict(options or {})
     given = {k: options.pop(k) for k in MODEL_OPTIONS if k in options}
     if model is None:
@@ -158,19 +214,26 @@ def _prepare(gamma, eps, nu_c, cutoff, n_periods, n_transient, seed, h0, v0, pha
                          n_batches, seed, regularisation, adaptive, model)
     how = dict(zip(OPTION_FIELDS, regularisation + (adaptive or (None, None)), strict=True))
     how.update(model_fields(model, gamma, rec[0]["law_b"]))
-    return rec, seed, state, (gamma, eps, nu_c, cutoff, n_periods, n_transient, how)
+    inputs = dict(gamma=gamma, eps=eps, nu_c=nu_c, seed=seed, n_periods=n_periods,
+                  n_transient=n_transient, cutoff=cutoff, **how)
+    return Prepared(rec, state, inputs)
 
 
-def _result(params, seed, state, out):
-    """SimulationResult of one run from its OBSERVABLES record array ``out`` (length 1)."""
-    gamma, eps, nu_c, cutoff, n_periods, n_transient, how = params
+Prepared = namedtuple("Prepared", ["params", "state", "inputs"])
+"""One run, checked and ready: its PARAMS record (an array of one), its initial state, and
+its inputs as ``SimulationResult`` records them (point, seed, lengths, OPTION_FIELDS,
+MODEL_FIELDS)."""
+
+
+def _result(run, out):
+    """SimulationResult of the run ``run`` (a ``Prepared``) from its OBSERVABLES record array
+    ``out`` (length 1)."""
     o = out[0]
     final = State(phase=float(o["final_phase"]), h=float(o["final_h"]), v=float(o["final_v"]),
                   stuck=bool(o["final_stuck"]), time=float(o["final_time"]))
     observables = {k: v[0].item() for k, v in decode(out).items()}
-    return SimulationResult(gamma=gamma, eps=eps, nu_c=nu_c, seed=seed, n_periods=n_periods,
-                            n_transient=n_transient, cutoff=cutoff, **how,
-                            observables=observables, initial_state=state, final_state=final)
+    return SimulationResult(**run.inputs, observables=observables, initial_state=run.state,
+                            final_state=final)
 
 
 def _budget_message(status, gamma, eps, nu_c, budget_note):
@@ -185,6 +248,7 @@ def _budget_message(status, gamma, eps, nu_c, budget_note):
 # ------------------------------------------------------------------------------------------
 # Public API
 # ------------------------------------------------------------------------------------------
+@_with_model_doc
 def simulate(
     gamma,
     eps,
@@ -202,16 +266,11 @@ def simulate(
     n_batches=SIM["n_batches"],
     max_events_per_period=SIM["max_events_per_period"],
     allow_incomplete=False,
-    release_noise=SIM["release_noise"],
-    eps_noise=SIM["eps_noise"],
     extrapolate_cycles=SIM["extrapolate_cycles"],
     target_rel_se=None,
     max_periods=None,
-    plate_harmonics=tuple(SIM["plate_harmonics"]),
-    restitution=SIM["restitution"],
-    nu=SIM["nu"],
-    g=SIM["g"],
     record_events=0,
+    **model,
 ) -> SimulationResult:
     """Simulate one bead on the plate and return its time-averaged observables.
 
@@ -251,15 +310,6 @@ def simulate(
     max_events_per_period : float
         Bound on events (collisions, releases, bead-bead events) per simulated period; a run
         that hits it raises SimulationBudgetError unless allow_incomplete=True.
-    release_noise : float
-        Regularised release: each release of a stuck bead is delayed by a plate phase uniform
-        in [0, release_noise] (radians, in [0, 1]), drawn from the run's stream; default 1e-3,
-        the recommended value. 0 is the paper's deterministic release (an explicit choice),
-        after which every stick leads to the same state, so that a run that sticks ends on one
-        sticking cycle and runs from different seeds are not independent.
-    eps_noise : float
-        Another regularisation: each impact uses a restitution coefficient uniform in
-        [eps - eps_noise, eps + eps_noise] (clipped to [0, 1]); 0 (default) for none.
     extrapolate_cycles : bool
         Once the run is on an exact cycle (its events repeat to 1e-12 rad, or a release repeats
         bit for bit), measure one cycle and add its average for the whole cycles left, instead
@@ -267,21 +317,7 @@ def simulate(
     target_rel_se, max_periods : float, int, optional
         Adaptive length: after n_periods, the run goes on one batch (n_periods / n_batches
         periods) at a time until sem_H / mean_H <= target_rel_se, or max_periods.
-    plate_harmonics : sequence of (k, amplitude, phase) or of {k, amplitude, phase}
-        The plate's displacement beyond the fundamental: z(theta) = cos(theta) + sum a_k
-        cos(k theta + phase_k), in units of the fundamental's amplitude A (k an integer >= 2,
-        at most 8 of them, sum k^2 a_k < 1). Gamma stays the fundamental's peak acceleration;
-        the result's ``gamma_peak`` is the series' true one. Empty (default): the sinusoid.
-    restitution : mapping
-        The impact law: {'law': 'constant'} (default; eps is the coefficient) or
-        {'law': 'viscoelastic', 'u_ref': m/s or None}: eps(u) = 1 - gamma_1 u^(1/5) +
-        (3/5) gamma_1^2 u^(2/5) of viscoelastic spheres (Ramirez et al. 1999), u the impact
-        speed relative to the plate, anchored at eps(u_ref) = eps (u_ref None: the period-1
-        impact speed of the sinusoid at constant eps). In the kernel's units, eps =
-        1 - b (Gamma u)^(1/5) + (3/5) b^2 (Gamma u)^(2/5) with b = gamma_1 (g/omega)^(1/5)
-        (the result's ``restitution_b``).
-    nu, g : float
-        Drive frequency (Hz; required by the viscoelastic law) and gravity (m/s^2, 9.81).
+    {model}
     record_events : int
         > 0: also return the run's events (collisions, sticks, releases, from t = 0) as
         ``events``, a DataFrame as ``trajectory`` gives; more than that many raise ValueError.
@@ -297,20 +333,16 @@ def simulate(
         repeats), ``n_sticks``, ``periods_averaged`` and ``periods_extrapolated``, ``status``
         and the ``final_state``. Every field of ``records.OBSERVABLES`` is an attribute.
     """
-    options = dict(release_noise=release_noise, eps_noise=eps_noise,
-                   extrapolate_cycles=extrapolate_cycles, target_rel_se=target_rel_se,
-                   max_periods=max_periods, plate_harmonics=plate_harmonics,
-                   restitution=restitution, nu=nu, g=g)
-    rec, seed, state, params = _prepare(
-        gamma, eps, nu_c, cutoff, n_periods, n_transient, seed, h0, v0, phase0, state,
-        n_batches, max_events_per_period, h0_range, options,
-    )
+    options = dict(extrapolate_cycles=extrapolate_cycles, target_rel_se=target_rel_se,
+                   max_periods=max_periods, **model_keywords("simulate", model))
+    run = _prepare(gamma, eps, nu_c, cutoff, n_periods, n_transient, seed, h0, v0, phase0, state,
+                   n_batches, max_events_per_period, h0_range, options)
     n_rec = _count("record_events", record_events, 0)
     out = np.zeros(1, dtype=records.OBSERVABLES)
     events = np.zeros(n_rec + 1 if n_rec else 0, dtype=records.EVENT)
-    _call_kernel(lambda: loop.run_recorded(rec, out, events, STOP, plate_of(rec)))
+    _call_kernel(lambda: loop.run_recorded(run.params, out, events, STOP, plate_of(run.params)))
     _raise_if_stopped(out)
-    result = _result(params, seed, state, out)
+    result = _result(run, out)
     if n_rec:
         if out[0]["n_recorded"] > n_rec:
             raise ValueError(f"record_events={n_rec} is too small: the run has more events; "
@@ -318,7 +350,7 @@ def simulate(
         result = replace(result, events=_events_frame(events[: int(out[0]["n_recorded"])]))
     if result.status != "ok" and not allow_incomplete:
         raise SimulationBudgetError(
-            _budget_message(result.status, params[0], params[1], params[2],
+            _budget_message(result.status, result.gamma, result.eps, result.nu_c,
                             f"max_events_per_period={max_events_per_period}")
         )
     return result
@@ -332,14 +364,12 @@ TABLE_DEFAULTS = {
 }
 
 
+@_with_model_doc
 def simulate_columns(columns, *, threads=None, h0_range=DEFAULT_H0_RANGE,
                      n_batches=SIM["n_batches"],
                      max_events_per_period=SIM["max_events_per_period"], allow_incomplete=False,
-                     release_noise=SIM["release_noise"], eps_noise=SIM["eps_noise"],
                      extrapolate_cycles=SIM["extrapolate_cycles"], target_rel_se=None,
-                     max_periods=None, plate_harmonics=tuple(SIM["plate_harmonics"]),
-                     restitution=SIM["restitution"], nu=SIM["nu"], g=SIM["g"],
-                     progress=None):
+                     max_periods=None, progress=None, **model):
     """Like ``simulate_many``, on a mapping of equal-length columns, returning a dict of numpy
     arrays (no pandas: the workflow's simulation jobs need only numpy, numba and pyarrow).
 
@@ -350,11 +380,11 @@ def simulate_columns(columns, *, threads=None, h0_range=DEFAULT_H0_RANGE,
     ``OPTION_FIELDS`` (release_noise, eps_noise, extrapolate_cycles, target_rel_se and
     max_periods, the last two NaN for a fixed length) and ``MODEL_FIELDS`` follow the input
     columns.
+
+    {model}
     """
-    options = dict(release_noise=release_noise, eps_noise=eps_noise,
-                   extrapolate_cycles=extrapolate_cycles, target_rel_se=target_rel_se,
-                   max_periods=max_periods, plate_harmonics=plate_harmonics,
-                   restitution=restitution, nu=nu, g=g)
+    options = dict(extrapolate_cycles=extrapolate_cycles, target_rel_se=target_rel_se,
+                   max_periods=max_periods, **model_keywords("simulate_columns", model))
     cols = _checked_columns(columns)
     n = len(cols["gamma"])
     params, states, hows = _column_params(cols, options, n_batches, max_events_per_period,
@@ -436,7 +466,7 @@ def _column_params(cols, options, n_batches, max_events_per_period, h0_range):
     states, hows = [], []
     for i in range(n):
         try:
-            rec, _, state, (*_, how) = _prepare(
+            run = _prepare(
                 cols["gamma"][i], cols["eps"][i], cols["nu_c"][i], cols["cutoff"][i],
                 cols["n_periods"][i], cols["n_transient"][i], int(cols["seed"][i]),
                 opt("h0", i), opt("v0", i), opt("phase0", i), None,
@@ -444,9 +474,9 @@ def _column_params(cols, options, n_batches, max_events_per_period, h0_range):
             )
         except ValueError as err:
             raise ValueError(f"simulate_many: row {i}: {err}") from None
-        params[i] = rec[0]
-        states.append(state)
-        hows.append(how)
+        params[i] = run.params[0]
+        states.append(run.state)
+        hows.append(run.inputs)
     return params, states, hows
 
 
@@ -486,6 +516,7 @@ def _run_params(params, out, done, threads):
             numba.set_num_threads(old)
 
 
+@_with_model_doc
 def simulate_many(table, *, threads=None, **kwargs):
     """Run many parameter points at once, in parallel over points (numba prange).
 
@@ -493,15 +524,20 @@ def simulate_many(table, *, threads=None, **kwargs):
     n_periods and optionally nu_c, seed, n_transient, cutoff (defaults as in ``simulate``) and
     h0, v0, phase0 (NaN or missing: drawn from the seed as in ``simulate``). Every row gives the
     same numbers as ``simulate`` called with the same values, whatever the number of threads
-    (``threads``: None for numba's default, 1 for the serial kernel). Keyword arguments
-    h0_range, n_batches, max_events_per_period, allow_incomplete, release_noise, eps_noise,
-    extrapolate_cycles, target_rel_se and max_periods are as in ``simulate``.
+    (``threads``: None for numba's default, 1 for the serial kernel). The keywords h0_range,
+    n_batches, max_events_per_period, allow_incomplete, extrapolate_cycles, target_rel_se,
+    max_periods and the model's (below) are as in ``simulate``; ``progress`` as in
+    ``simulate_columns``.
 
-    Returns a DataFrame: the input columns, how the runs were made (release_noise, eps_noise,
-    extrapolate_cycles, target_rel_se, max_periods), then mean_H, sem_H, n_collisions,
-    n_bead_events, n_rejected_renewals, stuck_fraction, attractor, period, n_bounces, status,
-    the initial state (initial_phase, initial_h, initial_v) and the final state (final_phase,
-    final_h, final_v, final_stuck).
+    {model}
+    Returns a DataFrame, one row per input row: the input columns; how the runs were made
+    (``OPTION_FIELDS``: release_noise, eps_noise, extrapolate_cycles, target_rel_se,
+    max_periods; ``MODEL_FIELDS``: plate_harmonics, restitution, restitution_b, gamma_peak);
+    the initial state (initial_phase, initial_h, initial_v); then every observable of
+    ``simulate`` (``results.TABLE_FIELDS``: mean_H, sem_H, n_collisions, n_bead_events,
+    n_rejected_renewals, stuck_fraction, flight_fraction, attractor, period, n_bounces, status,
+    n_sticks, cycle_events, cycle_periods, periods_averaged, periods_extrapolated, and the
+    final state final_phase, final_h, final_v, final_stuck).
     """
     import pandas as pd
 
@@ -515,10 +551,9 @@ def simulate_many(table, *, threads=None, **kwargs):
         raise
 
 
+@_with_model_doc
 def trajectory(gamma, eps, *, h0, v0, phase0, n_collisions, cutoff=SIM["cutoff"], t_max=None,
-               stuck=False, release_noise=SIM["release_noise"], eps_noise=SIM["eps_noise"],
-               seed=0, plate_harmonics=tuple(SIM["plate_harmonics"]),
-               restitution=SIM["restitution"], nu=SIM["nu"], g=SIM["g"]):
+               stuck=False, seed=0, **model):
     """The first collisions of a bead that starts at t = 0 at height h0 with velocity v0, the
     plate at phase phase0 (nu_c = 0, dimensionless units).
 
@@ -529,14 +564,17 @@ def trajectory(gamma, eps, *, h0, v0, phase0, n_collisions, cutoff=SIM["cutoff"]
     [0, 2 pi)), ``v_before`` and ``v_after`` (bead velocity just before and after), ``event``
     ('collision'; 'stick' for a collision after which the bead sticks, the flight having been
     shorter than the cutoff; 'release' when a stuck bead leaves the plate) and ``stuck`` (the
-    bead is on the plate after the event). ``release_noise`` and ``eps_noise`` are as in
-    ``simulate``, drawn from ``seed``'s stream, with the same defaults (the regularised
-    release: pass ``release_noise=0`` for the paper's exact, deterministic one); so are the
-    model's ``plate_harmonics``, ``restitution``, ``nu`` and ``g``.
+    bead is on the plate after the event). The model's keywords are those of ``simulate``, with
+    the same defaults (the regularised release: pass ``release_noise=0`` for the paper's exact,
+    deterministic one); the noises are drawn from ``seed``'s stream.
+
+    {model}
     """
-    model = check_model(plate_harmonics, restitution, nu, g)
+    keywords = model_keywords("trajectory", model)
+    model = check_model(**{k: keywords[k] for k in MODEL_OPTIONS})
     # every event is wanted: no cycle is extrapolated
-    regularisation, _ = check_options(release_noise, eps_noise, extrapolate_cycles=False)
+    regularisation, _ = check_options(keywords["release_noise"], keywords["eps_noise"],
+                                      extrapolate_cycles=False)
     seed = _seed64(seed)
     gamma, eps, _, cutoff = check_parameters(gamma, eps, 0.0, cutoff)
     n_collisions = _count("n_collisions", n_collisions, 1)

@@ -26,25 +26,7 @@ import time
 
 import numpy as np
 
-from .pipeline import gamma_grid, label, shared_job_settings
-from .seeds import BIFURCATION_STREAM, point_seed, substream_seed
-
-CONFIG_KEY = "bifurcation"
-
-
-def schema_defaults():
-    """The defaults of the ``bifurcation`` block, from their one home: the config schema
-    (workflow/schemas/config.schema.yaml), as the workflow fills them in."""
-    from . import defaults
-
-    return defaults.block(CONFIG_KEY)
-
-
-def block_of(config):
-    """The ``bifurcation`` block of ``config`` with the schema's defaults for the keys it
-    leaves out."""
-    return {**schema_defaults(), **(config.get(CONFIG_KEY) or {})}
-
+from ..seeds import BIFURCATION_STREAM, point_seed, substream_seed
 
 LABEL_PERIODS = 100
 """Plate periods run after the transient and before the recording, over which the run's
@@ -54,52 +36,10 @@ COLUMNS = ("eps", "gamma", "replicate", "seed", "attractor", "period", "n_bounce
            "phase", "v_after")
 
 
-def check_config(config):
-    """Checks of the ``bifurcation`` block that the schema cannot express: ValueError naming
-    the key."""
-    block = block_of(config)
-    try:
-        gamma_grid(block["gamma"])
-    except ValueError as err:
-        raise ValueError(f"config key {CONFIG_KEY}.gamma: {err}") from None
-    eps = [float(e) for e in block["eps"]]
-    if not eps or not all(0.0 <= e < 1.0 for e in eps):
-        raise ValueError(f"config key {CONFIG_KEY}.eps: each value must be in [0, 1), got "
-                         f"{block['eps']!r}")
-    if len({label(e) for e in eps}) != len(eps):
-        raise ValueError(f"config key {CONFIG_KEY}.eps: values collide at 6 significant "
-                         f"digits: {block['eps']}")
-    for key, low in (("n_seeds", 1), ("n_transient", 0), ("n_impacts", 1)):
-        value = block[key]
-        if isinstance(value, bool) or not isinstance(value, int) or value < low:
-            raise ValueError(f"config key {CONFIG_KEY}.{key}: must be an integer >= {low}, "
-                             f"got {value!r}")
-
-
-def job_params(config):
-    """Everything the bifurcation job needs from the config, and nothing else: its block (with
-    the defaults of keys it leaves out), the simulation settings shared by every run
-    (``simulation``: cutoff, h0_range, release noise, model, ...) and the base seed."""
-    check_config(config)
-    block = block_of(config)
-    sim = config["simulation"]
-    # the block's own keys after the shared settings: its n_transient, not simulation's, wins
-    return {
-        **shared_job_settings(config, sim),
-        "eps": [float(e) for e in block["eps"]],
-        "gamma": [float(g) for g in gamma_grid(block["gamma"])],
-        "n_seeds": int(block["n_seeds"]),
-        "n_transient": int(block["n_transient"]),
-        "n_impacts": int(block["n_impacts"]),
-        "release_noise": float(sim.get("release_noise", 0.0)),
-        "eps_noise": float(sim.get("eps_noise", 0.0)),
-    }
-
-
 def simulate_bifurcation(job, threads=None, log=print):
-    """The table of the bifurcation job ``job`` (see ``job_params``): a dict of numpy columns
-    (``COLUMNS``), one row per recorded impact (or per run stuck for good)."""
-    from .sim.api import simulate_columns, trajectory
+    """The table of the bifurcation job ``job`` (``pipeline.bifurcation_params``): a dict of
+    numpy columns (``COLUMNS``), one row per recorded impact (or per run stuck for good)."""
+    from ..sim.api import simulate_columns, trajectory
 
     rows = [(e, g, r) for e in job["eps"] for g in job["gamma"] for r in range(job["n_seeds"])]
     eps, gamma, rep = (np.array(c) for c in zip(*rows, strict=True))
@@ -168,7 +108,7 @@ def metadata(job, provenance=None, timings=None):
 def run_bifurcation(job, output, provenance=None, threads=None, log=print):
     """Simulate the bifurcation job and write its table to ``output`` (parquet, atomically),
     with ``metadata`` in the file."""
-    from .io import write_parquet
+    from ..io import write_parquet
 
     table, timings = simulate_bifurcation(job, threads=threads, log=log)
     write_parquet(table, output, metadata(job, provenance, timings))
@@ -177,6 +117,6 @@ def run_bifurcation(job, output, provenance=None, threads=None, log=print):
 
 def read_job(path):
     """The job a bifurcation table was made from (its metadata), as a dict."""
-    from .io import read_metadata
+    from ..io import read_metadata
 
     return json.loads(read_metadata(path)["bifurcation_job"])

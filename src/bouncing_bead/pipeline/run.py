@@ -1,0 +1,141 @@
+"""The jobs run: a sweep's line of points, the convergence study's runs, and the aggregation of
+the jobs' tables (each written atomically, with its provenance)."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..seeds import point_seed
+
+__all__ = [
+    "run_sweep_job",
+    "aggregate",
+    "run_convergence_job",
+]
+
+def run_sweep_job(job, output, threads=1, log=print, reuse=None):
+    """Simulate one line of points and write it to ``output`` (parquet, atomically).
+
+    ``reuse``: the table of the job ``job["reuse"]`` names (same physics, runs at least as
+    long): its rows at this job's points are copied whole (their length included), only the
+    sweep column is this job's."""
+    import pyarrow.parquet as pq
+
+    from ..io import write_parquet
+    from ..sim.api import SimulationBudgetError, simulate_columns
+
+    n_g, n_r = len(job["gamma"]), job["n_seeds"]
+    gamma = np.repeat(np.asarray(job["gamma"], dtype=float), n_r)
+    replicate = np.tile(np.arange(n_r), n_g)
+    seeds = np.array([point_seed(job["eps"], g, job["nu_c"], r, base=job["base_seed"])
+                      for g, r in zip(gamma, replicate, strict=True)], dtype=np.uint64)
+    cols = {
+        "sweep": np.full(len(gamma), job["sweep"]),
+        "eps": np.full(len(gamma), job["eps"]),
+        "nu_c": np.full(len(gamma), job["nu_c"]),
+        "gamma": gamma,
+        "replicate": replicate,
+        "seed": seeds,
+        "n_periods": np.full(len(gamma), job["n_periods"]),
+        "n_transient": np.full(len(gamma), job["n_transient"]),
+        "cutoff": np.full(len(gamma), job["cutoff"]),
+    }
+    copied = {}
+    if reuse is not None:
+        other = pq.read_table(reuse).to_pydict()
+        index = {(round(g, 9), r): i for i, (g, r) in
+                 enumerate(zip(other["gamma"], other["replicate"], strict=True))}
+        copied = {i: index[(round(g, 9), r)] for i, (g, r) in
+                  enumerate(zip(gamma, replicate, strict=True)) if (round(g, 9), r) in index}
+    todo = np.array([i for i in range(len(gamma)) if i not in copied], dtype=np.int64)
+    t0 = time.perf_counter()
+    try:
+        fresh = simulate_columns(
+            {k: v[todo] for k, v in cols.items()}, threads=threads, **job["model"],
+            h0_range=tuple(job["h0_range"]), n_batches=job["n_batches"],
+            max_events_per_period=job["max_events_per_period"],
+            release_noise=job["release_noise"], eps_noise=job["eps_noise"],
+            extrapolate_cycles=job["extrapolate_cycles"], target_rel_se=job["target_rel_se"],
+            max_periods=job["max_periods"])
+    except SimulationBudgetError as err:
+        # The workflow's user changes the config, not the call: say which keys.
+        raise SimulationBudgetError(
+            f"sweeps.{job['sweep']} job eps={job['eps']:g}, nu_c={job['nu_c']:g} (nothing "
+            f"written to {output}): {err}. In the config, raise "
+            f"simulation.max_events_per_period (now {job['max_events_per_period']:g}) or "
+            f"simulation.cutoff (now {job['cutoff']:g}), or leave this point out of "
+            f"sweeps.{job['sweep']}") from None
+    kernel = time.perf_counter() - t0
+    res = {}
+    for key, col in fresh.items():
+        # strings as objects: a copied label may be longer than the fresh ones
+        full = np.empty(len(gamma), dtype=object if col.dtype.kind == "U" else col.dtype)
+        full[todo] = col
+        if copied:
+            mine, theirs = list(copied), list(copied.values())
+            full[mine] = (cols[key][mine] if key == "sweep"
+                          else np.asarray(other[key], dtype=full.dtype)[theirs])
+        res[key] = full.astype(str) if col.dtype.kind == "U" else full
+    write_parquet(res, output, {"kernel_seconds": f"{kernel:.6f}"})
+    n_coll = int(fresh["n_collisions"].sum())
+    log(f"{job['sweep']} eps={job['eps']} nu_c={job['nu_c']}: {len(todo)} runs simulated, "
+        f"{len(copied)} copied from {reuse}, {n_coll} collisions, kernel {kernel:.3f} s "
+        f"({n_coll / max(kernel, 1e-9) / 1e6:.2f} M collisions/s; kernel_seconds={kernel:.6f})")
+    return res
+
+def aggregate(inputs, output, provenance):
+    """Concatenate the job tables into one (rows sorted by sweep, eps, nu_c, gamma, replicate)
+    and write it with the provenance in the file's metadata. Every column of the job tables is
+    kept; tables whose columns differ (written by another version of the code) are refused."""
+    import pyarrow as pa
+    import pyarrow.compute as pc
+    import pyarrow.parquet as pq
+
+    from ..io import write_parquet
+
+    tables = [pq.read_table(p).replace_schema_metadata(None) for p in inputs]
+    if not tables:
+        raise ValueError("aggregate: no simulation tables given")
+    for path, t in zip(inputs, tables, strict=True):
+        if t.schema != tables[0].schema:
+            raise ValueError(f"aggregate: {path} has columns {t.schema.names}, but {inputs[0]} "
+                             f"has {tables[0].schema.names}; rerun its simulation job")
+    table = pa.concat_tables(tables)
+    order = pc.sort_indices(table, sort_keys=[(k, "ascending") for k in
+                                              ("sweep", "eps", "nu_c", "gamma", "replicate")])
+    write_parquet(table.take(order).replace_schema_metadata(None), output, provenance)
+
+def run_convergence_job(job, output, threads=1, log=print):
+    """Every (level, point, replicate) of one regularisation; same seeds at every level."""
+    from ..io import write_parquet
+    from ..sim.api import simulate_columns
+
+    tables = []
+    t0 = time.perf_counter()
+    for level in job["levels"]:
+        rows = [(e, g, r) for e, g in job["points"] for r in range(job["n_seeds"])]
+        eps, gamma, rep = (np.array(c) for c in zip(*rows, strict=True))
+        cols = {
+            "eps": eps, "gamma": gamma, "replicate": rep,
+            "seed": np.array([point_seed(e, g, 0.0, r, base=job["base_seed"]) for e, g, r in rows],
+                             dtype=np.uint64),
+            "n_periods": np.full(len(rows), job["n_periods"]),
+            "n_transient": np.full(len(rows), job["n_transient"]),
+            "cutoff": np.full(len(rows), job["cutoff"]),
+        }
+        noise = {"release_noise": 0.0, "eps_noise": 0.0, job["form"]: level}
+        res = simulate_columns(cols, threads=threads, h0_range=tuple(job["h0_range"]),
+                               **job["model"],
+                               n_batches=job["n_batches"],
+                               max_events_per_period=job["max_events_per_period"],
+                               extrapolate_cycles=job["extrapolate_cycles"], **noise)
+        form = "deterministic" if level == 0.0 else job["form"]
+        res["form"] = np.full(len(rows), form)
+        res["level"] = np.full(len(rows), level)
+        tables.append(res)
+    out = {k: np.concatenate([t[k] for t in tables]) for k in tables[0]}
+    write_parquet(out, output, {"kernel_seconds": f"{time.perf_counter() - t0:.6f}"})
+    log(f"convergence {job['form']}: {len(out['mean_H'])} runs, "
+        f"{int(out['n_collisions'].sum())} collisions, {time.perf_counter() - t0:.2f} s")
