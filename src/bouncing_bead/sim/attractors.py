@@ -12,6 +12,7 @@ import math
 import numpy as np
 
 from .._jit import jit, jit_step
+from . import tally
 from .records import (
     ATTRACTOR_CHAOTIC,
     ATTRACTOR_PERIODIC,
@@ -20,6 +21,7 @@ from .records import (
     CYCLE_DONE,
     CYCLE_IDLE,
     CYCLE_MEASURING,
+    CYCLE_ROW,
     EXACT_TOL,
     HIST_LEN,
     KIND_RELEASE,
@@ -31,8 +33,8 @@ from .records import (
     TALLY_COLLISIONS,
     TALLY_H,
     TWO_PI,
+    WINDOW_ROW,
 )
-from .tally import accumulate, add_scaled, collision, count
 
 
 @jit
@@ -165,13 +167,13 @@ def seen_release(rel_theta, n_rel, theta):
 
 
 @jit_step
-def start_cycle(cyc, n_events, n_periods, theta):
+def start_cycle(cyc, tal, n_events, n_periods, theta):
     """Start measuring one cycle of n_events events over n_periods plate periods."""
     cyc.mode = CYCLE_MEASURING
     cyc.p = n_events
     cyc.q = n_periods
     cyc.left = n_events
-    cyc.tally[:] = 0.0
+    tally.start_cycle(tal)
     cyc.theta = theta
 
 
@@ -191,10 +193,10 @@ def remember(bead, hist, rel, kind, t):
 
 
 @jit_step
-def release_repeat(bead, win, hist, cyc, rel, t, can_jump):
+def release_repeat(bead, tal, hist, cyc, rel, t, can_jump):
     """A release under a deterministic release: a sticking cycle if its phase was seen before
     (then noted in ``rel``), else remembered. Returns whether a cycle measurement started."""
-    n_coll = count(win.tally, TALLY_COLLISIONS)
+    n_coll = tally.count(tal, WINDOW_ROW, TALLY_COLLISIONS)
     j = seen_release(rel.theta, rel.n, bead.theta)
     if j < 0:
         j = rel.n % N_RELEASES
@@ -211,26 +213,26 @@ def release_repeat(bead, win, hist, cyc, rel, t, can_jump):
     rel.ev[j] = hist.n_kind
     rel.coll[j] = n_coll
     if cyc.mode == CYCLE_IDLE and can_jump and rel.cycle_periods > 0:
-        start_cycle(cyc, rel.cycle_events, rel.cycle_periods, bead.theta)
+        start_cycle(cyc, tal, rel.cycle_events, rel.cycle_periods, bead.theta)
         return True
     return False
 
 
 @jit_step
-def exact_repeat(bead, hist, cyc):
+def exact_repeat(bead, hist, cyc, tal):
     """Every HIST_LEN events, look for an exact cycle among them. Returns whether a cycle
     measurement started."""
     if hist.n % HIST_LEN != 0:
         return False
     pp, qq, _ = detect_period(hist.theta, hist.t, hist.kind, hist.n, EXACT_TOL)
     if pp > 0:
-        start_cycle(cyc, pp, qq, bead.theta)
+        start_cycle(cyc, tal, pp, qq, bead.theta)
         return True
     return False
 
 
 @jit_step
-def measure_cycle(p, plate, bead, win, hist, cyc, rel, batch, t, t_next):
+def measure_cycle(p, plate, bead, win, tal, hist, cyc, rel, batch, t, t_next):
     """One more event of the cycle being measured; at its last, add the whole cycles that fit
     before ``t_next`` (the window's end or the next bead-bead event) from its measurement, if
     the cycle closed to EXACT_TOL: its H_b into the batches, its whole tally into the window's.
@@ -247,10 +249,11 @@ def measure_cycle(p, plate, bead, win, hist, cyc, rel, batch, t, t_next):
     if abs(d) > EXACT_TOL or n_jump < 1:
         return 0
     span = n_jump * cyc_len
-    accumulate(batch, t, span, cyc.tally[TALLY_H] / cyc_len, False, bead.theta, p, plate)
-    add_scaled(win.tally, cyc.tally, n_jump)
+    tally.accumulate(batch, t, span, tal[CYCLE_ROW, TALLY_H] / cyc_len, False, bead.theta, p,
+                     plate)
+    tally.add_cycles(tal, n_jump)
     win.extrapolated += n_jump * cyc.q
-    coll = count(cyc.tally, TALLY_COLLISIONS)
+    coll = tally.count(tal, CYCLE_ROW, TALLY_COLLISIONS)
     for k in range(HIST_LEN):
         hist.t[k] += span
     for k in range(N_RELEASES):
@@ -260,7 +263,7 @@ def measure_cycle(p, plate, bead, win, hist, cyc, rel, batch, t, t_next):
 
 
 @jit_step
-def in_window(p, plate, bead, win, hist, cyc, rel, batch, kind, t, t_next, repeats):
+def in_window(p, plate, bead, win, tal, hist, cyc, rel, batch, kind, t, t_next, repeats):
     """An event in the averaging window: counted, remembered, looked at for a repeat.
     ``repeats``: (deterministic, can_jump) of the run (``loop.events``). Returns (started,
     periods): whether a cycle measurement started with it (the event is then the measurement's
@@ -268,15 +271,16 @@ def in_window(p, plate, bead, win, hist, cyc, rel, batch, kind, t, t_next, repea
     extrapolation moved the clock on (0 for none)."""
     deterministic, can_jump = repeats
     if kind != KIND_RELEASE:
-        collision(win, cyc, kind == KIND_STICK)
+        tally.collision(tal, kind == KIND_STICK)
     remember(bead, hist, rel, kind, t)
-    if kind == KIND_RELEASE and deterministic and release_repeat(bead, win, hist, cyc, rel, t,
+    if kind == KIND_RELEASE and deterministic and release_repeat(bead, tal, hist, cyc, rel, t,
                                                                  can_jump):
         return True, 0
-    if cyc.mode == CYCLE_IDLE and can_jump and exact_repeat(bead, hist, cyc):
+    if cyc.mode == CYCLE_IDLE and can_jump and exact_repeat(bead, hist, cyc, tal):
         return True, 0
     if cyc.mode == CYCLE_MEASURING:
-        return False, measure_cycle(p, plate, bead, win, hist, cyc, rel, batch, t, t_next)
+        return False, measure_cycle(p, plate, bead, win, tal, hist, cyc, rel, batch, t,
+                                    t_next)
     return False, 0
 
 

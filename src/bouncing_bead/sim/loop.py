@@ -34,6 +34,7 @@ from .records import (
     KIND_NONE,
     KIND_RELEASE,
     KIND_STICK,
+    N_TALLY,
     RELEASES,
     RENEWALS,
     SEARCH_BUDGET,
@@ -52,6 +53,7 @@ from .records import (
     TWO_PI,
     TWO_PI_INSIDE,
     WINDOW,
+    WINDOW_ROW,
     Bead,
     Landing,
     Step,
@@ -106,7 +108,7 @@ def time_on_plate(p, plate, theta, ren):
 # The steps
 # --------------------------------------------------------------------------------------------
 @jit_step
-def advance(p, plate, b, win, cyc, batch, horizon):
+def advance(p, plate, b, tal, batch, horizon):
     """Move the bead to its next event, or by ``horizon`` if none comes first, adding the
     flight or the stay on the plate to the tally (and to the cycle being measured).
 
@@ -132,7 +134,7 @@ def advance(p, plate, b, win, cyc, batch, horizon):
         else:
             s = horizon
         stuck_left -= s
-        tally.on_plate(win, cyc, batch, t, s, b.theta, p, plate)
+        tally.on_plate(tal, batch, t, s, b.theta, p, plate)
     else:
         big_h = 0.5 * p.gamma * b.v * b.v + b.h
         found = plates.contact(plate, p.gamma, b.h, b.v, b.theta, b.start, horizon)
@@ -143,7 +145,7 @@ def advance(p, plate, b, win, cyc, batch, horizon):
             kind = KIND_COLLISION
             z = found.z
             vp = found.vp
-        tally.flight(win, cyc, batch, t, s, big_h, b.theta, p, plate)
+        tally.flight(tal, batch, t, s, big_h, b.theta, p, plate)
     # the clock and the plate
     frac = b.frac + s
     n_per = b.n_per
@@ -228,14 +230,14 @@ def extend_window(p, plate, b, win, batch):
 
 
 @jit_step
-def renewal(p, plate, b, win, ren, big_h):
+def renewal(p, plate, b, tal, ren, big_h):
     """A bead-bead event: the same energy, a new phase and velocity (``renewal.renew``), and
     the time of the next one. Returns (renewed, bead)."""
     if b.stuck:
         big_h = 0.5 * p.gamma * b.v * b.v + b.h
     th, hh, vv, ok = renew(plate, big_h, p.gamma, b.theta, b.h, b.v, ren.rng)
     if ren.t_event >= p.t_window:
-        tally.renewal(win, ok)
+        tally.renewal(tal, ok)
     if ok:
         # renew accepted it above the plate by GAP_TOL: flight_start's first case, start 0
         b = bead_with(b, theta=th, h=hh, v=vv, stuck=False, start=0.0)
@@ -289,7 +291,7 @@ def record(rec, win, p, t, b, v_in, kind):
 
 
 @jit
-def events(p, plate, b, win, hist, cyc, rel, ren, batch, rec, control):
+def events(p, plate, b, win, tal, hist, cyc, rel, ren, batch, rec, control):
     """The event loop: at most p.max_events steps from the bead ``b``. Returns (status, bead):
     the run's STATUS_* code and the bead at its end."""
     adaptive = p.n_batches_max > p.n_batches
@@ -301,7 +303,7 @@ def events(p, plate, b, win, hist, cyc, rel, ren, batch, rec, control):
             return STATUS_INTERRUPTED, b
         by_event = ren.t_event < win.t_stop
         horizon = max((ren.t_event if by_event else win.t_stop) - elapsed(b), 0.0)
-        step = advance(p, plate, b, win, cyc, batch, horizon)
+        step = advance(p, plate, b, tal, batch, horizon)
         if step.status != STATUS_OK:
             return step.status, step.bead
         landed = land(p, plate, step, ren)
@@ -313,8 +315,8 @@ def events(p, plate, b, win, hist, cyc, rel, ren, batch, rec, control):
             hist.n_kind += 1
             t = elapsed(b)
             if t >= p.t_window:
-                started, periods = in_window(p, plate, b, win, hist, cyc, rel, batch, kind, t,
-                                             min(win.t_stop, ren.t_event),
+                started, periods = in_window(p, plate, b, win, tal, hist, cyc, rel, batch, kind,
+                                             t, min(win.t_stop, ren.t_event),
                                              (deterministic, can_jump))
                 if periods > 0:
                     b = bead_with(b, n_per=b.n_per + periods)
@@ -329,14 +331,14 @@ def events(p, plate, b, win, hist, cyc, rel, ren, batch, rec, control):
                     continue
             return STATUS_OK, b
         else:  # a bead-bead event
-            renewed, b = renewal(p, plate, b, win, ren, step.big_h)
+            renewed, b = renewal(p, plate, b, tal, ren, step.big_h)
             if renewed:
                 forget(hist, cyc, rel)
     return STATUS_EVENT_BUDGET, b
 
 
 @jit
-def attractor_of(p, plate, b, win, hist, rel):
+def attractor_of(p, plate, b, tal, hist, rel):
     """(attractor, period, bounces, events) of the run's end (see ``attractors.classify``),
     with the sticking cycles that a repeated release found, and the runs with no collision."""
     attractor, period, bounces, n_ev = classify(
@@ -347,7 +349,7 @@ def attractor_of(p, plate, b, win, hist, rel):
         period = rel.cycle_periods
         n_ev = rel.cycle_events
         bounces = rel.cycle_bounces
-    if (attractor == ATTRACTOR_CHAOTIC and tally.count(win.tally, TALLY_COLLISIONS) == 0
+    if (attractor == ATTRACTOR_CHAOTIC and tally.count(tal, WINDOW_ROW, TALLY_COLLISIONS) == 0
             and not b.stuck):
         attractor = ATTRACTOR_NO_COLLISION
     if attractor == ATTRACTOR_CHAOTIC:
@@ -360,26 +362,26 @@ def attractor_of(p, plate, b, win, hist, rel):
 
 
 @jit
-def finish(p, plate, out, status, b, win, hist, rel, batch):
+def finish(p, plate, out, status, b, win, tal, hist, rel, batch):
     """Write the run's observables into ``out`` (an OBSERVABLES record)."""
     adaptive = p.n_batches_max > p.n_batches
     window = win.t_stop - p.t_window
     k = int(round(window / p.batch_len)) if adaptive else batch.shape[0]
     mean, sem = tally.batch_statistics(batch[:k], window, p.batch_len)
-    attractor, period, bounces, n_ev = attractor_of(p, plate, b, win, hist, rel)
-    counts = win.tally
+    attractor, period, bounces, n_ev = attractor_of(p, plate, b, tal, hist, rel)
+    counts = tal[WINDOW_ROW]
     out.mean_H = mean
     out.sem_H = sem
-    out.n_collisions = tally.count(counts, TALLY_COLLISIONS)
-    out.n_bead_events = tally.count(counts, TALLY_RENEWALS)
-    out.n_rejected_renewals = tally.count(counts, TALLY_REJECTED)
+    out.n_collisions = tally.count(tal, WINDOW_ROW, TALLY_COLLISIONS)
+    out.n_bead_events = tally.count(tal, WINDOW_ROW, TALLY_RENEWALS)
+    out.n_rejected_renewals = tally.count(tal, WINDOW_ROW, TALLY_REJECTED)
     out.stuck_fraction = counts[TALLY_STUCK] / window
     out.flight_fraction = counts[TALLY_FLIGHT] / window
     out.attractor = attractor
     out.period = period
     out.n_bounces = bounces
     out.status = status
-    out.n_sticks = tally.count(counts, TALLY_STICKS)
+    out.n_sticks = tally.count(tal, WINDOW_ROW, TALLY_STICKS)
     sticking = attractor == ATTRACTOR_STICKING_CYCLE
     out.cycle_events = n_ev if sticking else math.nan
     out.cycle_periods = period if sticking else math.nan
@@ -424,9 +426,11 @@ def run_point(p, plate, out, rec, control):
     rel = np.zeros(1, dtype=RELEASES)
     ren = np.zeros(1, dtype=RENEWALS)
     batch = np.zeros(p.n_batches_max, dtype=np.float64)
+    tal = np.zeros((2, N_TALLY), dtype=np.float64)
     b = start(p, plate, win[0], ren[0])
-    status, b = events(p, plate, b, win[0], hist[0], cyc[0], rel[0], ren[0], batch, rec, control)
-    finish(p, plate, out, status, b, win[0], hist[0], rel[0], batch)
+    status, b = events(p, plate, b, win[0], tal, hist[0], cyc[0], rel[0], ren[0], batch, rec,
+                       control)
+    finish(p, plate, out, status, b, win[0], tal, hist[0], rel[0], batch)
 
 
 # --------------------------------------------------------------------------------------------

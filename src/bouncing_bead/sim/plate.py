@@ -47,10 +47,17 @@ IMPLEMENTATIONS = {Sinusoid: "sinusoid", Series: "series"}
 """The module of this package that implements each plate."""
 
 
-def _operation(stub):
-    """Make ``stub`` an operation of the interface: numba replaces a call of it by the function
-    of the same name (and the same arguments) in the module of the plate's type, inlined. Called
-    from Python, the stub says so."""
+def _operation(inline):
+    """Make the stub it decorates an operation of the interface: numba replaces a call of it by
+    the function of the same name (and the same arguments) in the module of the plate's type,
+    inlined into the caller where ``inline`` (the operations of every event: a call that LLVM
+    does not inline costs a few ns, and one collision or renewal makes several), called
+    otherwise (those of a stick or a release, as large as they are rare). Called from Python,
+    the stub says so."""
+    return functools.partial(_register, inline="always" if inline else "never")
+
+
+def _register(stub, inline):
     name = stub.__name__
 
     @functools.wraps(stub)
@@ -65,16 +72,16 @@ def _operation(stub):
         raise TypeError(f"plate.{name} is an operation of the compiled loop; call the plate "
                         f"module's own function (sinusoid.{name}, series.{name}) from Python")
 
-    overload(refuse, inline="always")(resolve)
+    overload(refuse, inline=inline)(resolve)
     return refuse
 
 
-@_operation
+@_operation(inline=True)
 def state(plate, theta):
     """(z, z'): the plate's position and velocity at phase theta (units A, A omega)."""
 
 
-@_operation
+@_operation(inline=True)
 def contact(plate, gamma, h, v, theta, s, s_max):
     """The first contact in [s, s_max] of the flight h + v u - u^2 / (2 Gamma) that starts at
     phase theta, a ``records.Search``. The caller guarantees a positive gap on (0, s)
@@ -82,30 +89,30 @@ def contact(plate, gamma, h, v, theta, s, s_max):
     its terms, and no root is stepped over."""
 
 
-@_operation
+@_operation(inline=True)
 def flight_start(plate, gamma, h, v, theta, z, vp):
     """The first safe time of a flight that starts now in state (h, v) at phase theta, the plate
     at z with velocity vp there: the gap is positive on (0, start)."""
 
 
-@_operation
+@_operation(inline=False)
 def release_delay(plate, gamma, theta):
     """How long a bead stuck at phase theta stays on the plate, until the plate's downward
     acceleration exceeds g, a ``records.Search`` (SEARCH_NONE, s = inf: never)."""
 
 
-@_operation
+@_operation(inline=False)
 def never_releases(plate, gamma):
     """A stuck bead stays stuck for good: the plate's downward acceleration never exceeds g."""
 
 
-@_operation
+@_operation(inline=False)
 def stuck_integral(plate, gamma, theta, s):
     """The exact integral of H_b over the phases theta to theta + s of a bead that moves with
     the plate."""
 
 
-@_operation
+@_operation(inline=True)
 def above(plate, h, theta):
     """The height h clears the plate at phase theta by more than GAP_TOL."""
 

@@ -106,6 +106,8 @@ TALLY_STICKS = 4  # collisions after which the bead stuck
 TALLY_RENEWALS = 5  # bead-bead events
 TALLY_REJECTED = 6  # of those, renewals that found no state above the plate
 N_TALLY = 7
+WINDOW_ROW = 0  # the tally's rows (a float64 array of shape (2, N_TALLY)): the window,
+CYCLE_ROW = 1  # and the cycle being measured
 
 # --------------------------------------------------------------------------------------------
 # What crosses the kernel boundary
@@ -222,7 +224,6 @@ become a stick), the bead's velocity just before it, and the bead after it."""
 WINDOW = np.dtype(
     [
         ("t_stop", np.float64),  # the window ends there (moves on for an adaptive length)
-        ("tally", np.float64, (N_TALLY,)),  # what the window holds (``tally``)
         ("extrapolated", np.float64),  # plate periods added from an exact cycle's average
         ("n_rec", np.int64),  # events written into the event record, and collisions among them
         ("n_rec_coll", np.int64),
@@ -253,7 +254,6 @@ CYCLE = np.dtype(
         ("p", np.int64),  # events of the cycle
         ("q", np.int64),  # plate periods of the cycle
         ("left", np.int64),  # events left to measure
-        ("tally", np.float64, (N_TALLY,)),  # what the cycle holds (``tally``)
         ("theta", np.float64),  # plate phase where the measurement started
     ],
     align=True,

@@ -1,10 +1,12 @@
 """What a run counts and averages: the tally of a window, updated in one place per event kind,
 and the batches of H_b with their batch-means standard error.
 
-The tally is a float64 array of N_TALLY slots (``records.TALLY_*``: the integral of H_b, the
-time in flight and stuck, the collisions, sticks, bead-bead events and rejected renewals). The
-window holds one, and so does a cycle being measured (``attractors.measure_cycle``), which is
-then added to the window's whole, times the cycles it stands for (``add_scaled``). The integral
+The tally is a float64 array of shape (2, N_TALLY): one row for the window (WINDOW_ROW) and one
+for a cycle being measured (CYCLE_ROW, ``attractors.measure_cycle``), one slot per quantity
+(``records.TALLY_*``: the integral of H_b, the time in flight and stuck, the collisions, sticks,
+bead-bead events and rejected renewals). The cycle's row is added to the window's whole, times
+the cycles it stands for (``add_cycles``). A plain array, not a field of a record, so that each
+update is one indexed store. The integral
 of H_b is also split into the window's batches, from which its standard error comes. Counts
 are exact in a float64 below 2^53 (a run's event budget is far below that).
 
@@ -17,6 +19,7 @@ import math
 from .._jit import jit, jit_step
 from . import plate as plates
 from .records import (
+    CYCLE_ROW,
     N_TALLY,
     TALLY_COLLISIONS,
     TALLY_FLIGHT,
@@ -25,6 +28,7 @@ from .records import (
     TALLY_RENEWALS,
     TALLY_STICKS,
     TALLY_STUCK,
+    WINDOW_ROW,
 )
 
 
@@ -65,48 +69,56 @@ def accumulate(batch, t_a, s, big_h, stuck, theta_a, p, plate):
 
 
 @jit_step
-def flight(win, cyc, batch, t, s, big_h, theta, p, plate):
+def add(tal, slot, x):
+    """Add x to a slot of the window's and the cycle's rows."""
+    tal[WINDOW_ROW, slot] += x
+    tal[CYCLE_ROW, slot] += x
+
+
+@jit_step
+def flight(tal, batch, t, s, big_h, theta, p, plate):
     """A flight of length s from elapsed time t at constant H_b = big_h."""
     inside, added = accumulate(batch, t, s, big_h, False, theta, p, plate)
-    win.tally[TALLY_FLIGHT] += inside
-    win.tally[TALLY_H] += added
-    cyc.tally[TALLY_FLIGHT] += inside
-    cyc.tally[TALLY_H] += added
+    add(tal, TALLY_FLIGHT, inside)
+    add(tal, TALLY_H, added)
 
 
 @jit_step
-def on_plate(win, cyc, batch, t, s, theta, p, plate):
+def on_plate(tal, batch, t, s, theta, p, plate):
     """A stay of length s on the plate from elapsed time t, phase theta."""
     inside, added = accumulate(batch, t, s, 0.0, True, theta, p, plate)
-    win.tally[TALLY_STUCK] += inside
-    win.tally[TALLY_H] += added
-    cyc.tally[TALLY_STUCK] += inside
-    cyc.tally[TALLY_H] += added
+    add(tal, TALLY_STUCK, inside)
+    add(tal, TALLY_H, added)
 
 
 @jit_step
-def collision(win, cyc, stuck):
+def collision(tal, stuck):
     """A collision in the window (``stuck``: the bead sticks after it)."""
-    win.tally[TALLY_COLLISIONS] += 1.0
-    cyc.tally[TALLY_COLLISIONS] += 1.0
+    add(tal, TALLY_COLLISIONS, 1.0)
     if stuck:
-        win.tally[TALLY_STICKS] += 1.0
-        cyc.tally[TALLY_STICKS] += 1.0
+        add(tal, TALLY_STICKS, 1.0)
 
 
 @jit_step
-def renewal(win, accepted):
+def renewal(tal, accepted):
     """A bead-bead event in the window (a cycle being measured ends at one, ``attractors``)."""
-    win.tally[TALLY_RENEWALS] += 1.0
+    tal[WINDOW_ROW, TALLY_RENEWALS] += 1.0
     if not accepted:
-        win.tally[TALLY_REJECTED] += 1.0
+        tal[WINDOW_ROW, TALLY_REJECTED] += 1.0
 
 
 @jit_step
-def add_scaled(dst, src, n):
-    """dst += n * src, slot by slot: the whole tally of n cycles."""
+def add_cycles(tal, n):
+    """The whole tally of n cycles (the cycle's row) added to the window's, slot by slot."""
     for i in range(N_TALLY):
-        dst[i] += n * src[i]
+        tal[WINDOW_ROW, i] += n * tal[CYCLE_ROW, i]
+
+
+@jit_step
+def start_cycle(tal):
+    """A new cycle is measured: its row from 0."""
+    for i in range(N_TALLY):
+        tal[CYCLE_ROW, i] = 0.0
 
 
 @jit
@@ -126,6 +138,6 @@ def batch_statistics(batch, window, batch_len):
 
 
 @jit_step
-def count(tally, slot):
-    """The count in ``slot`` of a tally, as an integer."""
-    return int(tally[slot])
+def count(tal, row, slot):
+    """The count in a slot of a row of the tally, as an integer."""
+    return int(tal[row, slot])
