@@ -136,7 +136,7 @@ def import_baseline():
 def stages(repeat=3):
     """Print the wall time of calibration, detection and injection on one 8 s recording."""
     from bouncing_bead.cli import DETECT_DEFAULTS
-    from bouncing_bead.experiment import calibrate, detect, efficiency, stream
+    from bouncing_bead.experiment import calibrate, detect, efficiency, signal
 
     rng = np.random.default_rng(0)
     n = int(8.0 * FS)
@@ -147,7 +147,7 @@ def stages(repeat=3):
         lo, hi = np.searchsorted(t, [t0, t0 + 12 * RING_DECAY])
         u = t[lo:hi] - t0
         x[lo:hi] += a * np.exp(-u / RING_DECAY) * np.sin(2 * math.pi * RING_F * u)
-    src = stream.ArraySource(t, x, FS, chunk_rows=1 << 18)
+    src = signal.ArraySource(t, x, FS, chunk_rows=1 << 18)
     params = dict(DETECT_DEFAULTS)
 
     def best(fn):

@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 
-from bouncing_bead.experiment.matched import ring_template
+from bouncing_bead.experiment.signal import ring_template
 
 NU, EPS, G = 60.0, 0.88, 9.81
 FS = 60000.0

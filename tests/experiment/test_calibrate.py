@@ -6,8 +6,7 @@ import pytest
 
 from bouncing_bead.experiment import calibrate as cb
 from bouncing_bead.experiment import detect as dt
-from bouncing_bead.experiment.matched import ring_template
-from bouncing_bead.experiment.stream import ArraySource
+from bouncing_bead.experiment.signal import ArraySource, ring_template
 
 from .common import DETECT, FS, NU
 

@@ -13,7 +13,7 @@ import pandas as pd
 import pytest
 
 from bouncing_bead import cli
-from bouncing_bead.experiment.matched import ring_template
+from bouncing_bead.experiment.signal import ring_template
 
 NU = 60.0
 

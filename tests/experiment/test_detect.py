@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from bouncing_bead.experiment import detect as dt
-from bouncing_bead.experiment import matched, pickup, stream
+from bouncing_bead.experiment import signal
 
 from .common import DETECT, FS, NOISE, NU, pulse_train, straddling_onsets
 
@@ -40,7 +40,7 @@ def test_detection_fails_where_it_should_weak_and_too_close_pulses():
 def test_pickup_removal_leaves_the_noise_and_gives_the_fundamental():
     t, x = pulse_train([], [], pickup=0.0)
     x += -0.3 * np.cos(2 * math.pi * NU * t + 1.1)
-    r, coef = pickup.remove_pickup(x, pickup.pickup_design(t, NU, 3))
+    r, coef = signal.remove_pickup(x, signal.pickup_design(t, NU, 3))
     # -0.3 cos(w t + 1.1) = a1 cos(w t) + b1 sin(w t)
     assert coef[1] == pytest.approx(-0.3 * math.cos(1.1), abs=1e-4)
     assert coef[2] == pytest.approx(0.3 * math.sin(1.1), abs=1e-4)
@@ -80,7 +80,7 @@ def test_a_subsampled_noise_sigma_keeps_the_detections():
 
 
 def test_stride_sample_keeps_every_value_then_every_2k_th():
-    s = stream.StrideSample(100)
+    s = signal.StrideSample(100)
     start = 0
     for m in (7, 30, 1, 64, 13, 400, 5):
         s.add(start, np.arange(start, start + m, dtype=float))
@@ -95,11 +95,11 @@ def test_stride_sample_keeps_every_value_then_every_2k_th():
 def test_template_length_ignores_a_rate_a_rounding_error_off():
     # 6 decays of 0.15 ms at 60 kHz: 54 samples, also from the rate 1 / (median interval) of
     # the stamps i / 60000, 60000.0000000066 Hz; 54.9 samples at 61 kHz: 55
-    assert matched.template_length(60000.0, 1.5e-4, 6.0) == 54
+    assert signal.template_length(60000.0, 1.5e-4, 6.0) == 54
     rate = 1.0 / np.median(np.diff(np.arange(30000) / FS))
-    assert matched.template_length(rate, 1.5e-4, 6.0) == 54
-    assert matched.template_length(61000.0, 1.5e-4, 6.0) == 55
-    assert matched.template_length(1000.0, 1.5e-4, 6.0) == 4
+    assert signal.template_length(rate, 1.5e-4, 6.0) == 54
+    assert signal.template_length(61000.0, 1.5e-4, 6.0) == 55
+    assert signal.template_length(1000.0, 1.5e-4, 6.0) == 4
 
 
 # ------------------------------------------------------------------------------------------

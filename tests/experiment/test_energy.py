@@ -8,7 +8,7 @@ import pytest
 
 import bouncing_bead as bb
 from bouncing_bead.experiment import energy as en
-from bouncing_bead.experiment import pickup
+from bouncing_bead.experiment import signal
 
 from .common import NU, pulse_train
 
@@ -46,7 +46,7 @@ def test_eq5_on_the_period_k_orbit_misses_the_plate_term_of_eq6():
 def test_plate_phase_from_the_pickup():
     t, x = pulse_train([], [], pickup=0.0)
     x += -0.3 * np.cos(2 * math.pi * NU * t + 1.1)  # pickup of acceleration -A w^2 cos(theta)
-    _, coef = pickup.remove_pickup(x, pickup.pickup_design(t, NU, 3))
+    _, coef = signal.remove_pickup(x, signal.pickup_design(t, NU, 3))
     z = en.plate_position(t[:100], NU, 1.0, coef[1], coef[2], polarity=1.0)
     np.testing.assert_allclose(z, np.cos(2 * math.pi * NU * t[:100] + 1.1), atol=1e-3)
 

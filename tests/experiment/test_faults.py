@@ -10,15 +10,14 @@ import pytest
 from scipy.stats import chi2 as chi2_law
 
 from bouncing_bead.cli import DETECT_DEFAULTS
-from bouncing_bead.experiment import consistency, saturation, shape
+from bouncing_bead.experiment import consistency, screen
 from bouncing_bead.experiment import generate as gen
 from bouncing_bead.experiment.analyse import analyse_recording
 from bouncing_bead.experiment.energy import mean_energy
-from bouncing_bead.experiment.matched import ring_template
 from bouncing_bead.experiment.recordings import write_recording
 from bouncing_bead.experiment.score import match_times
 from bouncing_bead.experiment.sensor import sensor_signal
-from bouncing_bead.experiment.stream import ArraySource
+from bouncing_bead.experiment.signal import ArraySource, ring_template
 from bouncing_bead.sim import State
 from bouncing_bead.units import amplitude, bead_mass
 
@@ -67,9 +66,9 @@ LENGTH = int(math.ceil(6 * TAU * FS))
 def test_shape_chi2_of_noise_follows_its_degrees_of_freedom():
     rng = np.random.default_rng(0)
     rows = rng.normal(0.0, 1.0, (4000, LENGTH + 8))
-    fit = shape.shape_fit(rows, np.full(4000, 2.3), FS, F, TAU, LENGTH, 1.0)
+    fit = screen.shape_fit(rows, np.full(4000, 2.3), FS, F, TAU, LENGTH, 1.0)
     dof = LENGTH + 1 - 3  # 3 linear columns fitted (the onset is not, here)
-    assert fit["dof"][0] == LENGTH + 1 - shape.N_FITTED
+    assert fit["dof"][0] == LENGTH + 1 - screen.N_FITTED
     assert np.mean(fit["chi2"]) == pytest.approx(dof, rel=0.02)
     frac = np.mean(fit["chi2"] > chi2_law.isf(0.01, dof))
     assert 0.006 < frac < 0.014
@@ -84,23 +83,23 @@ def test_a_pulse_passes_and_a_glitch_fails_whatever_its_height():
         pulse = height * ring_template((i - 2.4) / FS, F, TAU) + rng.normal(0, 0.004, len(i))
         glitch = rng.normal(0, 0.004, len(i))
         glitch[3] += height
-        fit = shape.shape_fit(np.stack([pulse, glitch]), np.array([2.4, 2.0]), FS, F, TAU,
+        fit = screen.shape_fit(np.stack([pulse, glitch]), np.array([2.4, 2.0]), FS, F, TAU,
                               LENGTH, 0.004)
-        assert shape.shape_passes(fit, 1e-6, 0.5).tolist() == [True, False]
+        assert screen.shape_passes(fit, 1e-6, 0.5).tolist() == [True, False]
         # a second ringing mode of 30 % (issue 13's sensor) still passes
         two = pulse + 0.3 * height * np.where(i >= 2.4, np.exp(-(i - 2.4) / FS / 1e-4)
                                               * np.sin(2 * np.pi * 15000 * (i - 2.4) / FS), 0)
-        fit = shape.shape_fit(two[None], np.array([2.4]), FS, F, TAU, LENGTH, 0.004)
-        assert shape.shape_passes(fit, 1e-6, 0.5)[0]
+        fit = screen.shape_fit(two[None], np.array([2.4]), FS, F, TAU, LENGTH, 0.004)
+        assert screen.shape_passes(fit, 1e-6, 0.5)[0]
 
 
 def test_rails_are_found_from_the_data():
     rng = np.random.default_rng(2)
     x = rng.normal(0, 0.1, 100000)
     src = ArraySource(np.arange(len(x)) / FS, x, FS, chunk_rows=30000)
-    assert saturation.find_rails(src, 4)[:2] == (None, None)
+    assert screen.find_rails(src, 4)[:2] == (None, None)
     xc = np.clip(x, -0.25, 0.3)
-    low, high, idx = saturation.find_rails(ArraySource(src.t, xc, FS, 30000), 4)
+    low, high, idx = screen.find_rails(ArraySource(src.t, xc, FS, 30000), 4)
     assert low == -0.25 and high == 0.3
     assert len(idx) == np.sum((x <= -0.25) | (x >= 0.3))
 

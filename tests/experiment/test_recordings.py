@@ -287,30 +287,30 @@ def test_nan_values_are_counted_over_the_whole_file(tmp_path):
 @pytest.mark.parametrize("chunk_rows", [1000, 50])
 def test_windows_kept_between_passes_give_the_numbers_of_a_reading_at_each_pass(
         tmp_path, monkeypatch, chunk_rows, n_harmonics):
-    """A Detector keeps its windows after the first pass (detector.WINDOW_CACHE_BYTES): the
+    """A Detector keeps its windows after the first pass (signal.WINDOW_CACHE_BYTES): the
     whole analysis of a recording (calibration, detection with the harmonics chosen or given,
     screening, injections) gives the events and the setting's row of a detector that reads the
     recording at every pass (a budget of 0), bit for bit, with chunks of 50 rows too (windows
     that start at the same sample); what it keeps is read-only and within its budget, and a
     budget too small for a whole pass keeps nothing."""
     from bouncing_bead import defaults
-    from bouncing_bead.experiment import detector
+    from bouncing_bead.experiment import signal
 
     path = tmp_path / "r.parquet"
     pulse_recording(path, straddling_onsets(1000, 0.5))
     row = {"file": str(path), "nu": NU, "gamma": 1.0, "mass": 0.004}
     params = {**defaults.detect(), "n_harmonics": n_harmonics, "inject_pulses": 40}
     kept = []
-    real_init = detector.Detector.__init__
+    real_init = signal.Detector.__init__
 
     def init(self, *args, **kwargs):
         real_init(self, *args, **kwargs)
         kept.append(self)
 
-    monkeypatch.setattr(detector.Detector, "__init__", init)
+    monkeypatch.setattr(signal.Detector, "__init__", init)
 
     def analyse(budget):
-        monkeypatch.setattr(detector, "WINDOW_CACHE_BYTES", budget)
+        monkeypatch.setattr(signal, "WINDOW_CACHE_BYTES", budget)
         kept.clear()
         return an.analyse_recording(row, 0, params, 0.9, chunk_rows=chunk_rows, seed=3)
 

@@ -7,18 +7,17 @@ Rooms, in the order of the workflow (each imports only those above it, and ``uni
 * ``sensor``: the synthetic impact sensor's signal of a setting;
 * ``generate``: the synthetic Gamma ramp (``run_ramp``), simulated with ``bouncing_bead.sim``,
   its recordings, manifest and ground truth;
-* ``stream``, ``pickup``, ``matched``, ``detector``: the detector's signal chain, read in
-  chunks (windows and running baseline, the plate's pickup, the matched filter and sub-sample
-  timing, the ``Detector`` of one recording);
+* ``signal``: the detector's signal chain, read in chunks (windows and running baseline, the
+  plate's pickup, the matched filter and sub-sample timing, the ``Detector`` of one recording);
 * ``calibrate``: the sensor's ringing (frequency, decay) from the recording's own pulses;
-* ``pulses``, ``detect``: collision times in a recording (threshold, dead time, side-lobe veto,
-  both polarities, the wrong-sign false-detection count; the passes, ``detect_in_chunks``);
+* ``detect``: collision times in a recording (threshold, dead time, side-lobe veto, both
+  polarities, the wrong-sign false-detection count; the passes, ``detect_in_chunks``);
 * ``efficiency``: inject and recover, the detection efficiency measured on the recording;
 * ``energy``: Eqs. (4)-(5), the plate-corrected energies (cf. Eq. 6), the locked mode, and the
   flights that hide a missed collision (``lost_impacts``);
-* ``shape``, ``saturation``, ``consistency``, ``screen``: the screening of every detection
-  (issue 17): the shape test, the converter's rails and clipped pulses, the impact law with
-  the recording's own restitution and its spurious/missed repairs;
+* ``consistency``, ``screen``: the screening of every detection (issue 17): the impact law
+  with the recording's own restitution and its spurious/missed repairs; the converter's rails
+  and clipped pulses, the shape test, and all tests together (``screen_detections``);
 * ``analyse``: a manifest's recordings through ``calibrate``, ``detect``, ``efficiency`` and
   ``energy`` (``run_analysis``), with a quality verdict per recording, reading no ground
   truth;

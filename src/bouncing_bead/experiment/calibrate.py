@@ -4,7 +4,7 @@ the damped sine a exp(-u / tau) sin(2 pi f u) that the detector's matched filter
 
 Method (``calibrate_in_chunks``, one pickup fit and one pass over the recording, in chunks):
 
-1. the baseline and the pickup are removed as the detector removes them (``detector.Detector``);
+1. the baseline and the pickup are removed as the detector removes them (``signal.Detector``);
 2. the largest excursions of |residual| at least a dead time apart are collected (the
    ``N_CANDIDATES`` largest), with a snippet of the residual about each: from a quarter dead
    time before the excursion to a dead time after it (the ringing must have decayed within the
@@ -36,9 +36,7 @@ from scipy.optimize import least_squares
 from scipy.signal import find_peaks
 from scipy.sparse import lil_matrix
 
-from .detector import Detector
-from .matched import ring_template
-from .stream import StrideSample
+from .signal import Detector, StrideSample, ring_template
 
 N_CANDIDATES = 200
 N_FIT = 32
@@ -113,14 +111,14 @@ def _like_the_others(snips, fs, pre):
 
 def calibrate_in_chunks(source, nu, params, exclude=None, report=None):
     """The ringing's frequency and decay from the strongest isolated pulses of a recording
-    (``source``: a ``recordings.Recording`` or a ``stream.ArraySource``; ``params``: the
+    (``source``: a ``recordings.Recording`` or a ``signal.ArraySource``; ``params``: the
     detect section: n_harmonics, dead_time, baseline_periods, threshold_sigma, ...).
 
     Returns a dict (ring_frequency (Hz), ring_decay (s), their standard errors, n_pulses
     fitted, polarity: the sign of most pulses' largest excursion; ``fit_pulses``) or None
     when fewer than ``MIN_PULSES`` pulses qualify or the fit does not determine the ringing
     (a bead at rest, too weak pulses). ``exclude``: sorted sample indices (the converter's
-    rails, ``saturation``) that no fitted snippet may hold: clipped pulses do not calibrate.
+    rails, ``screen.find_rails``) that no fitted snippet may hold: clipped pulses do not calibrate.
     ``report``: a dict that, when no calibration comes out, receives why (``failure_message``
     words it): the test that failed and the counts behind it."""
     fs = float(source.fs)

@@ -6,7 +6,7 @@ their efficiency).
 of known onset and amplitude) at random times, each at least a dead time + 2 template lengths
 from every detected pulse and from the ends of the recording, and runs the detector's
 decision (the same baseline and pickup model, matched filter, noise sigma, threshold, dead
-time, side-lobe veto and sub-sample timing, ``detector.Detector``) on the recording with each
+time, side-lobe veto and sub-sample timing, ``signal.Detector``) on the recording with each
 injected pulse added, one at a time: every injection sees the real recording about it (its
 noise, drift residue, harmonics) and no other injection. Since the injections are far from the
 real pulses and change neither the pickup fit nor the noise sigma of a whole recording by more
@@ -18,7 +18,7 @@ the quality verdict uses), a quarter drawn from the detected amplitudes (the eff
 the observed distribution), half log-uniform from a quarter to four times the threshold's
 amplitude (the turn-on of the efficiency curve). An injection is recovered if a kept maximum
 lies within ``match_tolerance`` of its onset and passes the shape test that every detection
-must pass (``shape``), so that the efficiency includes it.
+must pass (``screen.shape_fit``), so that the efficiency includes it.
 
 Deterministic: the random numbers come from ``numpy.random.SeedSequence([seed, crc32(file
 name), n])``, the config seed and the recording's name and length, never from the time or the
@@ -34,10 +34,9 @@ from pathlib import Path
 import numpy as np
 from scipy.signal import fftconvolve, find_peaks
 
-from .matched import _side_lobe_envelope, ring_template, subsample_onsets
-from .pulses import _decide
-from .shape import check_params as shape_params
-from .shape import shape_fit, shape_passes
+from .detect import _decide
+from .screen import shape_fit, shape_params, shape_passes
+from .signal import _side_lobe_envelope, ring_template, subsample_onsets
 
 EFFICIENCY_BINS = np.geomspace(0.25, 64.0, 17)
 """Injected amplitude / threshold amplitude: the bin edges of the efficiency curve."""
