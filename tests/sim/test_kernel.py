@@ -240,3 +240,27 @@ def test_renewal_keeps_the_energy_and_follows_the_papers_distribution(big_h, gam
         vs.append(v)
     res = stats.kstest(vs, lambda v: accepted_velocity_cdf(big_h, gamma, v))
     assert res.pvalue > 1e-3
+
+
+def test_the_records_outlive_their_calls():
+    """numba frees an array after its last use, and a record taken from it (``arr[0]``) does not
+    keep it alive: a call given ``arr[0]`` as the array's last use reads freed memory while it
+    runs (a new allocation may take it). So ``loop.run_point`` hands its one-record arrays to
+    the functions it calls, which take the record inside; read from its source with ``ast``.
+    (Given ``hist[0]``, ``finish`` classified a history that another run's allocation had
+    taken, in 1 of 128 runs of one job of the full config.)"""
+    import ast
+    import inspect
+
+    from bouncing_bead.sim import loop
+
+    tree = ast.parse(inspect.getsource(loop.run_point.py_func))
+    local_arrays = {t.id for node in ast.walk(tree) if isinstance(node, ast.Assign)
+                    for t in node.targets if isinstance(t, ast.Name)
+                    and isinstance(node.value, ast.Call)
+                    and ast.unparse(node.value.func) == "np.zeros"}
+    assert {"win", "hist", "cyc", "rel", "ren"} <= local_arrays
+    views = [ast.unparse(arg) for node in ast.walk(tree) if isinstance(node, ast.Call)
+             for arg in node.args if isinstance(arg, ast.Subscript)
+             and isinstance(arg.value, ast.Name) and arg.value.id in local_arrays]
+    assert views == []

@@ -252,9 +252,12 @@ def renewal(p, plate, b, tal, ren, big_h):
 # The run
 # --------------------------------------------------------------------------------------------
 @jit
-def start(p, plate, win, ren):
+def start(p, plate, windows, renewals):
     """The state at elapsed time 0: the window's end, the first bead-bead event, and the bead
-    (a stuck bead's first noisy release drawn). Returns the bead."""
+    (a stuck bead's first noisy release drawn). Returns the bead. ``windows``, ``renewals``:
+    the run's arrays of one record (see ``run_point``)."""
+    win = windows[0]
+    ren = renewals[0]
     rng_init(p.seed, ren.rng)
     adaptive = p.n_batches_max > p.n_batches
     win.t_stop = p.t_window + p.n_batches * p.batch_len if adaptive else p.t_end
@@ -291,9 +294,16 @@ def record(rec, win, p, t, b, v_in, kind):
 
 
 @jit
-def events(p, plate, b, win, tal, hist, cyc, rel, ren, batch, rec, control):
+def events(p, plate, b, windows, tal, histories, cycles, releases, renewals, batch, rec,
+           control):
     """The event loop: at most p.max_events steps from the bead ``b``. Returns (status, bead):
-    the run's STATUS_* code and the bead at its end."""
+    the run's STATUS_* code and the bead at its end. The records are given as the run's arrays
+    of one record each (see ``run_point``)."""
+    win = windows[0]
+    hist = histories[0]
+    cyc = cycles[0]
+    rel = releases[0]
+    ren = renewals[0]
     adaptive = p.n_batches_max > p.n_batches
     # without draws between two bead-bead events a repeated state means a repeated future
     deterministic = p.release_noise == 0.0 and p.eps_noise == 0.0
@@ -362,8 +372,12 @@ def attractor_of(p, plate, b, tal, hist, rel):
 
 
 @jit
-def finish(p, plate, out, status, b, win, tal, hist, rel, batch):
-    """Write the run's observables into ``out`` (an OBSERVABLES record)."""
+def finish(p, plate, out, status, b, windows, tal, histories, releases, batch):
+    """Write the run's observables into ``out`` (an OBSERVABLES record); the records as the
+    run's arrays of one record each (see ``run_point``)."""
+    win = windows[0]
+    hist = histories[0]
+    rel = releases[0]
     adaptive = p.n_batches_max > p.n_batches
     window = win.t_stop - p.t_window
     k = int(round(window / p.batch_len)) if adaptive else batch.shape[0]
@@ -418,8 +432,13 @@ def run_point(p, plate, out, rec, control):
       ends after at most p.max_events events (status STATUS_EVENT_BUDGET), or when another
       thread sets control[0] (looked at every CHECK_EVERY events; status STATUS_INTERRUPTED).
     """
-    # One array of one record each: a record taken from an array is a view that does not keep
-    # its array alive, so the arrays are named here and indexed at each call until the last.
+    # One array of one record each, handed to the functions below as arrays, which take the
+    # record from it: a record taken from an array is a view that does not keep its array
+    # alive, and numba frees an array after its last use. Taken here (``hist[0]`` as an
+    # argument), the views of the last call that used an array pointed into freed memory while
+    # that call ran, which a new allocation (this thread's or the other's, starting its next
+    # run) could take: the history that ``finish`` classifies changed in 1 of 128 runs of one
+    # job, from one run to the next (tests/sim/test_kernel.py, the records outlive their calls).
     win = np.zeros(1, dtype=WINDOW)
     hist = np.zeros(1, dtype=HISTORY)
     cyc = np.zeros(1, dtype=CYCLE)
@@ -427,10 +446,9 @@ def run_point(p, plate, out, rec, control):
     ren = np.zeros(1, dtype=RENEWALS)
     batch = np.zeros(p.n_batches_max, dtype=np.float64)
     tal = np.zeros((2, N_TALLY), dtype=np.float64)
-    b = start(p, plate, win[0], ren[0])
-    status, b = events(p, plate, b, win[0], tal, hist[0], cyc[0], rel[0], ren[0], batch, rec,
-                       control)
-    finish(p, plate, out, status, b, win[0], tal, hist[0], rel[0], batch)
+    b = start(p, plate, win, ren)
+    status, b = events(p, plate, b, win, tal, hist, cyc, rel, ren, batch, rec, control)
+    finish(p, plate, out, status, b, win, tal, hist, rel, batch)
 
 
 # --------------------------------------------------------------------------------------------
