@@ -22,6 +22,7 @@ _API = {
     "State": "results",
     "energy_k": "orbits",
     "gamma_k": "orbits",
+    "impacts": "api",
     "initial_state": "api",
     "mean_height_k": "orbits",
     "orbit_state": "orbits",

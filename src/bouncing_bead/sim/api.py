@@ -356,6 +356,9 @@ def simulate(
     return result
 
 
+MAX_ROWS = 1_000_000
+"""Default bound on the events ``impacts`` and ``trajectory`` (with renewals) record: 40 MB."""
+
 TABLE_DEFAULTS = {
     "nu_c": 0.0,
     "seed": 0,
@@ -553,9 +556,10 @@ def simulate_many(table, *, threads=None, **kwargs):
 
 @_with_model_doc
 def trajectory(gamma, eps, *, h0, v0, phase0, n_collisions, cutoff=SIM["cutoff"], t_max=None,
-               stuck=False, seed=0, **model):
+               stuck=False, seed=0, nu_c=0.0, max_rows=MAX_ROWS, **model):
     """The first collisions of a bead that starts at t = 0 at height h0 with velocity v0, the
-    plate at phase phase0 (nu_c = 0, dimensionless units).
+    plate at phase phase0 (dimensionless units), with bead-bead renewals at rate ``nu_c`` per
+    plate period (0: none).
 
     Stops after ``n_collisions`` collisions or at time ``t_max`` (units of 1/omega), whichever
     comes first. With ``stuck=True`` the bead starts resting on the plate (h0 and v0 ignored).
@@ -563,8 +567,11 @@ def trajectory(gamma, eps, *, h0, v0, phase0, n_collisions, cutoff=SIM["cutoff"]
     Returns a DataFrame with one row per event: ``time``, plate ``phase`` (t + phi reduced to
     [0, 2 pi)), ``v_before`` and ``v_after`` (bead velocity just before and after), ``event``
     ('collision'; 'stick' for a collision after which the bead sticks, the flight having been
-    shorter than the cutoff; 'release' when a stuck bead leaves the plate) and ``stuck`` (the
-    bead is on the plate after the event). The model's keywords are those of ``simulate``, with
+    shorter than the cutoff; 'release' when a stuck bead leaves the plate; 'renewal' where a
+    bead-bead event renewed the bead's phase and velocity, ``v_before`` and ``v_after`` its
+    velocity before and after) and ``stuck`` (the bead is on the plate after the event). At most
+    ``max_rows`` events (ValueError beyond, naming it: the memory is what the rows take,
+    40 bytes each). The model's keywords are those of ``simulate``, with
     the same defaults (the regularised release: pass ``release_noise=0`` for the paper's exact,
     deterministic one); the noises are drawn from ``seed``'s stream.
 
@@ -576,8 +583,9 @@ def trajectory(gamma, eps, *, h0, v0, phase0, n_collisions, cutoff=SIM["cutoff"]
     regularisation, _ = check_options(keywords["release_noise"], keywords["eps_noise"],
                                       extrapolate_cycles=False)
     seed = _seed64(seed)
-    gamma, eps, _, cutoff = check_parameters(gamma, eps, 0.0, cutoff)
+    gamma, eps, nu_c, cutoff = check_parameters(gamma, eps, nu_c, cutoff)
     n_collisions = _count("n_collisions", n_collisions, 1)
+    max_rows = _count("max_rows", max_rows, 1)
     if t_max is None:
         t_max = 1e9
     t_max = _finite("t_max", t_max)
@@ -589,21 +597,94 @@ def trajectory(gamma, eps, *, h0, v0, phase0, n_collisions, cutoff=SIM["cutoff"]
         state = State(phase=float(wrap_phase(phase0)), h=z, v=vp, stuck=True)
     else:
         state = initial_state(0, h0=h0, v0=v0, phase0=phase0, plate=model.plate)
-    rec = _params_record(gamma, eps, 0.0, cutoff, 0, 1, state, 4 * n_collisions + 16, 2, seed,
-                         regularisation, model=model)
+    budget = 4 * n_collisions + 16
+    if nu_c > 0:  # the renewals up to t_max too (t_max defaults to 1e9: bounded by max_rows)
+        budget += max_rows
+    rec = _params_record(gamma, eps, nu_c, cutoff, 0, 1, state, budget, 2, seed, regularisation,
+                         model=model)
     rec[0]["t_end"] = t_max
     rec[0]["record_stop"] = n_collisions
-    events = np.zeros(2 * n_collisions + 2, dtype=records.EVENT)
+    rows = 2 * n_collisions + 2 if nu_c == 0 else max_rows + 1
+    events = np.zeros(rows, dtype=records.EVENT)
     out = np.zeros(1, dtype=records.OBSERVABLES)
     _call_kernel(lambda: loop.run_recorded(rec, out, events, STOP, plate_of(rec)))
     _raise_if_stopped(out)
+    n_rec = int(out[0]["n_recorded"])
+    if nu_c > 0 and n_rec > max_rows:  # the cause, also where the event budget ran out
+        raise ValueError(f"trajectory: more than max_rows={max_rows} events before the "
+                         f"{n_collisions}th collision; raise max_rows or lower n_collisions")
     if out[0]["status"] != records.STATUS_OK:
         raise SimulationBudgetError(
             f"trajectory at gamma={gamma!r}, eps={eps!r} stopped early: "
             f"{STATUSES[int(out[0]['status'])]}"
         )
+    return _events_frame(events[:n_rec])
 
-    return _events_frame(events[: int(out[0]["n_recorded"])])
+
+@_with_model_doc
+def impacts(gamma, eps, *, nu_c=0.0, n_periods=defaults.N_PERIODS,
+            n_transient=SIM["n_transient"], seed=0, cutoff=SIM["cutoff"], h0=None, v0=None,
+            phase0=None, state=None, h0_range=DEFAULT_H0_RANGE,
+            max_events_per_period=SIM["max_events_per_period"], max_rows=MAX_ROWS, **model):
+    """Every bead-plate collision of a run after its transient, one row each.
+
+    The run is ``simulate``'s with the same arguments and defaults (the release noise
+    included), without cycle extrapolation (every collision is simulated): its window holds
+    ``simulate(...).n_collisions`` collisions, and these are they.
+
+    Columns:
+
+    * ``time``: elapsed time (units of 1/omega) from the start of the run;
+    * ``phase``: the plate phase theta = omega t + phi in [0, 2 pi), the plate at
+      z = cos(theta) (theta = 0 at the top of its stroke; it moves up fastest at 3 pi / 2);
+    * ``plate_velocity``: the plate's dz/dt at the impact, in units of A omega (-sin(theta) on
+      the sinusoid, in [-1, 1]);
+    * ``v_before``, ``v_after``: the bead's velocity just before and after (units of A omega);
+    * ``renewed``: a bead-bead event renewed the bead since the previous impact (or since the
+      window's start, for the first);
+    * ``stuck``: the bead sticks after this impact (its flight was shorter than the cutoff).
+
+    The run records its collisions, releases and renewals after the transient, 40 bytes each,
+    at most ``max_rows`` of them (ValueError beyond, naming it): the memory is what the rows
+    ask for, and the user bounds it.
+
+    {model}
+    """
+    import pandas as pd
+
+    options = dict(extrapolate_cycles=False, target_rel_se=None, max_periods=None,
+                   **model_keywords("impacts", model))
+    max_rows = _count("max_rows", max_rows, 1)
+    run = _prepare(gamma, eps, nu_c, cutoff, n_periods, n_transient, seed, h0, v0, phase0, state,
+                   2, max_events_per_period, h0_range, options)
+    run.params[0]["record_from"] = run.params[0]["t_window"]
+    out = np.zeros(1, dtype=records.OBSERVABLES)
+    events = np.zeros(max_rows + 1, dtype=records.EVENT)
+    _call_kernel(lambda: loop.run_recorded(run.params, out, events, STOP, plate_of(run.params)))
+    _raise_if_stopped(out)
+    status = STATUSES[int(out[0]["status"])]
+    if status != "ok":
+        raise SimulationBudgetError(_budget_message(status, gamma, eps, nu_c,
+                                                    f"max_events_per_period="
+                                                    f"{max_events_per_period}"))
+    n_rec = int(out[0]["n_recorded"])
+    if n_rec > max_rows:
+        raise ValueError(f"impacts: the run's window holds more than max_rows={max_rows} "
+                         "events (collisions, releases, renewals); raise max_rows or lower "
+                         "n_periods")
+    ev = events[:n_rec]
+    kinds = ev["kind"]
+    hit = (kinds == records.KIND_COLLISION) | (kinds == records.KIND_STICK)
+    renewals = np.cumsum(kinds == records.KIND_RENEWAL)[hit]
+    renewed = np.diff(np.concatenate([[0], renewals])) > 0
+    phase = ev["phase"][hit]
+    plate = check_model(**{k: options[k] for k in MODEL_OPTIONS}).plate
+    velocity = -np.sin(phase) if plate.is_sinusoid else np.asarray(plate.dz(phase), float)
+    return pd.DataFrame({
+        "time": ev["time"][hit], "phase": phase, "plate_velocity": velocity,
+        "v_before": ev["v_before"][hit], "v_after": ev["v_after"][hit], "renewed": renewed,
+        "stuck": kinds[hit] == records.KIND_STICK,
+    })
 
 
 def _events_frame(ev):

@@ -33,6 +33,7 @@ from .records import (
     KIND_COLLISION,
     KIND_NONE,
     KIND_RELEASE,
+    KIND_RENEWAL,
     KIND_STICK,
     N_TALLY,
     RELEASES,
@@ -277,8 +278,10 @@ def start(p, plate, windows, renewals):
 
 @jit
 def record(rec, win, p, t, b, v_in, kind):
-    """Write one event into the record while it has room. Returns whether the run has
-    recorded the collisions it was asked for (p.record_stop > 0)."""
+    """Write one event at elapsed time t >= p.record_from into the record while it has room.
+    Returns whether the run has recorded the collisions it was asked for (p.record_stop > 0)."""
+    if t < p.record_from:
+        return False
     if win.n_rec < rec.shape[0]:
         e = rec[win.n_rec]
         e.time = t
@@ -287,7 +290,7 @@ def record(rec, win, p, t, b, v_in, kind):
         e.v_after = b.v
         e.kind = kind
         win.n_rec += 1
-    if kind == KIND_RELEASE:
+    if kind == KIND_RELEASE or kind == KIND_RENEWAL:
         return False
     win.n_rec_coll += 1
     return p.record_stop > 0 and win.n_rec_coll >= p.record_stop
@@ -341,9 +344,12 @@ def events(p, plate, b, windows, tal, histories, cycles, releases, renewals, bat
                     continue
             return STATUS_OK, b
         else:  # a bead-bead event
+            v_in = b.v
             renewed, b = renewal(p, plate, b, tal, ren, step.big_h)
             if renewed:
                 forget(hist, cyc, rel)
+                if rec.shape[0] > 0:
+                    record(rec, win, p, elapsed(b), b, v_in, KIND_RENEWAL)
     return STATUS_EVENT_BUDGET, b
 
 
@@ -427,10 +433,11 @@ def run_point(p, plate, out, rec, control):
     * Sticking cycles and exact cycles are found as the run goes (``attractors``); with
       p.extrapolate_cycles an exact cycle's tally stands for the whole cycles that fit
       before the end.
-    * Events (collisions, releases) are written into ``rec`` (EVENT records) while it has
-      room; with p.record_stop > 0 the run stops after that many recorded collisions. The loop
-      ends after at most p.max_events events (status STATUS_EVENT_BUDGET), or when another
-      thread sets control[0] (looked at every CHECK_EVERY events; status STATUS_INTERRUPTED).
+    * Events (collisions, releases, accepted renewals) from elapsed time p.record_from on are
+      written into ``rec`` (EVENT records) while it has room; with p.record_stop > 0 the run
+      stops after that many recorded collisions. The loop ends after at most p.max_events
+      events (status STATUS_EVENT_BUDGET), or when another thread sets control[0] (looked at
+      every CHECK_EVERY events; status STATUS_INTERRUPTED).
     """
     # One array of one record each, handed to the functions below as arrays, which take the
     # record from it: a record taken from an array is a view that does not keep its array

@@ -34,6 +34,7 @@ KIND_NONE = -1  # a step that ends at its horizon (window boundary or bead-bead 
 KIND_COLLISION = 0
 KIND_STICK = 1  # a collision after which the bead sticks (flight shorter than the cutoff)
 KIND_RELEASE = 2  # a stuck bead leaves the plate
+KIND_RENEWAL = 3  # a bead-bead event renewed the bead (recorded only, not in the history)
 
 # Outcomes of a search along a flight or along the plate (``Search.found``).
 SEARCH_FOUND = 0  # the root (a contact, a release) was found
@@ -134,6 +135,7 @@ PARAMS = np.dtype(
         ("eps_noise", np.float64),  # each impact uses eps + U[-eps_noise, eps_noise]
         ("extrapolate_cycles", np.bool_),  # an exact cycle may end the run early (see run_point)
         ("record_stop", np.int64),  # > 0: stop after that many recorded collisions
+        ("record_from", np.float64),  # events are recorded from this elapsed time on
         ("law", np.int64),  # LAW_* code of the impact law
         ("law_b", np.float64),  # its parameter: b of the viscoelastic law (restitution)
         ("n_harmonics", np.int64),  # plate harmonics in use (0: the plain sinusoid)

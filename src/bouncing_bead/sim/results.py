@@ -26,6 +26,7 @@ EVENTS = {
     records.KIND_COLLISION: "collision",
     records.KIND_STICK: "stick",
     records.KIND_RELEASE: "release",
+    records.KIND_RENEWAL: "renewal",
 }
 
 
