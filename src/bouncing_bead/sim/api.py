@@ -216,13 +216,13 @@ def _prepare(gamma, eps, nu_c, cutoff, n_periods, n_transient, seed, h0, v0, pha
     how.update(model_fields(model, gamma, rec[0]["law_b"]))
     inputs = dict(gamma=gamma, eps=eps, nu_c=nu_c, seed=seed, n_periods=n_periods,
                   n_transient=n_transient, cutoff=cutoff, **how)
-    return Prepared(rec, state, inputs)
+    return Prepared(rec, state, inputs, model)
 
 
-Prepared = namedtuple("Prepared", ["params", "state", "inputs"])
-"""One run, checked and ready: its PARAMS record (an array of one), its initial state, and
-its inputs as ``SimulationResult`` records them (point, seed, lengths, OPTION_FIELDS,
-MODEL_FIELDS)."""
+Prepared = namedtuple("Prepared", ["params", "state", "inputs", "model"])
+"""One run, checked and ready: its PARAMS record (an array of one), its initial state, its
+inputs as ``SimulationResult`` records them (point, seed, lengths, OPTION_FIELDS,
+MODEL_FIELDS), and its checked model (a ``checks.Model``)."""
 
 
 def _result(run, out):
@@ -678,7 +678,7 @@ def impacts(gamma, eps, *, nu_c=0.0, n_periods=defaults.N_PERIODS,
     renewals = np.cumsum(kinds == records.KIND_RENEWAL)[hit]
     renewed = np.diff(np.concatenate([[0], renewals])) > 0
     phase = ev["phase"][hit]
-    plate = check_model(**{k: options[k] for k in MODEL_OPTIONS}).plate
+    plate = run.model.plate
     velocity = -np.sin(phase) if plate.is_sinusoid else np.asarray(plate.dz(phase), float)
     return pd.DataFrame({
         "time": ev["time"][hit], "phase": phase, "plate_velocity": velocity,

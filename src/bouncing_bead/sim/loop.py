@@ -96,6 +96,14 @@ def take_off(p, plate, b, z, vp):
 
 
 @jit_step
+def take_off_here(p, plate, b):
+    """``take_off`` where the plate's position and velocity at the bead's phase are not known
+    yet: they are computed here."""
+    z, vp = plates.state(plate, b.theta)
+    return take_off(p, plate, b, z, vp)
+
+
+@jit_step
 def time_on_plate(p, plate, theta, ren):
     """A bead sticks at phase theta: its time on the plate under a noisy release, drawn once
     (with a deterministic release it is recomputed where needed, ``plate.release_delay``)."""
@@ -226,8 +234,7 @@ def extend_window(p, plate, b, win, batch):
     if b.stuck:
         return True, b
     # the flight goes on from where the window cut it: search from there
-    z, vp = plates.state(plate, b.theta)
-    return True, take_off(p, plate, b, z, vp)
+    return True, take_off_here(p, plate, b)
 
 
 @jit_step
@@ -243,8 +250,7 @@ def renewal(p, plate, b, tal, ren, big_h):
         # renew accepted it above the plate by GAP_TOL: flight_start's first case, start 0
         b = bead_with(b, theta=th, h=hh, v=vv, stuck=False, start=0.0)
     elif not b.stuck:
-        z, vp = plates.state(plate, b.theta)
-        b = take_off(p, plate, b, z, vp)
+        b = take_off_here(p, plate, b)
     ren.t_event -= math.log(1.0 - rng_uniform(ren.rng)) / ren.rate
     return ok, b
 
@@ -270,10 +276,7 @@ def start(p, plate, windows, renewals):
         stuck_left = time_on_plate(p, plate, theta, ren)
     b = Bead(theta=theta, h=p.h0, v=p.v0, stuck=p.stuck0, n_per=0, frac=0.0, start=0.0,
              cut=0.0, stuck_left=stuck_left)
-    if p.stuck0:
-        return b
-    z, vp = plates.state(plate, theta)
-    return take_off(p, plate, b, z, vp)
+    return b if p.stuck0 else take_off_here(p, plate, b)
 
 
 @jit
