@@ -219,3 +219,44 @@ def test_check_config_names_the_line_of_a_yaml_syntax_error(tmp_path):
     missing.write_text(yaml.safe_dump(cfg))
     res = run_cli("check-config", missing, "--schemas", ROOT / "workflow/schemas")
     assert res.returncode == 2 and "n_periods" in res.stderr
+
+
+def test_impacts_writes_the_rows_of_the_api_with_the_runs_inputs(tmp_path, capsys):
+    out = tmp_path / "impacts.parquet"
+    args = ["impacts", "--gamma", "1.8", "--eps", "0.8", "--nu-c", "5", "--periods", "300",
+            "--seed", "4", "--out", str(out)]
+    assert cli.main(args) == 0
+    got = pd.read_parquet(out)
+    want = bb.impacts(1.8, 0.8, nu_c=5.0, n_periods=300, seed=4)
+    pd.testing.assert_frame_equal(got, want)
+    assert f"{len(want)} impacts" in capsys.readouterr().out
+    made_from = json.loads(bb.io.read_metadata(out)["inputs"])
+    assert made_from["gamma"] == 1.8 and made_from["nu_c"] == 5.0 and made_from["seed"] == 4
+
+
+@pytest.mark.parametrize("extra,names", [
+    (["--out", "{dir}/x.csv"], "--out"),
+    (["--out", "{dir}/none/x.parquet"], "--out"),
+    (["--out", "{dir}/x.parquet", "--periods", "100000", "--max-rows", "5"], "--max-rows"),
+    (["--out", "{dir}/x.parquet", "--cutoff", "-1"], "--cutoff"),
+])
+def test_impacts_bad_input_exits_2_naming_it_and_writes_nothing(extra, names, tmp_path, capsys):
+    args = ["impacts", "--gamma", "2.5", "--eps", "0.6"] + [a.format(dir=tmp_path) for a in extra]
+    try:
+        status = cli.main(args)
+    except SystemExit as err:  # argparse's own check of an option
+        status = err.code
+    assert status == 2
+    assert names in capsys.readouterr().err
+    assert not list(tmp_path.rglob("*.parquet"))
+
+
+def test_impacts_refuses_to_overwrite_without_force(tmp_path, capsys):
+    out = tmp_path / "x.parquet"
+    out.write_bytes(b"keep")
+    args = ["impacts", "--gamma", "2.5", "--eps", "0.6", "--periods", "50", "--out", str(out)]
+    assert cli.main(args) == 2
+    assert "--force" in capsys.readouterr().err and out.read_bytes() == b"keep"
+    assert cli.main(args + ["--force"]) == 0
+    assert len(pd.read_parquet(out)) > 0
+

@@ -90,6 +90,20 @@ def test_nan_inside_lists_and_list_changes():
             "table: columns differ: ['l (1 rows)']"]
 
 
+def test_fixed_size_lists_are_compared_element_by_element():
+    """The runs tables' histograms and lags (fixed-size lists): NaN equals NaN, a one-ulp
+    change in one element of one row is found, in that row only."""
+    def table(rows):
+        flat = pa.array(np.asarray(rows, dtype=float).ravel())
+        return pa.table({"h": pa.FixedSizeListArray.from_arrays(flat, 3)})
+
+    rows = [[1.0, np.nan, 3.0], [4.0, 5.0, 6.0]]
+    assert compare_results.compare_tables(table(rows), table(rows)) == []
+    bumped = [[1.0, np.nan, 3.0], [4.0, np.nextafter(5.0, 6.0), 6.0]]
+    assert compare_results.compare_tables(table(rows), table(bumped)) == [
+        "table: columns differ: ['h (1 rows)']"]
+
+
 def test_type_change_and_missing_column_are_differences():
     t = _table()
     assert "type double -> float" in compare_results.compare_tables(

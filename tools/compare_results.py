@@ -75,6 +75,15 @@ def differing_rows(a: pa.Array, b: pa.Array) -> np.ndarray:
         for i in np.flatnonzero(same_len):  # per row: the lists' elements, recursively
             if differing_rows(a[i].values, b[i].values).any():
                 bad[i] = True
+    elif pa.types.is_fixed_size_list(t):
+        size = t.list_size
+        if a.null_count == 0 and b.null_count == 0:  # every row holds size elements
+            inner = differing_rows(a.flatten(), b.flatten())
+            bad |= both & inner.reshape(len(a), size).any(axis=1)
+        else:
+            for i in np.flatnonzero(both):
+                if differing_rows(a[i].values, b[i].values).any():
+                    bad[i] = True
     elif pa.types.is_struct(t):
         for j in range(t.num_fields):
             bad |= both & differing_rows(a.field(j), b.field(j))

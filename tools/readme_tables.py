@@ -536,7 +536,15 @@ PAGE_GLOBS = ("README.md", "docs/*.md")
 #: The largest table that may be committed (the pages quote summaries, not the run's rows).
 MAX_TABLE_BYTES = 200_000
 #: Tables made here from a run's larger ones, for the pages that need only a summary.
-DERIVED = ("runs.csv",)
+DERIVED = ("runs.csv", "impacts.csv")
+#: The columns of impact_statistics.csv that impacts.csv keeps (its rows: the free sweep's, and
+#: every sweep's at the Gamma of config impacts.gamma).
+IMPACT_COLUMNS = ("sweep", "eps", "nu_c", "gamma", "n_runs", "n_impacts", "resultant",
+                  "resultant_se", "mean_cos", "mean_velocity", "mean_velocity_se",
+                  "velocity_corr1", "velocity_corr1_se", "rho1_clean", "rho1_clean_se",
+                  "clean_fraction", "decay_rate", "decay_rate_se", "decay_curvature", "decay_p",
+                  "decay_ratio", "limit_resultant", "limit_mean_cos", "limit_mean_velocity",
+                  "limit_velocity_corr1", "flux_map_rho1", "flux_map_decay_rate")
 #: Tables that no workflow run writes: measured by a benchmark (``benchmarks/bench_workflow.py
 #: --costs docs/tables/run_costs.csv``) and kept by --update as they are.
 MEASURED = ("run_costs.csv",)
@@ -719,6 +727,12 @@ def derive(run_tables, out):
     order = {k: i for i, (k, _) in enumerate(SWEEPS)}
     runs = runs.sort_values("sweep", key=lambda x: x.map(order).fillna(len(order)))
     runs.to_csv(out / "runs.csv", index=False)
+    if (Path(run_tables) / "impact_statistics.csv").exists():
+        imp = read(run_tables, "impact_statistics.csv")
+        gamma = read(run_tables, "provenance.json")["config"]["impacts"]["gamma"]
+        keep = (imp["sweep"] == "free") | np.isclose(imp["gamma"], gamma)
+        imp.loc[keep, list(IMPACT_COLUMNS)].to_csv(out / "impacts.csv", index=False,
+                                                   float_format="%.6g")
 
 
 def update(results, root=ROOT):

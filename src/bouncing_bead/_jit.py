@@ -37,6 +37,7 @@ KERNEL_MODULES = (
     "sim/series.py",
     "sim/renewal.py",
     "sim/tally.py",
+    "sim/impact_stats.py",
     "sim/attractors.py",
     "sim/loop.py",
 )

@@ -3,6 +3,8 @@
 
 * ``bouncing-bead simulate --gamma 2 --eps 0.88``: one run of ``bouncing_bead.simulate``; prints
   its observables as aligned ``key value`` lines, or one JSON object with ``--json``.
+* ``bouncing-bead impacts --gamma 2.5 --eps 0.6 --nu-c 1000 --out impacts.parquet``: every
+  collision of one run after its transient (``bouncing_bead.impacts``), one row each.
 * ``bouncing-bead analyse RECORDING --nu 60 --gamma 1.2 --mass 0.004``: the analysis of one
   recording (CSV or Parquet with columns ``time_s`` and ``signal``) as the workflow does it
   (``experiment.analyse.analyse_recording``): collision detection, energies by Eq. (5) and with
@@ -78,7 +80,8 @@ MASS_FIELDS = ("mass", "energy_unit", "mean_E_eq5", "mean_E_plate", "mean_E_eq5_
 """Fields that depend on the bead's mass: unknown (null) when no mass is given."""
 
 SIMULATE_OPTIONS = {
-    "gamma": "--gamma", "eps": "--eps", "nu_c": "--nu-c", "n_periods": "--periods",
+    "max_rows": "--max-rows", "gamma": "--gamma", "eps": "--eps", "nu_c": "--nu-c",
+    "n_periods": "--periods",
     "n_transient": "--transient", "seed": "--seed", "cutoff": "--cutoff", "h0": "--h0",
     "v0": "--v0", "phase0": "--phase0", "release_noise": "--release-noise",
     "eps_noise": "--eps-noise", "target_rel_se": "--target-rel-se",
@@ -172,6 +175,79 @@ def _detect_setting(text):
 # ------------------------------------------------------------------------------------------
 # The parser
 # ------------------------------------------------------------------------------------------
+def _run_options(parser, periods_help):
+    """The options of one run of the model that ``simulate`` and ``impacts`` share."""
+    parser.add_argument("--gamma", type=_positive, required=True,
+                        help="dimensionless peak plate acceleration Gamma = A omega^2 / g (> 0)")
+    parser.add_argument("--eps", type=_real(0.0, 1.0, high_open=True), required=True,
+                        help="restitution coefficient of the bead-plate collisions, in [0, 1)")
+    parser.add_argument("--periods", type=_whole(1), default=defaults.N_PERIODS, metavar="N",
+                        help=periods_help)
+    parser.add_argument("--transient", type=_whole(0), default=SIM["n_transient"], metavar="N",
+                        help="plate periods simulated first and discarded (default: "
+                        "%(default)s)")
+    parser.add_argument("--nu-c", type=_real(0.0), default=0.0, metavar="X",
+                        help="bead-bead collisions per plate period, nu_c/nu (default: 0)")
+    parser.add_argument("--seed", type=_whole(0), default=0, metavar="S",
+                        help="seed of the initial state and of the random events (default: 0)")
+    parser.add_argument("--cutoff", type=_positive, default=SIM["cutoff"], metavar="X",
+                        help="sticking cutoff on the time between bounces, units 1/omega "
+                        "(default: %(default)g, the paper's)")
+    parser.add_argument("--release-noise", type=_real(0.0, 1.0), default=SIM["release_noise"],
+                        metavar="X",
+                        help="regularised release: delay each release of a stuck bead by a "
+                        "phase uniform in [0, X] rad, X in [0, 1] (default: %(default)g, as the "
+                        "workflow; 0 is the paper's deterministic release)")
+    parser.add_argument("--eps-noise", type=_real(0.0, 0.1), default=SIM["eps_noise"],
+                        metavar="X", help="each impact's eps uniform in eps +- X, X in "
+                        "[0, 0.1] (default: %(default)g)")
+    parser.add_argument("--max-events-per-period", type=_real(1.0),
+                        default=SIM["max_events_per_period"], metavar="X",
+                        help="event budget per simulated period (default: %(default)g)")
+    model = parser.add_argument_group(
+        "model", "the plate's motion and the impact law (default: the paper's sinusoid and "
+        "constant eps, as the workflow's simulation.plate_harmonics and .restitution)")
+    model.add_argument("--harmonic", type=_harmonic, action="append", default=[],
+                       metavar="K,A,PHI", dest="plate_harmonics",
+                       help="a plate harmonic: order K >= 2, displacement A relative to the "
+                       "fundamental's, phase PHI (rad); repeat for several")
+    model.add_argument("--restitution", choices=["constant", "viscoelastic"],
+                       default=SIM["restitution"]["law"],
+                       help="impact law (default: %(default)s); viscoelastic: eps(u) of "
+                       "viscoelastic spheres, anchored at eps(u_ref) = --eps")
+    model.add_argument("--u-ref", type=_positive, metavar="M_PER_S",
+                       help="reference impact speed (m/s) of the viscoelastic law (default: the "
+                       "period-1 impact speed of the sinusoid)")
+    model.add_argument("--nu", type=_positive, default=SIM["nu"], metavar="HZ",
+                       help="drive frequency (Hz), required with --restitution viscoelastic")
+    model.add_argument("--g", type=_positive, default=SIM["g"], metavar="M_PER_S2",
+                       help="gravity (m/s^2, default: %(default)g)")
+    start = parser.add_argument_group(
+        "initial state", "missing values are drawn from the seed (phase uniform, height "
+        "uniform in [1, 10] A, at rest)")
+    start.add_argument("--h0", type=_real(), metavar="H", help="initial height (units of A)")
+    start.add_argument("--v0", type=_real(), metavar="V",
+                       help="initial velocity (units of A omega)")
+    start.add_argument("--phase0", type=_real(), metavar="PHI",
+                       help="initial plate phase (radians)")
+
+
+def _model_options(args):
+    """The model's keywords of ``simulate`` and ``impacts`` from the parsed options."""
+    if args.u_ref is not None and args.restitution != "viscoelastic":
+        raise CommandError("argument --u-ref: only with --restitution viscoelastic", 2)
+    return dict(plate_harmonics=args.plate_harmonics,
+                restitution={"law": args.restitution} if args.u_ref is None else
+                {"law": args.restitution, "u_ref": args.u_ref}, nu=args.nu, g=args.g)
+
+
+def _package_error(err):
+    """A ValueError of the package as a CommandError naming the option it is about."""
+    msg = str(err)
+    option = SIMULATE_OPTIONS.get(msg.split(" ", 1)[0])
+    return CommandError(f"{option}: {msg}" if option else msg, 2)
+
+
 def build_parser():
     from . import __version__
 
@@ -190,29 +266,7 @@ def build_parser():
         "averages over --periods plate periods after --transient ones. Units: heights in A, "
         "velocities in A omega, energies H_b = Gamma v^2/2 + h in A, phases in radians.",
     )
-    sim.add_argument("--gamma", type=_positive, required=True,
-                     help="dimensionless peak plate acceleration Gamma = A omega^2 / g (> 0)")
-    sim.add_argument("--eps", type=_real(0.0, 1.0, high_open=True), required=True,
-                     help="restitution coefficient of the bead-plate collisions, in [0, 1)")
-    sim.add_argument("--periods", type=_whole(1), default=defaults.N_PERIODS, metavar="N",
-                     help="plate periods averaged over (default: %(default)s; the paper: 1e5)")
-    sim.add_argument("--transient", type=_whole(0), default=SIM["n_transient"], metavar="N",
-                     help="plate periods simulated first and discarded (default: %(default)s)")
-    sim.add_argument("--nu-c", type=_real(0.0), default=0.0, metavar="X",
-                     help="bead-bead collisions per plate period, nu_c/nu (default: 0)")
-    sim.add_argument("--seed", type=_whole(0), default=0, metavar="S",
-                     help="seed of the initial state and of the random events (default: 0)")
-    sim.add_argument("--cutoff", type=_positive, default=SIM["cutoff"], metavar="X",
-                     help="sticking cutoff on the time between bounces, units 1/omega "
-                     "(default: %(default)g, the paper's)")
-    sim.add_argument("--release-noise", type=_real(0.0, 1.0), default=SIM["release_noise"],
-                     metavar="X",
-                     help="regularised release: delay each release of a stuck bead by a phase "
-                     "uniform in [0, X] rad, X in [0, 1] (default: %(default)g, as the "
-                     "workflow; 0 is the paper's deterministic release)")
-    sim.add_argument("--eps-noise", type=_real(0.0, 0.1), default=SIM["eps_noise"],
-                     metavar="X", help="each impact's eps uniform in eps +- X, X in [0, 0.1] "
-                     "(default: %(default)g)")
+    _run_options(sim, "plate periods averaged over (default: %(default)s; the paper: 1e5)")
     sim.add_argument("--extrapolate-cycles", action=argparse.BooleanOptionalAction,
                      default=SIM["extrapolate_cycles"],
                      help="on an exact cycle, measure one cycle and add its average for the "
@@ -222,40 +276,30 @@ def build_parser():
                      "(needs --max-periods)")
     sim.add_argument("--max-periods", type=_whole(1), metavar="N",
                      help="cap of the adaptive length")
-    sim.add_argument("--max-events-per-period", type=_real(1.0),
-                     default=SIM["max_events_per_period"], metavar="X",
-                     help="event budget per simulated period (default: %(default)g)")
     sim.add_argument("--allow-incomplete", action="store_true",
                      help="report a run that hit its event budget instead of failing")
-    model = sim.add_argument_group(
-        "model", "the plate's motion and the impact law (default: the paper's sinusoid and "
-        "constant eps, as the workflow's simulation.plate_harmonics and .restitution)")
-    model.add_argument("--harmonic", type=_harmonic, action="append", default=[],
-                       metavar="K,A,PHI", dest="plate_harmonics",
-                       help="a plate harmonic: order K >= 2, displacement A relative to the "
-                       "fundamental's, phase PHI (rad); repeat for several")
-    model.add_argument("--restitution", choices=["constant", "viscoelastic"],
-                       default=SIM["restitution"]["law"],
-                       help="impact law (default: %(default)s); viscoelastic: eps(u) of "
-                       "viscoelastic spheres, anchored at eps(u_ref) = --eps")
-    model.add_argument("--u-ref", type=_positive, metavar="M_PER_S",
-                       help="reference impact speed (m/s) of the viscoelastic law (default: the "
-                       "period-1 impact speed of the sinusoid)")
-    model.add_argument("--nu", type=_positive, default=SIM["nu"], metavar="HZ",
-                       help="drive frequency (Hz), required with --restitution viscoelastic")
-    model.add_argument("--g", type=_positive, default=SIM["g"], metavar="M_PER_S2",
-                       help="gravity (m/s^2, default: %(default)g)")
-    start = sim.add_argument_group(
-        "initial state", "missing values are drawn from the seed (phase uniform, height "
-        "uniform in [1, 10] A, at rest)")
-    start.add_argument("--h0", type=_real(), metavar="H", help="initial height (units of A)")
-    start.add_argument("--v0", type=_real(), metavar="V",
-                       help="initial velocity (units of A omega)")
-    start.add_argument("--phase0", type=_real(), metavar="PHI",
-                       help="initial plate phase (radians)")
     sim.add_argument("--json", action="store_true",
                      help="print one JSON object: the inputs and every observable")
     sim.set_defaults(func=run_simulate)
+
+    imp = sub.add_parser(
+        "impacts", help="every bead-plate collision of one run, after its transient, to a "
+        "parquet file",
+        description="The collisions of one run of the model after its transient "
+        "(bouncing_bead.impacts), one row each: time (1/omega), phase (plate phase, plate at "
+        "z = cos(phase)), plate_velocity and the bead's v_before, v_after (units of A omega), "
+        "renewed (a bead-bead event since the previous impact), stuck. The file's metadata "
+        "holds the run's inputs.",
+    )
+    _run_options(imp, "plate periods whose collisions are written (default: %(default)s)")
+    imp.add_argument("--out", required=True, metavar="FILE.parquet",
+                     help="the parquet file to write (atomically; refused if it exists, "
+                     "unless --force)")
+    imp.add_argument("--force", action="store_true", help="overwrite --out")
+    imp.add_argument("--max-rows", type=_whole(1), default=defaults.MAX_ROWS, metavar="N",
+                     help="bound on the events (collisions, releases, renewals) recorded, "
+                     "40 bytes each (default: %(default)s); a run with more fails, naming it")
+    imp.set_defaults(func=run_impacts)
 
     ana = sub.add_parser(
         "analyse", aliases=["analyze"],
@@ -398,20 +442,14 @@ def run_simulate(args):
               release_noise=args.release_noise, eps_noise=args.eps_noise,
               extrapolate_cycles=args.extrapolate_cycles, target_rel_se=args.target_rel_se,
               max_periods=args.max_periods, max_events_per_period=args.max_events_per_period,
-              allow_incomplete=args.allow_incomplete, plate_harmonics=args.plate_harmonics,
-              restitution={"law": args.restitution} if args.u_ref is None else
-              {"law": args.restitution, "u_ref": args.u_ref}, nu=args.nu, g=args.g)
-    if args.u_ref is not None and args.restitution != "viscoelastic":
-        raise CommandError("argument --u-ref: only with --restitution viscoelastic", 2)
+              allow_incomplete=args.allow_incomplete, **_model_options(args))
     try:
         r = simulate(args.gamma, args.eps, **kw)
     except SimulationBudgetError as err:
         raise CommandError(f"{err} (options --max-events-per-period, --cutoff, "
                            "--allow-incomplete)", 1) from None
     except ValueError as err:
-        msg = str(err)
-        option = SIMULATE_OPTIONS.get(msg.split(" ", 1)[0])
-        raise CommandError(f"{option}: {msg}" if option else msg, 2) from None
+        raise _package_error(err) from None
     inputs = dict(gamma=r.gamma, eps=r.eps, nu_c=r.nu_c, n_periods=r.n_periods,
                   n_transient=r.n_transient, seed=r.seed, cutoff=r.cutoff,
                   release_noise=r.release_noise, eps_noise=r.eps_noise,
@@ -422,6 +460,41 @@ def run_simulate(args):
                   initial_h=r.initial_state.h, initial_v=r.initial_state.v)
     emit({**inputs, **r.observables}, SIMULATE_SHOWN, args.json, units=UNITS,
          sections=[("inputs", SIMULATE_INPUTS), ("observables", SIMULATE_SHOWN)])
+
+
+def run_impacts(args):
+    from pathlib import Path
+
+    from . import __version__
+    from .io import write_parquet
+    from .sim.api import SimulationBudgetError, impacts
+
+    out = Path(args.out)
+    if out.suffix != ".parquet":
+        raise CommandError(f"argument --out: {args.out!r} must end in .parquet", 2)
+    if out.exists() and not args.force:
+        raise CommandError(f"argument --out: {args.out!r} exists; remove it or pass --force", 2)
+    if not out.parent.is_dir():
+        raise CommandError(f"argument --out: no directory {str(out.parent)!r}", 2)
+    kw = dict(nu_c=args.nu_c, n_periods=args.periods, n_transient=args.transient,
+              seed=args.seed, cutoff=args.cutoff, h0=args.h0, v0=args.v0, phase0=args.phase0,
+              release_noise=args.release_noise, eps_noise=args.eps_noise,
+              max_events_per_period=args.max_events_per_period, max_rows=args.max_rows,
+              **_model_options(args))
+    try:
+        rows = impacts(args.gamma, args.eps, **kw)
+    except SimulationBudgetError as err:
+        raise CommandError(f"{err} (options --max-events-per-period, --cutoff)", 1) from None
+    except ValueError as err:
+        if "max_rows=" in str(err):
+            raise CommandError(f"--max-rows: {err}", 2) from None
+        raise _package_error(err) from None
+    made_from = {"bouncing_bead_version": __version__, "command": "impacts",
+                 "inputs": json.dumps({"gamma": args.gamma, "eps": args.eps, **kw},
+                                      default=str)}
+    write_parquet(rows, str(out), made_from)
+    print(f"{len(rows)} impacts ({int(rows['renewed'].sum())} after a renewal, "
+          f"{int(rows['stuck'].sum())} sticks) -> {out}")
 
 
 def run_analyse(args):

@@ -27,6 +27,11 @@ call has no point target, so its length is fixed, as the workflow's sweeps give 
 (``sweeps.<name>.n_periods``, required there)."""
 
 
+MAX_ROWS = 1_000_000
+"""Default bound on the events that ``impacts`` and ``trajectory`` (with renewals) record, in
+the API and the command line: 40 MB."""
+
+
 def schema_dir():
     """The directory holding config.schema.yaml and experiment.schema.yaml."""
     for d in SCHEMA_DIRS:

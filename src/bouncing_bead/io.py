@@ -19,6 +19,7 @@ from datetime import UTC
 from glob import escape as glob_escape
 from pathlib import Path
 
+import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
@@ -103,11 +104,19 @@ def log_to(path):
         fh.write(f"{CPU_LINE} {t.user + t.system + t.children_user + t.children_system:.2f}\n")
 
 
+def _column(values):
+    """A column of a dict of columns: a 2-d numpy array as a fixed-size list per row."""
+    if isinstance(values, np.ndarray) and values.ndim == 2:
+        flat = pa.array(np.ascontiguousarray(values).ravel())
+        return pa.FixedSizeListArray.from_arrays(flat, values.shape[1])
+    return values
+
+
 def write_parquet(table, path, metadata=None):
     """Write a pyarrow Table, a pandas DataFrame or a dict of columns to ``path`` atomically,
     with ``metadata`` (str -> str) in the file's key-value metadata."""
     if isinstance(table, dict):
-        table = pa.table(table)
+        table = pa.table({k: _column(v) for k, v in table.items()})
     elif not isinstance(table, pa.Table):
         table = pa.Table.from_pandas(table, preserve_index=False)
     if metadata:

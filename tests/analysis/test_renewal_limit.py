@@ -115,6 +115,33 @@ def test_limit_matches_the_event_driven_simulation_at_large_nu_c():
         4 * rate.std(ddof=1) / math.sqrt(len(h)) / rate.mean() + 0.05)
 
 
+@pytest.mark.slow
+def test_the_limits_impact_law_matches_the_simulation_at_large_nu_c():
+    """The chain's law of the impacts (impact_law) against the kernel's impact statistics of
+    runs at nu_c = 1000: the plate's velocity at impact, the mean resultant of the phase and
+    the successive-impact correlation of U, within the runs' errors and the finite-nu_c shift
+    (a few % at this nu_c, as for <H_b>)."""
+    from bouncing_bead.sim.api import simulate_columns
+
+    eps, gamma, n = 0.7, 1.5, 6
+    law = rl.impact_law(eps, gamma)
+    res = simulate_columns({"gamma": np.full(n, gamma), "eps": np.full(n, eps),
+                            "nu_c": np.full(n, 1000.0), "n_periods": np.full(n, 1500),
+                            "n_transient": np.full(n, 100), "seed": np.arange(n)})
+    for key, shift in (("mean_velocity", 0.05), ("resultant", 0.05), ("sd_velocity", 0.05)):
+        x = res[f"impact_{key}"]
+        assert abs(x.mean() / law[key] - 1) < 4 * x.std(ddof=1) / math.sqrt(n) / abs(
+            law[key]) + shift, key
+    c1 = res["impact_velocity_corr1"]
+    assert abs(c1.mean() - law["velocity_corr1"]) < 4 * c1.std(ddof=1) / math.sqrt(n) + 0.03
+    assert law["velocity_corr1"] < -0.2  # the memory the energy keeps: not 0
+    # almost no impact where the plate is below its mean (cos theta < 0): a renewal puts the
+    # bead back above h = 0 there, unless its energy H is negative (step 1 of the derivation)
+    hist = law["phase_hist"]
+    centre = 0.5 * (np.linspace(0, 2 * np.pi, 65)[1:] + np.linspace(0, 2 * np.pi, 65)[:-1])
+    assert hist[np.cos(centre) < 0].sum() < 0.01 and hist.sum() == pytest.approx(1.0)
+
+
 def test_bad_parameters_name_what_is_allowed():
     with pytest.raises(ValueError, match="eps must be in"):
         rl.mean_height(1.0, 2.0)

@@ -227,6 +227,8 @@ SIMULATION_TABLES = {
                    limit="renewal_limit.csv"),
     "atlas": dict(simulations="simulations.parquet"),
     "bifurcation": dict(bifurcation="bifurcation.parquet"),
+    "impacts": dict(impacts="impact_statistics.parquet", limit="impact_limit.parquet",
+                    per_eps="nu_c_star.csv"),
 }
 """The tables of each input set in results/tables/ (as workflow/rules/common.smk names them)."""
 
@@ -251,7 +253,7 @@ def _draw(name, root):
     if name in plots.FIGURES and plots.FIGURES[name].inputs in plots.SIMULATION_INPUTS:
         inputs = {k: tables / v for k, v in
                   SIMULATION_TABLES[plots.FIGURES[name].inputs].items()}
-        return paper.figure_of(name, inputs, CI_CONFIG["figures"])
+        return paper.figure_of(name, inputs, plots.figure_params(CI_CONFIG))
     if name == "model_variants":
         return model_variants.draw(pd.read_csv(tables / "model_variants.csv"),
                                    CI_CONFIG["claims"]["threshold_tolerance"])

@@ -6,7 +6,8 @@ from bouncing_bead import plots
 from tests.support import ROOT
 
 SIMULATION = ["fig1", "fig4", "fig5", "gamma_s_nu_c", "nu_c_star", "gamma_s_eps", "convergence",
-              "deterministic", "b_nu_c", "renewal_limit", "atlas", "bifurcation"]
+              "deterministic", "b_nu_c", "renewal_limit", "atlas", "bifurcation", "impact_pdfs",
+              "velocity_correlation", "phase_memory"]
 EXPERIMENT = ["fig2", "fig3", "experiment_detection", "experiment_efficiency",
               "experiment_worst_flights"]
 

@@ -102,7 +102,10 @@ def test_claims_cover_every_point_and_rate_of_the_collision_sweeps(ci_run):
     assert sorted(b["nu_c"]) == sorted({n for s in sweeps for n in s["nu_c"]})
     assert (b["b_ci_low"] <= b["b"]).all() and (b["b"] <= b["b_ci_high"]).all()
     claims = pd.read_csv(tables / "claims.csv")
-    assert len(claims) == 5 and claims["verdict"].notna().all()
+    assert len(claims) == 8 and claims["verdict"].notna().all()
+    impact_claims = claims[claims["claim"].str.match(r"C[123]:")]
+    assert len(impact_claims) == 3
+    assert impact_claims["verdict"].isin(["agrees", "disagrees", "undetermined"]).all()
     th = pd.read_csv(tables / "orbit_thresholds.csv")
     assert list(th["threshold"]) == list(paper.THRESHOLDS)
 

@@ -9,7 +9,8 @@ rule renewal_limit:
     input:
         sources("analysis", "pipeline"),
     output:
-        CLAIM_FIGURE_INPUTS["limit"],
+        limit=CLAIM_FIGURE_INPUTS["limit"],
+        impacts=IMPACT_LIMIT_TABLE,
     log:
         "results/logs/renewal_limit.log",
     benchmark:
@@ -32,6 +33,8 @@ rule claims:
         runs="results/tables/simulations.parquet",
         limit=CLAIM_FIGURE_INPUTS["limit"],
         constants="results/tables/constants.csv",
+        impacts=IMPACT_TABLES["parquet"],
+        per_eps=COLLISION_FIGURE_INPUTS["per_eps"],
     output:
         b_nu_c=CLAIM_TABLES["b_nu_c"],
         comparison=CLAIM_TABLES["comparison"],
@@ -50,6 +53,7 @@ rule claims:
     params:
         fit=config["fit"],
         claims=config["claims"],
+        impacts=config["impacts"],
         seed=config.get("seed", 0),
     script:
         "../scripts/claims.py"

@@ -163,6 +163,12 @@ CLAIM_FIGURE_INPUTS = dict(
         for k in ("b_nu_c", "comparison", "plateau", "constants_limit")
     },
 )
+# The statistics at impact (impacts.smk) and the nu_c -> oo limit's (rule renewal_limit).
+IMPACT_LIMIT_TABLE = "results/tables/impact_limit.parquet"
+IMPACT_TABLES = dict(
+    csv="results/tables/impact_statistics.csv",
+    parquet="results/tables/impact_statistics.parquet",
+)
 THRESHOLD_TABLE = "results/tables/orbit_thresholds.csv"
 # The same thresholds as orbit bounds of model variants (model_variants.smk).
 MODEL_VARIANT_TABLE = "results/tables/model_variants.csv"
@@ -268,6 +274,11 @@ FIGURE_INPUTS = {
     "claims": CLAIM_FIGURE_INPUTS,
     "atlas": dict(simulations="results/tables/simulations.parquet"),
     "bifurcation": dict(bifurcation=BIFURCATION_TABLE),
+    "impacts": dict(
+        impacts=IMPACT_TABLES["parquet"],
+        limit=IMPACT_LIMIT_TABLE,
+        per_eps=COLLISION_FIGURE_INPUTS["per_eps"],
+    ),
 }
 
 
@@ -278,10 +289,12 @@ def figure_files(names):
 # The simulation figures of the registry, drawn one per job by rule figure.
 FIGURES = figure_files(plots.names(plots.SIMULATION_INPUTS))
 EXP_FIGURES = figure_files(plots.names(("experiment",)))
+EXPERIMENT_IMPACT_TABLE = "results/tables/experiment_impacts.csv"
 EXPERIMENT_TABLES = [
     "results/tables/experiment_events.parquet",
     "results/tables/experiment_energy.parquet",
     "results/tables/experiment_thresholds.csv",
+    EXPERIMENT_IMPACT_TABLE,
 ]
 # Every table under results/tables: the parquet ones carry their provenance in their metadata,
 # provenance.json records it for all of them (with their SHA-256), the CSV ones included.
@@ -289,7 +302,8 @@ ALL_TABLES = (
     RUN_TABLES
     + FIT_TABLES
     + list(CYCLE_TABLES.values())
-    + [CLAIM_FIGURE_INPUTS["limit"]]
+    + [CLAIM_FIGURE_INPUTS["limit"], IMPACT_LIMIT_TABLE]
+    + list(IMPACT_TABLES.values())
     + list(CLAIM_TABLES.values())
     + [THRESHOLD_TABLE, MODEL_VARIANT_TABLE, MODEL_RAMP_TABLE]
     + [BIFURCATION_TABLE]

@@ -122,6 +122,30 @@ rule experiment_tables:
         "../scripts/experiment_tables.py"
 
 
+rule experiment_impacts:
+    # the distributions and correlations at impact from the detections (the paper's plan),
+    # against the truth of the synthetic recordings (experiment.impacts)
+    input:
+        EXP_SOURCES,
+        events=rules.experiment_analyse.output.events,
+        settings=rules.experiment_analyse.output.settings,
+        truth_collisions=EXP_TRUTH["collisions"] if EXP_SYNTHETIC else [],
+        truth_settings=EXP_TRUTH["settings"] if EXP_SYNTHETIC else [],
+    output:
+        EXPERIMENT_IMPACT_TABLE,
+    log:
+        "results/logs/experiment/impacts.log",
+    benchmark:
+        "results/benchmarks/experiment/impacts.tsv"
+    conda:
+        CONDA_ENV
+    params:
+        g=EXP["g"],
+        eps=EXP["eps"] if EXP_SYNTHETIC else float("nan"),
+    script:
+        "../scripts/experiment_impacts.py"
+
+
 rule experiment_figures:
     input:
         sources("analysis", "plots", "paper.py", "experiment", "sim"),

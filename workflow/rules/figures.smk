@@ -22,7 +22,7 @@ rule figure:
     wildcard_constraints:
         name="|".join(plots.names(plots.SIMULATION_INPUTS)),
     params:
-        figures=config["figures"],
+        figures=plots.figure_params(config),
     run:
         pipeline.draw_figure_logged(
             wildcards.name,

@@ -55,7 +55,15 @@ definitions:
           extrapolate_cycles: {type: boolean, description: as simulation.extrapolate_cycles}
           target_rel_se: {$ref: "#/definitions/target_rel_se"}
           max_periods: {type: [integer, "null"], minimum: 1, description: as simulation.max_periods}
+          impact_statistics: {$ref: "#/definitions/impact_statistics"}
     required: [eps, nu_c, gamma, n_periods, n_seeds]
+  impact_statistics:
+    type: integer
+    minimum: 1
+    description: >
+      the first that many bead-plate collisions of each run's window enter its impact
+      statistics (distributions and correlations at impact, results/tables/impact_statistics.csv,
+      which every sweep feeds; the API's impact_statistics=0 keeps none)
   release_noise:
     type: number
     minimum: 0
@@ -161,6 +169,7 @@ properties:
           a run on an exact cycle measures one cycle and adds its average for the rest
           (mean_H agrees with simulating them to ~1e-12)
       target_rel_se: {$ref: "#/definitions/target_rel_se", default: 0.005}
+      impact_statistics: {$ref: "#/definitions/impact_statistics", default: 20000}
       max_periods:
         type: [integer, "null"]
         minimum: 1
@@ -430,6 +439,45 @@ properties:
         minimum: 1
         default: 100
         description: impacts recorded per run after the transient (releases are not impacts)
+  impacts:
+    type: object
+    additionalProperties: false
+    description: >
+      the statistics at impact (rule impact_statistics, the claims C1-C3, the figures
+      impact_pdfs, velocity_correlation and phase_memory); the runs' statistics themselves are
+      set by simulation.impact_statistics
+    default: {}
+    properties:
+      gamma:
+        type: number
+        exclusiveMinimum: 0
+        default: 2.0
+        description: >
+          Gamma of the three figures and of claim C3 (the simulated Gamma nearest it)
+      eps:
+        type: number
+        exclusiveMinimum: 0
+        exclusiveMaximum: 1
+        default: 0.88
+        description: eps of impact_pdfs (the simulated eps nearest it)
+      pdf_nu_c:
+        type: array
+        minItems: 1
+        items: {type: number, minimum: 0}
+        default: [0.0, 0.3, 3.0, 1000.0]
+        description: the nu_c / nu drawn in impact_pdfs (those simulated at that eps and Gamma)
+      correlation_nu_c:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.3
+        description: the nu_c / nu > 0 drawn beside nu_c = 0 in velocity_correlation
+      memory_level:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.05
+        description: >
+          claim C3: the phase memory corr(U_n, U_n+1) counts as that of the nu_c -> infinity
+          limit once within this of it
   figures:
     type: object
     additionalProperties: false

@@ -11,7 +11,8 @@ def main(smk):
                      claims_cfg=smk.params.claims, seed=smk.params.seed,
                      b_nu_c=smk.output.b_nu_c, comparison=smk.output.comparison,
                      plateau=smk.output.plateau, constants_limit=smk.output.constants_limit,
-                     claims=smk.output.claims)
+                     claims=smk.output.claims, impacts=smk.input.impacts,
+                     nu_c_star=smk.input.per_eps, impacts_cfg=smk.params.impacts)
 
 
 if __name__ == "__main__":

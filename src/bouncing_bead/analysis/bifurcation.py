@@ -56,7 +56,7 @@ def simulate_bifurcation(job, threads=None, log=print):
         threads=threads, h0_range=tuple(job["h0_range"]), n_batches=2,
         max_events_per_period=job["max_events_per_period"],
         release_noise=job["release_noise"], eps_noise=job["eps_noise"],
-        extrapolate_cycles=False, **job["model"])
+        extrapolate_cycles=False, impact_statistics=0, **job["model"])
     t1 = time.perf_counter()
     out = {k: [] for k in COLUMNS}
     for i in range(n):

@@ -380,10 +380,14 @@ def claims_table(verdict_b, comparison, plateau, constants_limit, alpha, paper_s
 
 
 def write_tables(runs, limit, constants, fit_cfg, claims_cfg, seed, b_nu_c, comparison,
-                 plateau, constants_limit, claims):
+                 plateau, constants_limit, claims, impacts=None, nu_c_star=None,
+                 impacts_cfg=None):
     """The claims rule: read the runs parquet, the renewal-limit CSV and the fit rule's
     constants; write b(nu_c), the comparison with the limit, the plateau per eps, the
-    constants of the limit and the verdicts (CSV paths named after the tables)."""
+    constants of the limit and the verdicts (CSV paths named after the tables). With the
+    impact statistics (``impacts``, parquet), nu_c* per eps (``nu_c_star``, CSV) and the
+    ``impacts`` config block, the verdicts end with the claims about impacts, C1-C3
+    (``analysis.impacts.claims_rows``)."""
     runs_df = pd.read_parquet(runs)
     lim = pd.read_csv(limit, comment="#")
     const = pd.read_csv(constants, comment="#").set_index("constant")["value"]
@@ -399,6 +403,13 @@ def write_tables(runs, limit, constants, fit_cfg, claims_cfg, seed, b_nu_c, comp
     b_table["z_b_vs_limit"] = (b_table["b"] - limits["b (free)"]) / b_table["b_se"]
     verdict = claims_table(b_verdict(b_table, alpha), comp, plat, cl, alpha,
                            float(fit_cfg["agreement_sigmas"]), b_table)
+    if impacts is not None:
+        from .impacts import claims_rows
+
+        verdict = pd.concat([verdict, claims_rows(
+            pd.read_parquet(impacts), pd.read_csv(nu_c_star, comment="#"),
+            fit_cfg["gamma_range"], impacts_cfg, float(fit_cfg["confidence"]))],
+            ignore_index=True)
     for df, path in ((b_table, b_nu_c), (comp, comparison), (plat, plateau),
                      (cl, constants_limit), (verdict, claims)):
         write_csv(df, path)

@@ -64,6 +64,7 @@ estimate is leading order in 1/v_max and in 1 - eps.
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 
 import numpy as np
 import pandas as pd
@@ -137,7 +138,15 @@ def collision_rate(big_h, gamma, nodes=NODES):
     return flux.sum(axis=1) / z
 
 
-def _solve(eps, gamma, n_grid, nodes):
+Chain = namedtuple("Chain", ["big_h", "theta", "v_in", "prob", "rate", "tail", "j", "frac",
+                             "pi"])
+"""The discretised chain on one grid: the grid states' energies, each state's impact nodes
+(phase, bead velocity, probability), its collision rate and the weight of its impacts beyond
+the cap, each node's next state (grid index j and fraction toward j + 1), and the stationary
+law pi over collisions."""
+
+
+def _chain(eps, gamma, n_grid, nodes):
     h_est = float(random_phase(eps, gamma)) + 3.0
     x_max = math.sqrt(H_CAP * h_est + 1.0)
     x = np.linspace(0.0, x_max, n_grid + 1)[1:]  # H = x^2 - 1 in (-1, H_max]
@@ -168,10 +177,7 @@ def _solve(eps, gamma, n_grid, nodes):
     pi = np.linalg.solve(a, rhs)
     pi = np.maximum(pi, 0.0)
     pi /= pi.sum()
-    hold = pi / rate
-    mean_h = float(np.sum(hold * big_h) / np.sum(hold))
-    mean_rate = float(1.0 / np.sum(hold))  # collisions per unit time, time-averaged
-    return mean_h, mean_rate, float(np.sum(pi * tail)), float(np.sum(pi * big_h))
+    return Chain(big_h, theta, v_in, prob, rate, tail, j, frac, pi)
 
 
 def mean_height(eps, gamma, n_grid=GRID, nodes=NODES):
@@ -180,17 +186,86 @@ def mean_height(eps, gamma, n_grid=GRID, nodes=NODES):
     error estimate), collisions_per_period (plate collisions per plate period, time-averaged)
     and tail_mass (the stationary weight of impacts beyond the grid's
     cap, clamped into its last state; it must be negligible)."""
+    return limit_point(eps, gamma, n_grid, nodes)[0]
+
+
+def limit_point(eps, gamma, n_grid=GRID, nodes=NODES):
+    """(``mean_height``, ``impact_law``) of one (eps, Gamma), from one solve of each grid."""
     eps, gamma = float(eps), float(gamma)
     _check(eps, gamma)
-    coarse = _solve(eps, gamma, n_grid, nodes)
-    fine = _solve(eps, gamma, 2 * n_grid, 2 * nodes)
+    chains = _chain(eps, gamma, n_grid, nodes), _chain(eps, gamma, 2 * n_grid, 2 * nodes)
+    coarse, fine = (_heights(c) for c in chains)
     if fine[2] > 1e-6:
         raise RuntimeError(f"renewal_limit: at eps={eps}, gamma={gamma} a weight {fine[2]:.2g} "
                            "of the impacts lands beyond the grid's cap; raise H_CAP")
     change = fine[0] - coarse[0]
-    return {"eps": eps, "gamma": gamma, "mean_H": fine[0] + change / 3.0,
-            "se_H": abs(change) / 3.0, "collisions_per_period": 2.0 * math.pi * fine[1],
-            "collision_mean_H": fine[3] + (fine[3] - coarse[3]) / 3.0, "tail_mass": fine[2]}
+    height = {"eps": eps, "gamma": gamma, "mean_H": fine[0] + change / 3.0,
+              "se_H": abs(change) / 3.0, "collisions_per_period": 2.0 * math.pi * fine[1],
+              "collision_mean_H": fine[3] + (fine[3] - coarse[3]) / 3.0, "tail_mass": fine[2]}
+    coarse, fine = (_impacts(c) for c in chains)
+    law = {"eps": eps, "gamma": gamma}
+    for key in IMPACT_LAW_FIELDS:
+        law[key] = fine[key]
+        law[key + "_err"] = abs(fine[key] - coarse[key])
+    law["phase_hist"] = fine["phase_hist"]
+    law["velocity_hist"] = fine["velocity_hist"]
+    return height, law
+
+
+IMPACT_BINS = 64
+"""Bins of the limit's impact-phase and plate-velocity laws (those of ``sim.impact_stats``)."""
+
+IMPACT_LAW_FIELDS = ("mean_cos", "mean_sin", "resultant", "mean_velocity", "sd_velocity",
+                     "velocity_corr1", "mean_speed", "rms_speed")
+
+
+def impact_law(eps, gamma, n_grid=GRID, nodes=NODES):
+    """The statistics of the impacts in the nu_c -> infinity limit, over the collisions of the
+    chain's stationary law (step 3 of the derivation): <cos theta>, <sin theta>,
+    |<e^{i theta}>|, <U> (U = -sin theta, the plate's velocity) and its standard deviation, the
+    correlation of U at successive impacts (through the energy alone: given H, the next impact
+    is drawn afresh), <u> and sqrt(<u^2>) of the impact speed u = U - v_in, and the laws of
+    theta and U in ``IMPACT_BINS`` bins (probabilities, from the fine grid).
+
+    Each scalar is the fine grid's value; ``<field>_err`` is |fine - coarse|, its change from
+    the coarse grid (for a second-order scheme, three times the fine grid's error)."""
+    return limit_point(eps, gamma, n_grid, nodes)[1]
+
+
+def _solve(eps, gamma, n_grid, nodes):
+    """(<H_b>, collisions per unit time, tail weight, <H> over collisions) on one grid."""
+    return _heights(_chain(eps, gamma, n_grid, nodes))
+
+
+def _heights(c):
+    hold = c.pi / c.rate
+    mean_h = float(np.sum(hold * c.big_h) / np.sum(hold))
+    mean_rate = float(1.0 / np.sum(hold))  # collisions per unit time, time-averaged
+    return mean_h, mean_rate, float(np.sum(c.pi * c.tail)), float(np.sum(c.pi * c.big_h))
+
+
+def _impacts(c):
+    weight = c.pi[:, None] * c.prob  # each (state, node): the stationary law of an impact
+    v_p = -np.sin(c.theta)
+    mean_u_state = (c.prob * v_p).sum(axis=1)  # E[U | H]
+    next_u = mean_u_state[c.j] * (1.0 - c.frac) + mean_u_state[c.j + 1] * c.frac  # E[U' | node]
+    speed = v_p - c.v_in
+    mean_u = float((weight * v_p).sum())
+    var_u = float((weight * v_p**2).sum()) - mean_u**2
+    mean_cos = float((weight * np.cos(c.theta)).sum())
+    mean_sin = float((weight * np.sin(c.theta)).sum())
+    phase_hist = np.histogram(np.mod(c.theta, 2.0 * math.pi).ravel(),
+                              np.linspace(0.0, 2.0 * math.pi, IMPACT_BINS + 1),
+                              weights=weight.ravel())[0]
+    u_hist = np.histogram(v_p.ravel(), np.linspace(-1.0, 1.0, IMPACT_BINS + 1),
+                          weights=weight.ravel())[0]
+    return {"mean_cos": mean_cos, "mean_sin": mean_sin,
+            "resultant": math.hypot(mean_cos, mean_sin), "mean_velocity": mean_u,
+            "sd_velocity": math.sqrt(max(var_u, 0.0)),
+            "velocity_corr1": (float((weight * v_p * next_u).sum()) - mean_u**2) / var_u,
+            "mean_speed": float((weight * speed).sum()),
+            "rms_speed": math.sqrt(float((weight * speed**2).sum())),
+            "phase_hist": phase_hist, "velocity_hist": u_hist}
 
 
 def limit_table(eps_values, gamma_values, n_grid=GRID, nodes=NODES):
@@ -199,10 +274,21 @@ def limit_table(eps_values, gamma_values, n_grid=GRID, nodes=NODES):
     return pd.DataFrame(rows, columns=COLUMNS)
 
 
-def write_table(points, output):
+def write_table(points, output, impacts_output=None, provenance=None):
     """The renewal_limit rule: ``mean_height`` at each (eps, Gamma) of ``points``, with the
-    random-phase estimate beside it, written to the CSV ``output``."""
-    table = pd.DataFrame([mean_height(e, g) for e, g in points], columns=COLUMNS)
+    random-phase estimate beside it, written to the CSV ``output``; and ``impact_law`` at the
+    same points to the parquet ``impacts_output`` (if given; the laws as lists, ``provenance``
+    in its metadata)."""
+    solved = [limit_point(e, g) for e, g in points]
+    table = pd.DataFrame([h for h, _ in solved], columns=COLUMNS)
     table["random_phase_H"] = random_phase(table["eps"], table["gamma"])
     write_csv(table, output)
     print(table.to_string())
+    if impacts_output is not None:
+        from ..io import write_parquet
+
+        laws = [law for _, law in solved]
+        cols = {k: (np.array([law[k] for law in laws]) if k not in ("phase_hist", "velocity_hist")
+                    else np.array([law[k] for law in laws]).reshape(len(laws), IMPACT_BINS))
+                for k in laws[0]} if laws else {}
+        write_parquet(cols, impacts_output, provenance)

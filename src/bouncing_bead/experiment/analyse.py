@@ -39,6 +39,7 @@ from .energy import (
     lost_impacts,
     mean_energy,
     plate_corrected_energies,
+    plate_phase,
     plate_position,
     time_average,
 )
@@ -184,6 +185,7 @@ def analyse_recording(row, step, params, eps, g=G, *, chunk_rows=CHUNK_ROWS, cal
     times = all_times[accepted]
     z = plate_position(times - info["t0"], nu, amp_m, info["pickup_a1"], info["pickup_b1"],
                        polarity)
+    theta = plate_phase(times - info["t0"], nu, info["pickup_a1"], info["pickup_b1"], polarity)
     dtau = np.diff(times)
     e4 = flight_energies(dtau, mass, g)
     _, ep = plate_corrected_energies(times, z, mass, g) if len(times) > 1 else (dtau, dtau)
@@ -239,6 +241,7 @@ def analyse_recording(row, step, params, eps, g=G, *, chunk_rows=CHUNK_ROWS, cal
                        shape_overruled=reinstated, shape_chatter=scr["shape_chatter"],
                        clip_timing_shift_s=shift,
                        plate_z=per_accepted(z) if len(z) else nan_all,
+                       plate_phase=per_accepted(theta) if len(theta) else nan_all,
                        delta_tau_s=per_accepted(dtau), E_eq4=per_accepted(e4),
                        E_plate=per_accepted(ep),
                        locked=per_accepted(locked, False, bool),

@@ -44,6 +44,19 @@ def plate_position(times, nu, amplitude_m, pickup_a1, pickup_b1, polarity=1.0):
                                       + pickup_b1 * np.sin(w * times)) / r
 
 
+def plate_phase(times, nu, pickup_a1, pickup_b1, polarity=1.0):
+    """The plate phase theta in [0, 2 pi) at ``times``, with z = A cos(theta) as in the
+    simulator (theta = 0 at the top of the stroke), from the pickup's fundamental as in
+    ``plate_position``: with a1 = r cos(alpha), b1 = r sin(alpha),
+    z = -polarity A cos(omega t - alpha), so theta = omega t - alpha (+ pi for polarity > 0)."""
+    times = np.asarray(times, dtype=float)
+    if math.hypot(pickup_a1, pickup_b1) == 0.0:
+        return np.full(np.shape(times), np.nan)
+    alpha = math.atan2(pickup_b1, pickup_a1)
+    turn = math.pi if polarity > 0 else 0.0
+    return np.mod(2.0 * math.pi * nu * times - alpha + turn, 2.0 * math.pi)
+
+
 # ------------------------------------------------------------------------------------------
 # Energies: Eqs. (4), (5) and the plate-corrected variant
 # ------------------------------------------------------------------------------------------

@@ -187,6 +187,8 @@ def job_params(config, sweep, eps, nu_c, reuse=True):
         "target_rel_se": None if target is None
         else RUN_TARGET_MARGIN * float(target) * math.sqrt(s["n_seeds"]),
         "max_periods": None if target is None else int(sim["max_periods"]),
+        "impact_statistics": int(sim.get("impact_statistics",
+                                         defaults.simulation("impact_statistics"))),
     }
     if reuse:
         job["reuse"] = reuse_source(config, sweep, eps, nu_c)

@@ -58,7 +58,7 @@ def run_sweep_job(job, output, threads=1, log=print, reuse=None):
             max_events_per_period=job["max_events_per_period"],
             release_noise=job["release_noise"], eps_noise=job["eps_noise"],
             extrapolate_cycles=job["extrapolate_cycles"], target_rel_se=job["target_rel_se"],
-            max_periods=job["max_periods"])
+            max_periods=job["max_periods"], impact_statistics=job["impact_statistics"])
     except SimulationBudgetError as err:
         # The workflow's user changes the config, not the call: say which keys.
         raise SimulationBudgetError(
@@ -71,7 +71,8 @@ def run_sweep_job(job, output, threads=1, log=print, reuse=None):
     res = {}
     for key, col in fresh.items():
         # strings as objects: a copied label may be longer than the fresh ones
-        full = np.empty(len(gamma), dtype=object if col.dtype.kind == "U" else col.dtype)
+        full = np.empty((len(gamma),) + col.shape[1:],
+                        dtype=object if col.dtype.kind == "U" else col.dtype)
         full[todo] = col
         if copied:
             mine, theirs = list(copied), list(copied.values())
@@ -130,7 +131,8 @@ def run_convergence_job(job, output, threads=1, log=print):
                                **job["model"],
                                n_batches=job["n_batches"],
                                max_events_per_period=job["max_events_per_period"],
-                               extrapolate_cycles=job["extrapolate_cycles"], **noise)
+                               extrapolate_cycles=job["extrapolate_cycles"],
+                               impact_statistics=0, **noise)
         form = "deterministic" if level == 0.0 else job["form"]
         res["form"] = np.full(len(rows), form)
         res["level"] = np.full(len(rows), level)

@@ -29,8 +29,12 @@ INPUTS = {
     "atlas": ("simulations",),
     # the bifurcation runs' last impacts (rule bifurcation)
     "bifurcation": ("bifurcation",),
+    # the statistics at impact per point (rule impact_statistics), the nu_c -> oo limit's
+    # (rule renewal_limit) and nu_c* per eps (fit rule)
+    "impacts": ("impacts", "limit", "per_eps"),
 }
-SIMULATION_INPUTS = ("free", "collisions", "cycles", "claims", "atlas", "bifurcation")
+SIMULATION_INPUTS = ("free", "collisions", "cycles", "claims", "atlas", "bifurcation",
+                     "impacts")
 
 
 @dataclass(frozen=True)
@@ -62,12 +66,25 @@ FIGURES = {f.name: f for f in (
     Figure("renewal_limit", "claims", "renewal_limit", "claims"),
     Figure("atlas", "attractors", "atlas", "atlas"),
     Figure("bifurcation", "attractors", "bifurcation", "bifurcation"),
+    Figure("impact_pdfs", "impacts", "impact_pdfs", "impacts"),
+    Figure("velocity_correlation", "impacts", "velocity_correlation", "impacts"),
+    Figure("phase_memory", "impacts", "phase_memory", "impacts"),
     Figure("fig2", "experiment", "fig2", "experiment", paper="Fig. 2"),
     Figure("fig3", "experiment", "fig3", "experiment", paper="Fig. 3"),
     Figure("experiment_detection", "experiment", "detection_figure", "experiment"),
     Figure("experiment_efficiency", "screening", "efficiency_figure", "experiment"),
     Figure("experiment_worst_flights", "screening", "worst_flights_figure", "experiment"),
 )}
+
+
+def figure_params(config):
+    """What the simulation figures are drawn with (their ``params``): the config's ``figures``
+    block, and its ``impacts`` block (the schema's defaults for the keys a config leaves out,
+    as the workflow's validation fills them)."""
+    from .. import defaults
+
+    return dict(config["figures"], impacts={**defaults.block("impacts"),
+                                            **config.get("impacts", {})})
 
 
 def names(inputs=tuple(INPUTS), paper_only=False):

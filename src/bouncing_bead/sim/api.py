@@ -12,7 +12,7 @@ import numpy as np
 
 from .. import defaults
 from ..seeds import INITIAL_STATE_STREAM
-from . import loop, records
+from . import impact_stats, loop, records
 from .checks import (
     MAX_PERIODS,
     SIM,
@@ -340,7 +340,8 @@ def simulate(
     n_rec = _count("record_events", record_events, 0)
     out = np.zeros(1, dtype=records.OBSERVABLES)
     events = np.zeros(n_rec + 1 if n_rec else 0, dtype=records.EVENT)
-    _call_kernel(lambda: loop.run_recorded(run.params, out, events, STOP, plate_of(run.params)))
+    _call_kernel(lambda: loop.run_recorded(run.params, out, events, _no_impact_stats(), STOP,
+                                        plate_of(run.params)))
     _raise_if_stopped(out)
     result = _result(run, out)
     if n_rec:
@@ -356,8 +357,10 @@ def simulate(
     return result
 
 
-MAX_ROWS = 1_000_000
-"""Default bound on the events ``impacts`` and ``trajectory`` (with renewals) record: 40 MB."""
+MAX_IMPACT_STATS = 10**12
+"""Upper bound of ``impact_statistics`` (a count of collisions, far above any run's)."""
+
+MAX_ROWS = defaults.MAX_ROWS
 
 TABLE_DEFAULTS = {
     "nu_c": 0.0,
@@ -372,7 +375,8 @@ def simulate_columns(columns, *, threads=None, h0_range=DEFAULT_H0_RANGE,
                      n_batches=SIM["n_batches"],
                      max_events_per_period=SIM["max_events_per_period"], allow_incomplete=False,
                      extrapolate_cycles=SIM["extrapolate_cycles"], target_rel_se=None,
-                     max_periods=None, progress=None, **model):
+                     max_periods=None, impact_statistics=SIM["impact_statistics"],
+                     progress=None, **model):
     """Like ``simulate_many``, on a mapping of equal-length columns, returning a dict of numpy
     arrays (no pandas: the workflow's simulation jobs need only numpy, numba and pyarrow).
 
@@ -384,6 +388,12 @@ def simulate_columns(columns, *, threads=None, h0_range=DEFAULT_H0_RANGE,
     max_periods, the last two NaN for a fixed length) and ``MODEL_FIELDS`` follow the input
     columns.
 
+    ``impact_statistics``: the first that many collisions of each run's window (after its
+    transient) enter its impact statistics, the columns ``impact_stats.COLUMNS`` (none for 0)
+    (the lags and the histograms as 2-d arrays, one row per run; see ``sim.impact_stats``).
+    An exact cycle's extrapolated collisions are not among them: with extrapolate_cycles,
+    ``impact_n`` may be below ``n_collisions``.
+
     {model}
     """
     options = dict(extrapolate_cycles=extrapolate_cycles, target_rel_se=target_rel_se,
@@ -392,7 +402,10 @@ def simulate_columns(columns, *, threads=None, h0_range=DEFAULT_H0_RANGE,
     n = len(cols["gamma"])
     params, states, hows = _column_params(cols, options, n_batches, max_events_per_period,
                                           h0_range)
+    impact_statistics = _count("impact_statistics", impact_statistics, 0, MAX_IMPACT_STATS)
+    params["impact_stats"] = impact_statistics
     out = np.zeros(n, dtype=records.OBSERVABLES)
+    imp = np.zeros((n, impact_stats.N_SLOTS))
     done = np.zeros(n, dtype=np.uint8)
     if threads is not None:
         threads = _count("threads", threads, 1)
@@ -409,10 +422,12 @@ def simulate_columns(columns, *, threads=None, h0_range=DEFAULT_H0_RANGE,
         res["initial_h"] = np.array([s.h for s in states])
         res["initial_v"] = np.array([s.v for s in states])
         res.update(decode(out))
+        if impact_statistics:
+            res.update(impact_stats.statistics(imp))
         return res
 
     try:
-        _call_kernel(lambda: _run_params(params, out, done, threads), n, done, progress)
+        _call_kernel(lambda: _run_params(params, out, imp, done, threads), n, done, progress)
         _raise_if_stopped(out)
     except SimulationInterrupted as err:
         # keep what finished: the rows of the runs that ended before the stop
@@ -483,6 +498,11 @@ def _column_params(cols, options, n_batches, max_events_per_period, h0_range):
     return params, states, hows
 
 
+def _no_impact_stats():
+    """The impact statistics of a run that keeps none (PARAMS.impact_stats = 0)."""
+    return np.zeros(impact_stats.N_SLOTS)
+
+
 def plate_of(params):
     """The plate of the runs ``params`` (PARAMS records) as the kernel's entry points take it:
     ``plate.SINUSOID``, or a ``plate.Series`` of their harmonics and bounds, which one call of
@@ -500,12 +520,12 @@ def plate_of(params):
                   m4=float(first["plate_m4"]))
 
 
-def _run_params(params, out, done, threads):
-    """Run the kernel over ``params`` into ``out``: serially for one thread or one run, else
-    in parallel (one run per thread at a time)."""
+def _run_params(params, out, imp, done, threads):
+    """Run the kernel over ``params`` into ``out`` and ``imp``: serially for one thread or one
+    run, else in parallel (one run per thread at a time)."""
     n = params.shape[0]
     if n and (threads == 1 or n == 1):
-        loop.run_rows(params, out, STOP, done, plate_of(params))
+        loop.run_rows(params, out, imp, STOP, done, plate_of(params))
     elif n:
         import numba
 
@@ -513,7 +533,7 @@ def _run_params(params, out, done, threads):
         numba.set_num_threads(min(threads or old, numba.config.NUMBA_NUM_THREADS))
         chunk = numba.set_parallel_chunksize(1)  # points differ in cost: one at a time
         try:
-            loop.run_many(params, out, STOP, done, plate_of(params))
+            loop.run_many(params, out, imp, STOP, done, plate_of(params))
         finally:
             numba.set_parallel_chunksize(chunk)
             numba.set_num_threads(old)
@@ -547,11 +567,23 @@ def simulate_many(table, *, threads=None, **kwargs):
     if isinstance(table, pd.DataFrame):
         table = {k: table[k].to_numpy() for k in table.columns}
     try:
-        return pd.DataFrame(simulate_columns(table, threads=threads, **kwargs))
+        return pd.DataFrame(_one_dimensional(simulate_columns(table, threads=threads, **kwargs)))
     except SimulationInterrupted as err:
         if err.partial is not None:
-            err.partial = pd.DataFrame(err.partial)
+            err.partial = pd.DataFrame(_one_dimensional(err.partial))
         raise
+
+
+def _one_dimensional(columns):
+    """The columns with each 2-d array (lags, histograms) as an object column of its rows."""
+    out = {}
+    for key, col in columns.items():
+        if np.ndim(col) == 2:
+            rows = np.empty(len(col), dtype=object)
+            rows[:] = list(col)
+            col = rows
+        out[key] = col
+    return out
 
 
 @_with_model_doc
@@ -607,7 +639,8 @@ def trajectory(gamma, eps, *, h0, v0, phase0, n_collisions, cutoff=SIM["cutoff"]
     rows = 2 * n_collisions + 2 if nu_c == 0 else max_rows + 1
     events = np.zeros(rows, dtype=records.EVENT)
     out = np.zeros(1, dtype=records.OBSERVABLES)
-    _call_kernel(lambda: loop.run_recorded(rec, out, events, STOP, plate_of(rec)))
+    _call_kernel(lambda: loop.run_recorded(rec, out, events, _no_impact_stats(), STOP,
+                                           plate_of(rec)))
     _raise_if_stopped(out)
     n_rec = int(out[0]["n_recorded"])
     if nu_c > 0 and n_rec > max_rows:  # the cause, also where the event budget ran out
@@ -660,7 +693,8 @@ def impacts(gamma, eps, *, nu_c=0.0, n_periods=defaults.N_PERIODS,
     run.params[0]["record_from"] = run.params[0]["t_window"]
     out = np.zeros(1, dtype=records.OBSERVABLES)
     events = np.zeros(max_rows + 1, dtype=records.EVENT)
-    _call_kernel(lambda: loop.run_recorded(run.params, out, events, STOP, plate_of(run.params)))
+    _call_kernel(lambda: loop.run_recorded(run.params, out, events, _no_impact_stats(), STOP,
+                                        plate_of(run.params)))
     _raise_if_stopped(out)
     status = STATUSES[int(out[0]["status"])]
     if status != "ok":

@@ -17,8 +17,8 @@ import numpy as np
 from numba import prange
 
 from .._jit import jit, jit_parallel, jit_step
+from . import impact_stats, tally
 from . import plate as plates
-from . import tally
 from .attractors import classify, forget, in_window, release_pattern
 from .plate import wrap_phase
 from .records import (
@@ -300,11 +300,11 @@ def record(rec, win, p, t, b, v_in, kind):
 
 
 @jit
-def events(p, plate, b, windows, tal, histories, cycles, releases, renewals, batch, rec,
+def events(p, plate, b, windows, tal, histories, cycles, releases, renewals, batch, rec, imp,
            control):
     """The event loop: at most p.max_events steps from the bead ``b``. Returns (status, bead):
     the run's STATUS_* code and the bead at its end. The records are given as the run's arrays
-    of one record each (see ``run_point``)."""
+    of one record each (see ``run_point``); ``imp``: the run's impact statistics."""
     win = windows[0]
     hist = histories[0]
     cyc = cycles[0]
@@ -331,6 +331,9 @@ def events(p, plate, b, windows, tal, histories, cycles, releases, renewals, bat
             hist.n_kind += 1
             t = elapsed(b)
             if t >= p.t_window:
+                if (kind != KIND_RELEASE and p.impact_stats > 0
+                        and imp[impact_stats.S_N] < p.impact_stats):
+                    impact_stats.add(imp, b.theta, step.vp, landed.v_in, b.v, kind == KIND_STICK)
                 started, periods = in_window(p, plate, b, win, tal, hist, cyc, rel, batch, kind,
                                              t, min(win.t_stop, ren.t_event),
                                              (deterministic, can_jump))
@@ -351,6 +354,8 @@ def events(p, plate, b, windows, tal, histories, cycles, releases, renewals, bat
             renewed, b = renewal(p, plate, b, tal, ren, step.big_h)
             if renewed:
                 forget(hist, cyc, rel)
+                if p.impact_stats > 0:
+                    impact_stats.renewed(imp)
                 if rec.shape[0] > 0:
                     record(rec, win, p, elapsed(b), b, v_in, KIND_RENEWAL)
     return STATUS_EVENT_BUDGET, b
@@ -419,9 +424,11 @@ def finish(p, plate, out, status, b, windows, tal, histories, releases, batch):
 
 
 @jit
-def run_point(p, plate, out, rec, control):
+def run_point(p, plate, out, rec, imp, control):
     """Simulate one bead (parameters ``p``, a PARAMS record) from elapsed time 0 and write its
-    observables into ``out`` (an OBSERVABLES record). ``plate``: the run's plate, a
+    observables into ``out`` (an OBSERVABLES record), and the statistics of its first
+    p.impact_stats collisions in the window into ``imp`` (``impact_stats``: a float64 array of
+    impact_stats.N_SLOTS, zeros; untouched for 0). ``plate``: the run's plate, a
     ``plate.Sinusoid`` or a ``plate.Series`` (the loop is compiled once for each).
 
     * Averages are taken over a window that starts at p.t_window and is split into batches of
@@ -457,7 +464,7 @@ def run_point(p, plate, out, rec, control):
     batch = np.zeros(p.n_batches_max, dtype=np.float64)
     tal = np.zeros((2, N_TALLY), dtype=np.float64)
     b = start(p, plate, win, ren)
-    status, b = events(p, plate, b, win, tal, hist, cyc, rel, ren, batch, rec, control)
+    status, b = events(p, plate, b, win, tal, hist, cyc, rel, ren, batch, rec, imp, control)
     finish(p, plate, out, status, b, win, tal, hist, rel, batch)
 
 
@@ -465,42 +472,45 @@ def run_point(p, plate, out, rec, control):
 # Entry points
 # --------------------------------------------------------------------------------------------
 @jit
-def run_recorded(params, out, rec, control, plate):
+def run_recorded(params, out, rec, imp, control, plate):
     """Serial entry point: one run (``params``, ``out``: arrays of one record) with an event
-    record ``rec`` (EVENT records; empty for none). ``control``: int64 array, [0] the stop
-    flag (see ``run_point``). ``plate``: the run's plate (``plate.Sinusoid``, ``plate.Series``)."""
-    run_point(params[0], plate, out[0], rec, control)
+    record ``rec`` (EVENT records; empty for none) and its impact statistics ``imp`` (a float64
+    array of impact_stats.N_SLOTS). ``control``: int64 array, [0] the stop flag (see
+    ``run_point``). ``plate``: the run's plate (``plate.Sinusoid``, ``plate.Series``)."""
+    run_point(params[0], plate, out[0], rec, imp, control)
 
 
 @jit
-def _run_unrecorded(params, out, i, control, done, plate):
-    """Run i of a batch without an event record; set done[i] if it ran to its end. A stop
-    requested before it starts marks it interrupted without running it."""
+def _run_unrecorded(params, out, imp, i, control, done, plate):
+    """Run i of a batch without an event record, its impact statistics into imp[i]; set
+    done[i] if it ran to its end. A stop requested before it starts marks it interrupted
+    without running it."""
     if control[0] != 0:
         out[i].status = STATUS_INTERRUPTED
         return
-    run_point(params[i], plate, out[i], np.empty(0, dtype=EVENT), control)
+    run_point(params[i], plate, out[i], np.empty(0, dtype=EVENT), imp[i], control)
     if out[i].status != STATUS_INTERRUPTED:
         done[i] = 1
 
 
 @jit
-def run_rows(params, out, control, done, plate):
+def run_rows(params, out, imp, control, done, plate):
     """Serial loop over the runs of ``params``: the same numbers as ``run_many``, without the
-    start-up cost of the parallel runtime (for one-thread jobs). ``done[i]`` is set when run i
-    has finished (progress); the loop stops early when control[0] is set. ``plate``: the plate
+    start-up cost of the parallel runtime (for one-thread jobs). ``imp``: the runs' impact
+    statistics (runs x impact_stats.N_SLOTS, zeros). ``done[i]`` is set when run i has
+    finished (progress); the loop stops early when control[0] is set. ``plate``: the plate
     that every run of ``params`` shares."""
     for i in range(params.shape[0]):
-        _run_unrecorded(params, out, i, control, done, plate)
+        _run_unrecorded(params, out, imp, i, control, done, plate)
 
 
 @jit_parallel
-def run_many(params, out, control, done, plate):
+def run_many(params, out, imp, control, done, plate):
     """Parallel entry point: every run of ``params`` (PARAMS records), one thread per run at a
-    time, into ``out`` (OBSERVABLES records); ``control``, ``done`` and ``plate`` as in
-    ``run_rows``.
+    time, into ``out`` (OBSERVABLES records) and ``imp``; ``control``, ``done`` and ``plate``
+    as in ``run_rows``.
 
     Each run seeds its own generator from its seed, so the results do not depend on which
     thread runs which point, nor on their order."""
     for i in prange(params.shape[0]):
-        _run_unrecorded(params, out, i, control, done, plate)
+        _run_unrecorded(params, out, imp, i, control, done, plate)

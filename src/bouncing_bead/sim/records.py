@@ -136,6 +136,8 @@ PARAMS = np.dtype(
         ("extrapolate_cycles", np.bool_),  # an exact cycle may end the run early (see run_point)
         ("record_stop", np.int64),  # > 0: stop after that many recorded collisions
         ("record_from", np.float64),  # events are recorded from this elapsed time on
+        ("impact_stats", np.int64),  # the first that many collisions of the window enter the
+                                     # impact statistics (impact_stats), 0: none
         ("law", np.int64),  # LAW_* code of the impact law
         ("law_b", np.float64),  # its parameter: b of the viscoelastic law (restitution)
         ("n_harmonics", np.int64),  # plate harmonics in use (0: the plain sinusoid)
