@@ -16,17 +16,19 @@ sweep, fit range) against simulation.target_rel_se.
 
 Then the profile: core-seconds by sweep (the kernels' own seconds), by Gamma band (each job's
 kernel seconds shared over its runs in proportion to their events, plate collisions and
-bead-bead renewals, with the events of each band), and by rule kind: simulation, analysis,
-experiment, figures (the CPU seconds of a job in its own process, from the last line of its
-log, else from its `benchmark:` file, which misses up to 30 s of a long job; the wall seconds
-of one in a thread of Snakemake, whose file gives the CPU of the whole process), Snakemake
-itself (what is left of all the CPU seconds) and idle cores (wall x cores - all CPU seconds);
-the jobs that finished last and the longest. A run kept with --keep can be printed again:
---from DIR. Asserts nothing.
+bead-bead renewals, with the events of each band), and every core-second of the run counted
+once (``account``): the kernels and the Python side of the simulation jobs, the work of the
+analysis, experiment and figure jobs, the script jobs' process starts, the kernels' compiles,
+Snakemake itself and idle cores, from the last line of each job's log (its CPU, of which its
+start and its compiles: ``io.cpu_line``; a job in a thread of Snakemake logs its thread's
+CPU); the jobs that finished last and the longest. A run kept with --keep can be printed
+again: --from DIR; --source DIR runs another checkout's code (a baseline) the same way.
+Asserts nothing.
 """
 
 import argparse
 import json
+import math
 import os
 import resource
 import shutil
@@ -84,14 +86,21 @@ def kernel_seconds(work):
 
 
 def logged_cpu(log):
-    """The CPU seconds a script job's log ends with (``CPU_LINE``, from 0.5.0 on), or None (no
-    such line, or no log). Snakemake's benchmark files sample a job's CPU every 0.5 s for 15 s,
-    then every 30 s, and keep the last sample: a long job's CPU is short by up to 30 s there."""
+    """(cpu, start, compile) seconds from the last line of a job's log (``io.cpu_line``), or
+    None (no such line, or no log). ``start`` and ``compile`` are NaN in the logs of versions
+    before 0.7.4, whose line gave the CPU only, and of script jobs only. Snakemake's benchmark
+    files sample a job's CPU every 0.5 s for 15 s, then every 30 s, and keep the last sample:
+    a long job's CPU is short by up to 30 s there."""
     try:
         last = log.read_text().rstrip().rsplit("\n", 1)[-1]
     except OSError:
         return None
-    return float(last.split()[1]) if last.startswith(CPU_LINE) else None
+    if not last.startswith(CPU_LINE):
+        return None
+    fields = last.split()
+    values = dict(zip(fields[2::2], (float(v) for v in fields[3::2]), strict=True))
+    return (float(fields[1]), values.get("start_seconds:", math.nan),
+            values.get("compile_seconds:", math.nan))
 
 
 def benchmark_files(work):
@@ -102,11 +111,49 @@ def benchmark_files(work):
     for tsv in (work / "results/benchmarks").rglob("*.tsv"):
         row = pd.read_csv(tsv, sep="\t").iloc[0]
         rel = tsv.relative_to(work / "results/benchmarks")
-        cpu = logged_cpu((work / "results/logs" / rel).with_suffix(".log"))
-        rows.append((rel.as_posix(), float(row["s"]),
-                     float(row["cpu_time"]) if cpu is None else cpu, cpu is not None,
+        logged = logged_cpu((work / "results/logs" / rel).with_suffix(".log"))
+        cpu, start, compiled = (float(row["cpu_time"]), math.nan, math.nan) if logged is None \
+            else logged
+        rows.append((rel.as_posix(), float(row["s"]), cpu, start, compiled, logged is not None,
                      tsv.stat().st_mtime))
-    return pd.DataFrame(rows, columns=["path", "seconds", "cpu", "logged", "ended"])
+    return pd.DataFrame(rows, columns=["path", "seconds", "cpu", "start", "compile", "logged",
+                                       "ended"])
+
+
+def account(jobs, kernel, wall, cpu, cores):
+    """[(part, core-seconds)] summing to wall x cores, each core-second counted once: the
+    simulation jobs' kernels (their kernel seconds, less what they spent compiling) and their
+    Python side (the rest of their thread's CPU); the work of each other kind of job (its
+    CPU, less its process's start and compile); the script jobs' process starts (interpreter
+    and imports until the job's log opens); the kernels' compiles, in every process that
+    compiled them; Snakemake itself (all the CPU of the run less every job's); idle cores.
+    ``jobs`` as ``benchmark_files`` gives it, ``kernel`` as ``kernel_seconds``. A log without
+    the split (before 0.7.4) counts a job whole as its kind's work; a thread job without a
+    log line counts its wall seconds."""
+    parts = {"simulation: kernels": 0.0, "simulation: Python side": 0.0, "analysis": 0.0,
+             "experiment": 0.0, "figures": 0.0, "process starts (script jobs)": 0.0,
+             "kernel compiles": 0.0}
+    job_cpu = 0.0
+    for job in jobs.itertuples():
+        # a job in a thread of Snakemake without a log line has the CPU time of the whole
+        # process in its benchmark file, more than its wall time allows: its wall time counts
+        own = job.cpu if job.logged or job.cpu <= job.seconds + 1.0 else job.seconds
+        job_cpu += own
+        start = 0.0 if math.isnan(job.start) else job.start
+        compiled = 0.0 if math.isnan(job.compile) else job.compile
+        parts["process starts (script jobs)"] += start
+        parts["kernel compiles"] += compiled
+        kind = rule_kind(job.path)
+        if kind == "simulation":
+            name = job.path.removesuffix(".tsv")  # simulate/SWEEP/JOB or convergence/FORM
+            sim = kernel.get(name.split("/", 1)[-1], kernel.get(name, 0.0))
+            parts["simulation: kernels"] += sim - compiled
+            parts["simulation: Python side"] += own - sim
+        else:
+            parts[kind] += own - start - compiled
+    parts["Snakemake itself"] = cpu - job_cpu
+    parts["idle cores"] = wall * cores - cpu
+    return list(parts.items())
 
 
 def profile(runs, kernel, jobs, wall, cpu, cores):
@@ -133,22 +180,19 @@ def profile(runs, kernel, jobs, wall, cpu, cores):
         print(f"  {label:12s} {band['kernel_s'].sum():8.1f} {band['n_collisions'].sum():11.3e} "
               f"{100 * band['n_collisions'].sum() / max(coll, 1):5.1f}% "
               f"{band['n_bead_events'].sum():10.3e}")
-    kinds = {k: 0.0 for k in ("simulation", "analysis", "experiment", "figures")}
-    for job in jobs.itertuples():
-        # a job in a thread of Snakemake (a run: block) is given the CPU time of the whole
-        # process, more than its own wall time allows: it counts its wall time (one thread);
-        # a script job whose log gives its CPU counts that (with 2 threads it can pass its wall)
-        thread = not job.logged and job.cpu > job.seconds + 1.0
-        kinds[rule_kind(job.path)] += job.seconds if thread else job.cpu
+    jobs = jobs.assign(rule_kind=jobs["path"].map(rule_kind))
+    print(f"profile: every core-second of the {wall * cores:.0f} available "
+          f"(wall x {cores} cores), once")
+    for part, sec in account(jobs, kernel, wall, cpu, cores):
+        print(f"  {part:34s} {sec:8.1f}  ({100 * sec / (wall * cores):5.1f} %)")
+    heavy = jobs[jobs["rule_kind"] != "simulation"].nlargest(8, "cpu")
+    print("profile: the costliest other jobs (CPU s: start, compile, the job's own work)")
+    for job in heavy.itertuples():
+        start = 0.0 if math.isnan(job.start) else job.start
+        compiled = 0.0 if math.isnan(job.compile) else job.compile
+        print(f"  {job.cpu:8.1f}  {start:6.1f} {compiled:6.1f} {job.cpu - start - compiled:8.1f}"
+              f"  {job.path}")
     kern = sum(kernel.values())
-    own = cpu - sum(kinds.values())
-    print("profile: core-s by kind (a job in its own process: its CPU seconds; in a thread of "
-          f"Snakemake: its wall seconds; the kernels: {kern:.1f} of the simulation's)")
-    rows = list(kinds.items()) + [("Snakemake itself", own),
-                                  ("idle cores", wall * cores - cpu)]
-    for kind, sec in rows:
-        print(f"  {kind:18s} {sec:8.1f}  ({100 * sec / (wall * cores):5.1f} % of "
-              f"{wall * cores:.0f} available)")
     print(f"  outside the kernels: {wall * cores - kern:.1f} core-s "
           f"({100 * (1 - kern / (wall * cores)):.1f} %)")
     # the end of the run: the jobs that finished last (a benchmark file is written as its job
@@ -171,6 +215,8 @@ def main():
                     help="also write what the run cost (wall, core-seconds, peak memory, disk, "
                          "the kernels' compile) as one row of CSV: the README quotes "
                          "docs/tables/run_costs.csv")
+    ap.add_argument("--source", type=Path, default=ROOT, metavar="DIR",
+                    help="the checkout whose workflow and package run (default: this one)")
     ap.add_argument("--from", dest="kept", type=Path, metavar="DIR",
                     help="print the figures of a run kept with --keep (its bench.json) again")
     args = ap.parse_args()
@@ -180,7 +226,7 @@ def main():
         return
     work = Path(tempfile.mkdtemp(prefix="bench_workflow_"))
     for name in ("Snakefile", "workflow", "config", "profiles", "src"):
-        src = ROOT / name
+        src = args.source / name
         if src.is_dir():  # without compiled caches: the kernels compile as in a fresh clone
             shutil.copytree(src, work / name, ignore=shutil.ignore_patterns("__pycache__"))
         else:
@@ -189,7 +235,7 @@ def main():
     # (the SLURM plugin asks scontrol at import, which waits ~9 s where SLURM is installed but
     # not running, as on the CI machine between its runs)
     env = {**os.environ, "SLURM_CONF": "/dev/null", "PYTHONPATH": str(work / "src")}
-    compile_s = compile_seconds(env) if args.costs else None
+    compile_s = compile_seconds(env, args.source) if args.costs else None
     cpu0 = _children_cpu()
     t0 = time.perf_counter()
     subprocess.run([sys.executable, "-m", "snakemake", "-j", str(args.cores), "-q",
@@ -208,14 +254,14 @@ def main():
         shutil.rmtree(work)
 
 
-def compile_seconds(env):
+def compile_seconds(env, source):
     """CPU seconds that the kernels' compile adds to the first process that needs them: one
     short simulation in a fresh copy of the package (no cache), less the same in a second
     process (cached)."""
     fresh = Path(tempfile.mkdtemp(prefix="bench_compile_"))
     try:
         for name in ("src", "workflow"):  # the package reads its defaults from the schema
-            shutil.copytree(ROOT / name, fresh / name,
+            shutil.copytree(source / name, fresh / name,
                             ignore=shutil.ignore_patterns("__pycache__"))
         code = ("import resource, bouncing_bead as bb; bb.simulate(1.5, 0.8, n_periods=100, "
                 "seed=1); bb.simulate(1.5, 0.8, nu_c=10.0, n_periods=100, seed=1); "
@@ -249,7 +295,8 @@ def report(work, args, wall, cpu):
     jobs = benchmark_files(work)
     per_rule = jobs.groupby(jobs["path"].map(lambda p: p.split("/")[0].removesuffix(".tsv"))
                             .rename("rule"))["seconds"]
-    print(f"config {args.configfile}, {args.cores} cores, {os.cpu_count()} on the machine")
+    print(f"config {args.configfile}, {args.cores} cores, {os.cpu_count()} on the machine; "
+          f"code of {getattr(args, 'source', ROOT)}")
     print(f"wall time of `snakemake -j{args.cores}` from empty results/: {wall:.1f} s")
     print(f"simulation kernels: {kernel:.1f} core-s in {len(kernels)} jobs")
     print(f"available: {wall * args.cores:.1f} core-s; outside the kernels: "

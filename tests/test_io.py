@@ -155,9 +155,66 @@ def test_log_to_ends_with_the_cpu_seconds_of_the_process(tmp_path):
                                                   resource.getrusage(resource.RUSAGE_CHILDREN)))
     lines = log.read_text().splitlines()
     assert lines[0] == "working"
-    key, value = lines[-1].split()
-    assert key == io.CPU_LINE
+    key, value, start_key, start, compile_key, compiled = lines[-1].split()
+    assert (key, start_key, compile_key) == (io.CPU_LINE, "start_seconds:", "compile_seconds:")
     assert burnt - 0.02 <= float(value) <= total + 0.02
+    # what the process had spent before the block began, and no kernel compiled in it
+    assert 0.0 < float(start) <= t0 + 0.02 and float(value) - float(start) >= burnt - 0.02
+    assert float(compiled) == io.compile_seconds()
     with pytest.raises(RuntimeError), io.log_to(log):
         raise RuntimeError("boom")
     assert io.CPU_LINE not in log.read_text()
+
+
+_COMPILE_PROBE = """
+import sys, time
+import numba
+from bouncing_bead import _jit
+from bouncing_bead.io import compile_seconds
+@numba.njit(cache=True)
+def f(x):
+    return x * 2.5 + 1.0
+t0 = time.process_time()
+f(1.0)
+print(compile_seconds(), time.process_time() - t0)
+"""
+
+
+def test_compile_seconds_count_compiles_not_cache_loads(tmp_path):
+    """A jitted function compiled in a fresh cache costs compile seconds (within the CPU the
+    call burnt); a second process loads it from the cache and counts none."""
+    import subprocess
+    import sys
+
+    (tmp_path / "probe.py").write_text(_COMPILE_PROBE)
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
+    runs = [subprocess.run([sys.executable, "probe.py"], cwd=tmp_path, env=env, check=True,
+                           capture_output=True, text=True).stdout.split() for _ in range(2)]
+    (first, call_cpu), (second, _) = ([float(v) for v in r] for r in runs)
+    assert 0.0 < first <= float(call_cpu) + 0.02
+    assert second == 0.0
+
+
+def test_a_thread_job_logs_its_own_thread_cpu(tmp_path):
+    """A job in a thread (pipeline.scripts) logs its thread's CPU, not that of a job burning
+    CPU in another thread of the same process at the same time."""
+    import threading
+    import time
+
+    from bouncing_bead.pipeline import scripts
+
+    def burn(seconds, log=None):
+        t0 = time.thread_time()
+        while time.thread_time() - t0 < seconds:
+            pass
+
+    other = threading.Thread(target=burn, args=(0.6,))
+    other.start()
+    log = tmp_path / "job.log"
+    job = threading.Thread(target=scripts._logged, args=(burn, log, 0.2))
+    job.start()
+    job.join()
+    other.join()
+    key, cpu, _, start, _, compiled = log.read_text().split()
+    assert key == io.CPU_LINE and float(start) == 0.0 and float(compiled) == 0.0
+    assert 0.2 <= float(cpu) < 0.3

@@ -19,10 +19,13 @@ where the package is not writable).
 import functools
 import hashlib
 import os
+import threading
+import time
 import warnings
 from pathlib import Path
 
 import numba
+import numba.core.event
 
 PACKAGE = Path(__file__).resolve().parent
 
@@ -81,6 +84,41 @@ numba.config.CACHE_DIR = str(kernel_cache_dir())
 # one warning of that one pass is silenced.
 warnings.filterwarnings("ignore", message=r"variable '.*' is not in scope",
                         category=numba.core.errors.NumbaIRAssumptionWarning)
+
+
+class _CompileClock(numba.core.event.Listener):
+    """CPU seconds that numba spent compiling, by thread (a compile nests the compiles of the
+    functions it calls: only the outermost is timed). A load from the cache is no compile and
+    fires no event."""
+
+    def __init__(self):
+        self.seconds = {}
+        self._local = threading.local()
+
+    def on_start(self, event):
+        depth = getattr(self._local, "depth", 0)
+        if depth == 0:
+            self._local.t0 = time.thread_time()
+        self._local.depth = depth + 1
+
+    def on_end(self, event):
+        self._local.depth -= 1
+        if self._local.depth == 0:
+            tid = threading.get_ident()
+            self.seconds[tid] = (self.seconds.get(tid, 0.0)
+                                 + time.thread_time() - self._local.t0)
+
+
+COMPILE_CLOCK = _CompileClock()
+numba.core.event.register("numba:compile", COMPILE_CLOCK)
+
+
+def compile_seconds(thread=None):
+    """CPU seconds this process has spent compiling kernels: in the thread ``thread``
+    (``threading.get_ident()``), or in all of them."""
+    if thread is None:
+        return sum(COMPILE_CLOCK.seconds.values())
+    return COMPILE_CLOCK.seconds.get(thread, 0.0)
 
 jit = functools.partial(numba.njit, cache=True, nogil=True, error_model="numpy")
 """Decorator for serial kernels."""

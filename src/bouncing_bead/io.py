@@ -72,20 +72,40 @@ def atomic_path(path):
 
 
 CPU_LINE = "cpu_seconds:"
-"""The last line of a script job's log (``log_to``): the CPU seconds of its process."""
+"""The start of a job's last log line, ``cpu_line``: a script job's (``log_to``) or a job's in a
+thread of Snakemake (``pipeline.scripts``)."""
+
+
+def compile_seconds(thread=None):
+    """CPU seconds this process has spent compiling kernels (in the thread ``thread`` only, if
+    given): 0 where the kernels were never imported."""
+    import sys
+
+    jit = sys.modules.get("bouncing_bead._jit")
+    return 0.0 if jit is None else jit.compile_seconds(thread)
+
+
+def cpu_line(cpu, start, compiled):
+    """The last line of a job's log: its CPU seconds, of which ``start`` before its work began
+    (the interpreter and the imports of a script job; 0 in a thread) and ``compiled`` compiling
+    kernels; ``benchmarks/bench_workflow.py`` reads it."""
+    return f"{CPU_LINE} {cpu:.2f} start_seconds: {start:.2f} compile_seconds: {compiled:.2f}\n"
 
 
 @contextmanager
 def log_to(path):
     """Send stdout and stderr of the block to the file ``path`` (a rule's log). A WriteError
     ends the script with its one line, in the log and on stderr, and no traceback. A block
-    that ends well leaves a last line ``CPU_LINE`` with the CPU seconds of the process (a
-    script job's own: Snakemake's benchmark files sample them, every 30 s after the first
-    15 s, and miss up to 30 s of a long job)."""
+    that ends well leaves a last line ``cpu_line``: the CPU seconds of the process (a script
+    job's own: Snakemake's benchmark files sample them, every 30 s after the first 15 s, and
+    miss up to 30 s of a long job), those it had spent when the block began (the interpreter,
+    the script's imports) and those numba spent compiling kernels."""
     import contextlib
     import os
     import sys
 
+    t = os.times()
+    start = t.user + t.system + t.children_user + t.children_system
     Path(path).parent.mkdir(parents=True, exist_ok=True)
     with open(path, "w") as fh, contextlib.redirect_stdout(fh), contextlib.redirect_stderr(fh):
         try:
@@ -101,7 +121,8 @@ def log_to(path):
         finally:
             sys.stdout.flush()
         t = os.times()  # this process and its children, user + system
-        fh.write(f"{CPU_LINE} {t.user + t.system + t.children_user + t.children_system:.2f}\n")
+        fh.write(cpu_line(t.user + t.system + t.children_user + t.children_system, start,
+                          compile_seconds()))
 
 
 def _column(values):

@@ -74,13 +74,17 @@ def table_page_logged(table, output, title, log_path):
 
 def _logged(step, log_path, *args, **kwargs):
     """Run ``step(*args, log=..., **kwargs)`` with its messages, or the traceback of its
-    failure, in the file ``log_path``."""
+    failure, in the file ``log_path``, which ends with the ``cpu_line`` of the calling
+    thread."""
+    import time
     import traceback
     from pathlib import Path
 
-    from ..io import WriteError
+    from ..io import WriteError, compile_seconds, cpu_line
 
     Path(log_path).parent.mkdir(parents=True, exist_ok=True)
+    me = threading.get_ident()
+    cpu0, compiled0 = time.thread_time(), compile_seconds(me)
     with open(log_path, "w") as fh:
         try:
             step(*args, log=lambda msg: print(msg, file=fh), **kwargs)
@@ -90,6 +94,9 @@ def _logged(step, log_path, *args, **kwargs):
         except BaseException:
             traceback.print_exc(file=fh)
             raise
+        # this thread's CPU: the job's, kernels included (they run in the job's thread, one
+        # thread per job), not that of the jobs in the process's other threads
+        fh.write(cpu_line(time.thread_time() - cpu0, 0.0, compile_seconds(me) - compiled0))
 
 def run_convergence_job_logged(job, output, log_path, threads=1):
     """``run_convergence_job`` with its report or traceback in ``log_path`` (see
