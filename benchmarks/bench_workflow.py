@@ -52,10 +52,11 @@ GAMMA_BANDS = [(0.0, 1.0), (1.0, 1.3), (1.3, 2.0), (2.0, 3.0), (3.0, 1e9)]
 RULE_KINDS = {
     "simulation": ("simulate", "convergence"),
     "experiment": ("experiment",),
-    "figures": ("figure", "experiment/figures"),
+    "figures": ("figures", "figure", "experiment/figures"),
 }
 """Rule kind of a benchmark file by the first part of its path under results/benchmarks/
-(``experiment/figures`` before ``experiment``); every other rule is analysis."""
+(``experiment/figures`` before ``experiment``; ``figure`` in versions before 0.7.4); every
+other rule is analysis. A job's log has the path of its benchmark file under results/logs/."""
 
 
 def _children_cpu():
@@ -76,12 +77,13 @@ def rule_kind(rel):
 
 def kernel_seconds(work):
     """{sweep/job: the seconds its simulations spent in the kernels} (each job's parquet
-    metadata)."""
+    metadata): their CPU seconds in the job's thread where the job records them (0.7.4 on),
+    else their wall seconds, which count the wait for another thread's compile too."""
     kernel = {}
     for p in (work / "results/sims").rglob("*.parquet"):
         meta = pq.read_schema(p).metadata or {}
         kernel[p.relative_to(work / "results/sims").with_suffix("").as_posix()] = float(
-            meta.get(b"kernel_seconds", 0.0))
+            meta.get(b"kernel_cpu_seconds", meta.get(b"kernel_seconds", 0.0)))
     return kernel
 
 
@@ -105,8 +107,9 @@ def logged_cpu(log):
 
 def benchmark_files(work):
     """One row per job's `benchmark:` file: its path under results/benchmarks, wall and CPU
-    seconds (those its log ends with where it has them, else the benchmark file's), whether
-    they came from its log, and when it was written (as the job ended)."""
+    seconds (those its log ends with where it has them, else the benchmark file's), its
+    process start and compile seconds (NaN where its log does not give them), whether they
+    came from its log, and when it was written (as the job ended)."""
     rows = []
     for tsv in (work / "results/benchmarks").rglob("*.tsv"):
         row = pd.read_csv(tsv, sep="\t").iloc[0]
@@ -116,8 +119,13 @@ def benchmark_files(work):
             else logged
         rows.append((rel.as_posix(), float(row["s"]), cpu, start, compiled, logged is not None,
                      tsv.stat().st_mtime))
-    return pd.DataFrame(rows, columns=["path", "seconds", "cpu", "start", "compile", "logged",
+    jobs = pd.DataFrame(rows, columns=["path", "seconds", "cpu", "start", "compile", "logged",
                                        "ended"])
+    # a job in a thread of Snakemake without a log line has the CPU time of the whole process
+    # in its benchmark file, more than its wall time allows: its wall time counts
+    thread = ~jobs["logged"] & (jobs["cpu"] > jobs["seconds"] + 1.0)
+    jobs["cpu"] = jobs["cpu"].where(~thread, jobs["seconds"])
+    return jobs
 
 
 def account(jobs, kernel, wall, cpu, cores):
@@ -135,9 +143,7 @@ def account(jobs, kernel, wall, cpu, cores):
              "kernel compiles": 0.0}
     job_cpu = 0.0
     for job in jobs.itertuples():
-        # a job in a thread of Snakemake without a log line has the CPU time of the whole
-        # process in its benchmark file, more than its wall time allows: its wall time counts
-        own = job.cpu if job.logged or job.cpu <= job.seconds + 1.0 else job.seconds
+        own = job.cpu
         job_cpu += own
         start = 0.0 if math.isnan(job.start) else job.start
         compiled = 0.0 if math.isnan(job.compile) else job.compile
@@ -152,8 +158,35 @@ def account(jobs, kernel, wall, cpu, cores):
         else:
             parts[kind] += own - start - compiled
     parts["Snakemake itself"] = cpu - job_cpu
-    parts["idle cores"] = wall * cores - cpu
+    gaps = free_slots(jobs, cores)
+    parts["idle: fewer jobs than cores"] = gaps
+    parts["idle: jobs running, no CPU given"] = wall * cores - cpu - gaps
     return list(parts.items())
+
+
+def free_slots(jobs, cores):
+    """Core-seconds without a job: the sum over the run of (cores - jobs running), counted
+    from the jobs' start and end (each benchmark file is written as its job ends)."""
+    edges = sorted([(e - s, 1) for s, e in zip(jobs["seconds"], jobs["ended"], strict=True)]
+                   + [(e, -1) for e in jobs["ended"]])
+    free, running, last = 0.0, 0, edges[0][0] if edges else 0.0
+    for t, step in edges:
+        free += max(cores - running, 0) * (t - last)
+        running, last = running + step, t
+    return free
+
+
+BURN = "import time\nt = time.perf_counter()\nwhile time.perf_counter() - t < {s}: pass\n" \
+       "print(time.process_time())"
+
+
+def delivered_cores(cores, seconds=5.0):
+    """The cores the machine gives when ``cores`` processes each burn CPU for ``seconds`` of
+    wall time at once: the sum of their CPU seconds over the wall time (a shared VM gives less
+    than ``cores``, and a run's idle time includes the difference)."""
+    procs = [subprocess.Popen([sys.executable, "-c", BURN.format(s=seconds)],
+                              stdout=subprocess.PIPE, text=True) for _ in range(cores)]
+    return sum(float(p.communicate()[0]) for p in procs) / seconds
 
 
 def profile(runs, kernel, jobs, wall, cpu, cores):
@@ -222,7 +255,7 @@ def main():
     args = ap.parse_args()
     if args.kept is not None:
         done = json.loads((args.kept / "bench.json").read_text())
-        report(args.kept, args, done["wall"], done["cpu"])
+        report(args.kept, args, done["wall"], done["cpu"], done.get("delivered_cores"))
         return
     work = Path(tempfile.mkdtemp(prefix="bench_workflow_"))
     for name in ("Snakefile", "workflow", "config", "profiles", "src"):
@@ -236,6 +269,7 @@ def main():
     # not running, as on the CI machine between its runs)
     env = {**os.environ, "SLURM_CONF": "/dev/null", "PYTHONPATH": str(work / "src")}
     compile_s = compile_seconds(env, args.source) if args.costs else None
+    given = delivered_cores(args.cores)
     cpu0 = _children_cpu()
     t0 = time.perf_counter()
     subprocess.run([sys.executable, "-m", "snakemake", "-j", str(args.cores), "-q",
@@ -243,9 +277,11 @@ def main():
                    stdout=subprocess.DEVNULL)
     wall = time.perf_counter() - t0
     cpu = _children_cpu() - cpu0
+    given = [given, delivered_cores(args.cores)]
     (work / "bench.json").write_text(json.dumps({"wall": wall, "cpu": cpu, "cores": args.cores,
-                                                 "configfile": args.configfile}))
-    report(work, args, wall, cpu)
+                                                 "configfile": args.configfile,
+                                                 "delivered_cores": given}))
+    report(work, args, wall, cpu, given)
     if args.costs:
         write_costs(args.costs, work, args, wall, cpu, compile_s)
     if args.keep:
@@ -288,8 +324,9 @@ def write_costs(path, work, args, wall, cpu, compile_s):
     print(f"wrote {path}")
 
 
-def report(work, args, wall, cpu):
-    """Print every figure of the run in ``work`` (wall and CPU seconds given)."""
+def report(work, args, wall, cpu, given=None):
+    """Print every figure of the run in ``work`` (wall and CPU seconds given; ``given``: the
+    cores the machine delivered to as many busy processes, before and after the run)."""
     kernels = kernel_seconds(work)
     kernel = sum(kernels.values())
     jobs = benchmark_files(work)
@@ -297,7 +334,11 @@ def report(work, args, wall, cpu):
                             .rename("rule"))["seconds"]
     print(f"config {args.configfile}, {args.cores} cores, {os.cpu_count()} on the machine; "
           f"code of {getattr(args, 'source', ROOT)}")
-    print(f"wall time of `snakemake -j{args.cores}` from empty results/: {wall:.1f} s")
+    print(f"wall time of `snakemake -j{args.cores}` from empty results/: {wall:.1f} s; CPU "
+          f"{cpu:.1f} core-s ({cpu / wall:.2f} cores busy on average)")
+    if given:
+        print(f"the machine gives {args.cores} busy processes {given[0]:.2f} cores before the "
+              f"run, {given[1]:.2f} after (a shared VM: the rest is another tenant's)")
     print(f"simulation kernels: {kernel:.1f} core-s in {len(kernels)} jobs")
     print(f"available: {wall * args.cores:.1f} core-s; outside the kernels: "
           f"{100 * (1 - kernel / (wall * args.cores)):.1f} %")

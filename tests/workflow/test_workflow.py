@@ -160,7 +160,9 @@ def project(tmp_path_factory):
 def test_fig1_needs_only_the_free_sweep(project):
     jobs = jobs_of_dry_run(project, "results/figures/fig1.png")
     n_free = len(CI_CONFIG["sweeps"]["free"]["eps"]) * len(CI_CONFIG["sweeps"]["free"]["nu_c"])
-    assert jobs == {"simulate": n_free, "aggregate_sweep": 1, "fit_free": 1, "figure": 1}
+    # and the kernels' compile, which every simulation job waits for
+    assert jobs == {"kernels": 1, "simulate": n_free, "aggregate_sweep": 1, "fit_free": 1,
+                    "figure": 1}
 
 
 @pytest.mark.parametrize("target", ["fig4", "constants"])

@@ -14,6 +14,7 @@ except ValueError as err:
 rule bifurcation:
     input:
         sources("sim", "pipeline", "analysis/bifurcation.py"),
+        KERNELS,
     output:
         report(
             BIFURCATION_TABLE,

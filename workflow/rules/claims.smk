@@ -85,6 +85,7 @@ if THRESHOLD_VARIANT:
         input:
             EXP_SOURCES,
             sources("analysis", "plots", "paper.py"),
+            KERNELS,
             unpack(lambda w: MODEL_CONSTANTS),
         output:
             **VARIANT_TABLES,

@@ -77,6 +77,9 @@ def sources(*stages):
 
 
 SIM_SOURCES = sources("sim", "pipeline")
+KERNELS = "results/kernels.txt"
+"""Written by rule kernels once the kernels are compiled: an input of every job that calls
+them in the plain sinusoid's model."""
 FIT_SOURCES = sources("analysis", "paper.py")
 FIGURE_SOURCES = sources("analysis", "plots", "paper.py")
 
@@ -111,9 +114,12 @@ def reused_runs(wildcards):
 # limit and the limit sweep's longest lines. The many short simulation jobs then fill the
 # cores up to the end, and the bifurcation runs last, beside the final fits and figures. Only
 # the order changes, never a number (each run's seed comes from its point).
+# PRIORITY_FIRST: the kernels' compile, which the jobs that call them wait for (the model
+# variants and the Markov chain of the limit fill the other core meanwhile);
 # PRIORITY_CHAIN: experiment_generate, the free sweep, its table and its fit; PRIORITY_LONG:
 # experiment_analyse, the threshold variant, model_variants, renewal_limit and the limit
 # sweep's lines at nu_c >= 300; PRIORITY_LAST: the bifurcation.
+PRIORITY_FIRST = 3
 PRIORITY_CHAIN = 2
 PRIORITY_LONG = 1
 PRIORITY_LAST = -1

@@ -6,6 +6,7 @@
 rule convergence_runs:
     input:
         SIM_SOURCES,
+        KERNELS,
     output:
         "results/sims/convergence/{form}.parquet",
     log:

@@ -31,6 +31,7 @@ if EXP_SYNTHETIC:
     rule experiment_generate:
         input:
             EXP_SOURCES,
+            KERNELS,
         output:
             recordings=EXP_RECORDINGS,
             manifest=EXP_MANIFEST,

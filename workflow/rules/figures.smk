@@ -18,7 +18,7 @@ rule figure:
     log:
         "results/logs/figures/{name}.log",
     benchmark:
-        "results/benchmarks/figure/{name}.tsv"
+        "results/benchmarks/figures/{name}.tsv"
     wildcard_constraints:
         name="|".join(plots.names(plots.SIMULATION_INPUTS)),
     params:

@@ -2,6 +2,25 @@
 # sweep, and the table of all runs.
 
 
+rule kernels:
+    # The kernels compiled once, first, in Snakemake's process (a thread, as rule simulate),
+    # for the jobs that call them: in a fresh checkout each process that needed them before
+    # the cache held them compiled them itself (~20 s each). The model variants' plates are
+    # their own kernels, compiled in their job, which runs meanwhile.
+    input:
+        SIM_SOURCES,
+    output:
+        KERNELS,
+    log:
+        "results/logs/kernels.log",
+    benchmark:
+        "results/benchmarks/kernels.tsv"
+    priority: PRIORITY_FIRST
+    threads: 1
+    run:
+        pipeline.compile_kernels_logged(output[0], log[0])
+
+
 rule simulate:
     # A one-call run: block, not a script: with force-use-threads (profiles/default) it runs in
     # a thread of Snakemake itself, which saves the ~2 s of interpreter start and imports that a
@@ -9,6 +28,7 @@ rule simulate:
     input:
         unpack(reused_runs),
         sources=SIM_SOURCES,
+        kernels=KERNELS,
     output:
         "results/sims/{sweep}/eps{eps}_nuc{nu_c}.parquet",
     log:
@@ -38,7 +58,7 @@ rule aggregate_sweep:
     log:
         "results/logs/aggregate_{sweep}.log",
     benchmark:
-        "results/benchmarks/aggregate/{sweep}.tsv"
+        "results/benchmarks/aggregate_{sweep}.tsv"
     priority: lambda w: PRIORITY_CHAIN if w.sweep == "free" else 0
     run:
         pipeline.aggregate_logged(input, output[0], config, BEAD_DIR, log[0])
@@ -52,6 +72,6 @@ rule aggregate:
     log:
         "results/logs/aggregate.log",
     benchmark:
-        "results/benchmarks/aggregate/all.tsv"
+        "results/benchmarks/aggregate.tsv"
     run:
         pipeline.aggregate_logged(input, output[0], config, BEAD_DIR, log[0])

@@ -50,7 +50,7 @@ def run_sweep_job(job, output, threads=1, log=print, reuse=None):
         copied = {i: index[(round(g, 9), r)] for i, (g, r) in
                   enumerate(zip(gamma, replicate, strict=True)) if (round(g, 9), r) in index}
     todo = np.array([i for i in range(len(gamma)) if i not in copied], dtype=np.int64)
-    t0 = time.perf_counter()
+    t0, cpu0 = time.perf_counter(), time.thread_time()
     try:
         fresh = simulate_columns(
             {k: v[todo] for k, v in cols.items()}, threads=threads, **job["model"],
@@ -67,7 +67,7 @@ def run_sweep_job(job, output, threads=1, log=print, reuse=None):
             f"simulation.max_events_per_period (now {job['max_events_per_period']:g}) or "
             f"simulation.cutoff (now {job['cutoff']:g}), or leave this point out of "
             f"sweeps.{job['sweep']}") from None
-    kernel = time.perf_counter() - t0
+    kernel, kernel_cpu = time.perf_counter() - t0, time.thread_time() - cpu0
     res = {}
     for key, col in fresh.items():
         # strings as objects: a copied label may be longer than the fresh ones
@@ -79,7 +79,10 @@ def run_sweep_job(job, output, threads=1, log=print, reuse=None):
             full[mine] = (cols[key][mine] if key == "sweep"
                           else np.asarray(other[key], dtype=full.dtype)[theirs])
         res[key] = full.astype(str) if col.dtype.kind == "U" else full
-    write_parquet(res, output, {"kernel_seconds": f"{kernel:.6f}"})
+    # the kernels' wall seconds, and their CPU seconds in this thread (one thread per job in
+    # the workflow; compiles included, the wait for another thread's compile not)
+    write_parquet(res, output, {"kernel_seconds": f"{kernel:.6f}",
+                                "kernel_cpu_seconds": f"{kernel_cpu:.6f}"})
     n_coll = int(fresh["n_collisions"].sum())
     log(f"{job['sweep']} eps={job['eps']} nu_c={job['nu_c']}: {len(todo)} runs simulated, "
         f"{len(copied)} copied from {reuse}, {n_coll} collisions, kernel {kernel:.3f} s "
@@ -114,7 +117,7 @@ def run_convergence_job(job, output, threads=1, log=print):
     from ..sim.api import simulate_columns
 
     tables = []
-    t0 = time.perf_counter()
+    t0, cpu0 = time.perf_counter(), time.thread_time()
     for level in job["levels"]:
         rows = [(e, g, r) for e, g in job["points"] for r in range(job["n_seeds"])]
         eps, gamma, rep = (np.array(c) for c in zip(*rows, strict=True))
@@ -138,6 +141,33 @@ def run_convergence_job(job, output, threads=1, log=print):
         res["level"] = np.full(len(rows), level)
         tables.append(res)
     out = {k: np.concatenate([t[k] for t in tables]) for k in tables[0]}
-    write_parquet(out, output, {"kernel_seconds": f"{time.perf_counter() - t0:.6f}"})
+    write_parquet(out, output, {"kernel_seconds": f"{time.perf_counter() - t0:.6f}",
+                                "kernel_cpu_seconds": f"{time.thread_time() - cpu0:.6f}"})
     log(f"convergence {job['form']}: {len(out['mean_H'])} runs, "
         f"{int(out['n_collisions'].sum())} collisions, {time.perf_counter() - t0:.2f} s")
+
+
+def compile_kernels(output, log=print):
+    """Compile the kernels of the plain sinusoid that the workflow's jobs call (the serial and
+    the parallel sweep, the recorded run and the trajectory) into the kernel cache, by a few
+    periods of each, and write ``output``: the cache directory and the compile seconds. A job
+    that starts after this loads them from the cache (~0.5 s) instead of compiling them again
+    in its own process (~20 s each)."""
+    import threading
+
+    from .. import _jit
+    from ..io import compile_seconds, write_text
+    from ..sim.api import simulate, simulate_columns, trajectory
+
+    me = threading.get_ident()
+    cols = {"eps": np.array([0.8, 0.8]), "gamma": np.array([1.5, 2.5]),
+            "nu_c": np.array([0.0, 10.0]), "seed": np.array([1, 2], dtype=np.uint64),
+            "n_periods": np.array([20, 20]), "n_transient": np.array([0, 0])}
+    for threads in (1, 2):
+        simulate_columns(cols, threads=threads)
+    simulate(1.5, 0.8, n_periods=20, seed=1, record_events=1000)
+    trajectory(1.5, 0.8, h0=1.5, v0=0.0, phase0=0.0, n_collisions=4)
+    compiled = compile_seconds(me)
+    write_text(f"cache {_jit.kernel_cache_dir().name}\ncompile_seconds {compiled:.2f}\n",
+               output)
+    log(f"kernels in {_jit.kernel_cache_dir()}: {compiled:.2f} s compiling")

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import threading
 
-from .run import aggregate, run_convergence_job, run_sweep_job
+from .run import aggregate, compile_kernels, run_convergence_job, run_sweep_job
 
 __all__ = [
     "run_sweep_job_logged",
@@ -14,6 +14,7 @@ __all__ = [
     "aggregate_logged",
     "table_page_logged",
     "run_convergence_job_logged",
+    "compile_kernels_logged",
 ]
 
 def run_sweep_job_logged(job, output, log_path, threads=1, reuse=None):
@@ -102,3 +103,7 @@ def run_convergence_job_logged(job, output, log_path, threads=1):
     """``run_convergence_job`` with its report or traceback in ``log_path`` (see
     ``run_sweep_job_logged``)."""
     _logged(run_convergence_job, log_path, job, output, threads=threads)
+
+def compile_kernels_logged(output, log_path):
+    """``compile_kernels`` with its report in ``log_path`` (see ``run_sweep_job_logged``)."""
+    _logged(compile_kernels, log_path, output)
