@@ -99,6 +99,53 @@ def test_discretisation_is_second_order():
     assert abs(r["mean_H"] - rl._solve(0.88, 2.0, 600, 1200)[0]) < 3 * r["se_H"] + 1e-12
 
 
+def test_chain_is_the_whole_array_computation_to_the_last_bit():
+    # _contact and _chain work block by block of energies (BLOCK_ROWS at a time): the same
+    # numbers as the formulas on whole arrays, bit for bit (three blocks and a partial one)
+    eps, gamma, n_grid, nodes = 0.8, 1.5, 3 * rl.BLOCK_ROWS + 3, 40
+    c = rl._chain(eps, gamma, n_grid, nodes)
+    x = np.linspace(0.0, math.sqrt(rl.H_CAP * (float(rl.random_phase(eps, gamma)) + 3.0) + 1.0),
+                    n_grid + 1)[1:]
+    big_h = x**2 - 1.0
+    v_max, _, theta_a, theta_b = rl._extent(big_h, gamma)
+    s = (np.arange(nodes) + 0.5) / nodes
+    span = np.maximum(theta_b - theta_a, 0.0)[:, None]
+    th = theta_a[:, None] + span * s**2
+    dth = span * 2.0 * s / nodes
+    w = np.sqrt(np.maximum(2.0 * (big_h[:, None] - np.cos(th)) / gamma, 0.0))
+    z = 2.0 * v_max * (2.0 * math.pi - 2.0 * theta_b) + 4.0 * np.sum(w * dth, axis=1)
+    theta = np.concatenate([th, th, -th, -th], 1)
+    v_in = np.concatenate([w, -w, w, -w], 1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        flux = np.where(np.tile(w, 4) > 0.0, np.maximum(-(v_in + np.sin(theta)), 0.0)
+                        / (gamma * np.tile(w, 4)), 0.0) * np.tile(dth, 4)
+    total = flux.sum(axis=1)
+    h_new = 0.5 * gamma * ((1.0 + eps) * -np.sin(theta) - eps * v_in) ** 2 + np.cos(theta)
+    pos = (np.sqrt(np.maximum(h_new + 1.0, 0.0)) - x[0]) / (x[1] - x[0])
+    tail = np.where(pos > n_grid - 1, flux, 0.0).sum(axis=1) / total
+    pos = np.clip(pos, 0.0, n_grid - 1.0)
+    j = np.minimum(np.floor(pos).astype(np.int64), n_grid - 2)
+    frac = pos - j
+    prob = flux / total[:, None]
+    expected = {"theta": theta, "v_in": v_in, "v_p": -np.sin(theta),
+                "cos_theta": np.cos(theta), "prob": prob, "rate": total / z, "tail": tail,
+                "j": j, "frac": frac}
+    for key, value in expected.items():
+        assert getattr(c, key).tobytes() == value.tobytes(), key
+    p = np.zeros((n_grid, n_grid))  # the transition matrix, node by node
+    for i in range(n_grid):
+        for k in range(4 * nodes):
+            p[i, j[i, k]] += prob[i, k] * (1.0 - frac[i, k])
+    q = np.zeros((n_grid, n_grid))
+    for i in range(n_grid):
+        for k in range(4 * nodes):
+            q[i, j[i, k] + 1] += prob[i, k] * frac[i, k]
+    a = (p + q).T - np.eye(n_grid)
+    a[-1, :] = 1.0
+    pi = np.maximum(np.linalg.solve(a, np.eye(n_grid)[-1]), 0.0)
+    assert c.pi.tobytes() == (pi / pi.sum()).tobytes()
+
+
 @pytest.mark.slow
 def test_limit_matches_the_event_driven_simulation_at_large_nu_c():
     # nu_c = 1000 bead-bead collisions per period: the chain's <H_b> and its plate collision

@@ -102,6 +102,17 @@ def _extent(big_h, gamma):
     return v_max, h_min, theta_a, theta_b
 
 
+BLOCK_ROWS = 8
+"""Energies (grid states) per block of the row-by-row work of ``_contact`` and ``_chain``: the
+node arrays of a block (8 x 4 x ``nodes`` values each) stay in the cache through its dozen
+operations, where whole arrays (tens of MB) would go through memory at each."""
+
+
+def _blocks(n_rows):
+    """The slices of ``BLOCK_ROWS`` rows that cover ``n_rows`` rows."""
+    return [slice(r, r + BLOCK_ROWS) for r in range(0, n_rows, BLOCK_ROWS)]
+
+
 def contact_flux(big_h, gamma, nodes=NODES):
     """Quadrature of the plate collisions out of the uniform density on D(H).
 
@@ -110,26 +121,42 @@ def contact_flux(big_h, gamma, nodes=NODES):
     impact and the flux weight of each node (unnormalised density 1: the collision rate is
     flux.sum(1) / Z).
     """
+    return _contact(big_h, gamma, nodes)[:4]
+
+
+def _contact(big_h, gamma, nodes):
+    """``contact_flux``, with sin theta and cos theta of its nodes (shape (n, 4 * nodes)) after
+    it: the flux needs them on one side of each branch, and the chain needs them at every node
+    (each side's values are computed once and copied to the nodes that share the phase)."""
     big_h = np.atleast_1d(np.asarray(big_h, dtype=float))
     v_max, h_min, theta_a, theta_b = _extent(big_h, gamma)
     s = (np.arange(nodes) + 0.5) / nodes
     span = np.maximum(theta_b - theta_a, 0.0)[:, None]
-    th = theta_a[:, None] + span * s**2  # one side, theta in (theta_a, theta_b)
-    dth = span * 2.0 * s / nodes
-    w = np.sqrt(np.maximum(2.0 * (big_h[:, None] - np.cos(th)) / gamma, 0.0))
-    z = 2.0 * v_max * (2.0 * math.pi - 2.0 * theta_b) + 4.0 * np.sum(w * dth, axis=1)
-    thetas, vs, fluxes = [], [], []
-    for side in (1.0, -1.0):  # plate moving down (sin > 0) and up (sin < 0)
-        t = side * th
-        sin_t = np.sin(t)
-        for root in (1.0, -1.0):  # the bead at the plate going up or down
-            v = root * w
-            with np.errstate(divide="ignore", invalid="ignore"):
-                f = np.where(w > 0.0, np.maximum(-(v + sin_t), 0.0) / (gamma * w), 0.0) * dth
-            thetas.append(t)
-            vs.append(v)
-            fluxes.append(f)
-    return z, np.concatenate(thetas, 1), np.concatenate(vs, 1), np.concatenate(fluxes, 1)
+    z = np.empty(len(big_h))
+    theta, v_in, flux, sin_theta, cos_theta = (np.empty((len(big_h), 4 * nodes))
+                                               for _ in range(5))
+    for rows in _blocks(len(big_h)):  # each energy's nodes are its own
+        th = theta_a[rows, None] + span[rows] * s**2  # one side, theta in (theta_a, theta_b)
+        dth = span[rows] * 2.0 * s / nodes
+        cos_th = np.cos(th)
+        w = np.sqrt(np.maximum(2.0 * (big_h[rows, None] - cos_th) / gamma, 0.0))
+        z[rows] = (2.0 * v_max[rows] * (2.0 * math.pi - 2.0 * theta_b[rows])
+                   + 4.0 * np.sum(w * dth, axis=1))
+        contact, gamma_w = w > 0.0, gamma * w
+        block = 0
+        for side in (1.0, -1.0):  # plate moving down (sin > 0) and up (sin < 0)
+            t = side * th
+            sin_t = np.sin(t)
+            cos_t = cos_th if side > 0.0 else np.cos(t)
+            for root in (1.0, -1.0):  # the bead at the plate going up or down
+                cols = slice(block * nodes, (block + 1) * nodes)
+                v = root * w
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    f = np.where(contact, np.maximum(-(v + sin_t), 0.0) / gamma_w, 0.0) * dth
+                theta[rows, cols], v_in[rows, cols], flux[rows, cols] = t, v, f
+                sin_theta[rows, cols], cos_theta[rows, cols] = sin_t, cos_t
+                block += 1
+    return z, theta, v_in, flux, sin_theta, cos_theta
 
 
 def collision_rate(big_h, gamma, nodes=NODES):
@@ -138,12 +165,13 @@ def collision_rate(big_h, gamma, nodes=NODES):
     return flux.sum(axis=1) / z
 
 
-Chain = namedtuple("Chain", ["big_h", "theta", "v_in", "prob", "rate", "tail", "j", "frac",
-                             "pi"])
+Chain = namedtuple("Chain", ["big_h", "theta", "v_in", "v_p", "cos_theta", "prob", "rate",
+                             "tail", "j", "frac", "pi"])
 """The discretised chain on one grid: the grid states' energies, each state's impact nodes
-(phase, bead velocity, probability), its collision rate and the weight of its impacts beyond
-the cap, each node's next state (grid index j and fraction toward j + 1), and the stationary
-law pi over collisions."""
+(phase, bead velocity, plate velocity -sin theta, cos theta, probability), its collision rate
+and the weight of its impacts beyond the cap, each node's next state (grid index j and
+fraction toward j + 1), and the stationary law pi over collisions. The nodes' sine and cosine
+are kept for ``_impacts``: they are the costliest arrays of the chain."""
 
 
 def _chain(eps, gamma, n_grid, nodes):
@@ -151,24 +179,30 @@ def _chain(eps, gamma, n_grid, nodes):
     x_max = math.sqrt(H_CAP * h_est + 1.0)
     x = np.linspace(0.0, x_max, n_grid + 1)[1:]  # H = x^2 - 1 in (-1, H_max]
     big_h = x**2 - 1.0
-    z, theta, v_in, flux = contact_flux(big_h, gamma, nodes)
+    z, theta, v_in, flux, sin_theta, cos_theta = _contact(big_h, gamma, nodes)
     total = flux.sum(axis=1)
     rate = total / z
-    v_p = -np.sin(theta)
-    v_out = (1.0 + eps) * v_p - eps * v_in
-    h_new = 0.5 * gamma * v_out**2 + np.cos(theta)
-    xn = np.sqrt(np.maximum(h_new + 1.0, 0.0))
+    v_p = -sin_theta
     dx = x[1] - x[0]
-    pos = (xn - x[0]) / dx  # fractional grid index
-    tail = np.where(pos > n_grid - 1, flux, 0.0).sum(axis=1) / total
-    pos = np.clip(pos, 0.0, n_grid - 1.0)
-    j = np.minimum(np.floor(pos).astype(np.int64), n_grid - 2)
-    frac = pos - j
-    prob = flux / total[:, None]
-    flat = (np.arange(n_grid)[:, None] * n_grid + j).ravel()
-    size = n_grid * n_grid
-    p = (np.bincount(flat, (prob * (1.0 - frac)).ravel(), size)
-         + np.bincount(flat + 1, (prob * frac).ravel(), size)).reshape(n_grid, n_grid)
+    over = np.empty(n_grid)  # each state's flux of impacts beyond the cap
+    j = np.empty(flux.shape, dtype=np.int64)
+    frac, prob, p = np.empty(flux.shape), np.empty(flux.shape), np.empty((n_grid, n_grid))
+    for rows in _blocks(n_grid):  # a state's impacts fill only its own row of P
+        v_out = (1.0 + eps) * v_p[rows] - eps * v_in[rows]
+        h_new = 0.5 * gamma * v_out**2 + cos_theta[rows]
+        pos = (np.sqrt(np.maximum(h_new + 1.0, 0.0)) - x[0]) / dx  # fractional grid index
+        over[rows] = np.where(pos > n_grid - 1, flux[rows], 0.0).sum(axis=1)
+        np.clip(pos, 0.0, n_grid - 1.0, out=pos)
+        j[rows] = np.minimum(np.floor(pos).astype(np.int64), n_grid - 2)
+        frac[rows] = pos - j[rows]
+        prob[rows] = flux[rows] / total[rows, None]
+        n_rows = len(pos)
+        flat = (np.arange(n_rows)[:, None] * n_grid + j[rows]).ravel()
+        size = n_rows * n_grid
+        p[rows] = (np.bincount(flat, (prob[rows] * (1.0 - frac[rows])).ravel(), size)
+                   + np.bincount(flat + 1, (prob[rows] * frac[rows]).ravel(), size)
+                   ).reshape(n_rows, n_grid)
+    tail = over / total
     # stationary pi: pi P = pi, sum pi = 1 (one equation replaced by the normalisation)
     a = p.T - np.eye(n_grid)
     a[-1, :] = 1.0
@@ -177,7 +211,7 @@ def _chain(eps, gamma, n_grid, nodes):
     pi = np.linalg.solve(a, rhs)
     pi = np.maximum(pi, 0.0)
     pi /= pi.sum()
-    return Chain(big_h, theta, v_in, prob, rate, tail, j, frac, pi)
+    return Chain(big_h, theta, v_in, v_p, cos_theta, prob, rate, tail, j, frac, pi)
 
 
 def mean_height(eps, gamma, n_grid=GRID, nodes=NODES):
@@ -202,7 +236,7 @@ def limit_point(eps, gamma, n_grid=GRID, nodes=NODES):
     height = {"eps": eps, "gamma": gamma, "mean_H": fine[0] + change / 3.0,
               "se_H": abs(change) / 3.0, "collisions_per_period": 2.0 * math.pi * fine[1],
               "collision_mean_H": fine[3] + (fine[3] - coarse[3]) / 3.0, "tail_mass": fine[2]}
-    coarse, fine = (_impacts(c) for c in chains)
+    coarse, fine = _impacts(chains[0], histograms=False), _impacts(chains[1])
     law = {"eps": eps, "gamma": gamma}
     for key in IMPACT_LAW_FIELDS:
         law[key] = fine[key]
@@ -244,28 +278,36 @@ def _heights(c):
     return mean_h, mean_rate, float(np.sum(c.pi * c.tail)), float(np.sum(c.pi * c.big_h))
 
 
-def _impacts(c):
+def _impacts(c, histograms=True):
+    """The statistics of ``impact_law`` on the chain ``c``; its laws in bins too if
+    ``histograms`` (the costliest part: ``impact_law`` reports only the fine grid's)."""
     weight = c.pi[:, None] * c.prob  # each (state, node): the stationary law of an impact
-    v_p = -np.sin(c.theta)
+    v_p = c.v_p
     mean_u_state = (c.prob * v_p).sum(axis=1)  # E[U | H]
-    next_u = mean_u_state[c.j] * (1.0 - c.frac) + mean_u_state[c.j + 1] * c.frac  # E[U' | node]
+    next_u = np.empty(c.j.shape)  # E[U' | node]
+    for rows in _blocks(len(c.pi)):
+        j, frac = c.j[rows], c.frac[rows]
+        next_u[rows] = mean_u_state[j] * (1.0 - frac) + mean_u_state[1:][j] * frac
     speed = v_p - c.v_in
-    mean_u = float((weight * v_p).sum())
+    weight_u = weight * v_p
+    mean_u = float(weight_u.sum())
     var_u = float((weight * v_p**2).sum()) - mean_u**2
-    mean_cos = float((weight * np.cos(c.theta)).sum())
-    mean_sin = float((weight * np.sin(c.theta)).sum())
-    phase_hist = np.histogram(np.mod(c.theta, 2.0 * math.pi).ravel(),
-                              np.linspace(0.0, 2.0 * math.pi, IMPACT_BINS + 1),
-                              weights=weight.ravel())[0]
-    u_hist = np.histogram(v_p.ravel(), np.linspace(-1.0, 1.0, IMPACT_BINS + 1),
-                          weights=weight.ravel())[0]
-    return {"mean_cos": mean_cos, "mean_sin": mean_sin,
-            "resultant": math.hypot(mean_cos, mean_sin), "mean_velocity": mean_u,
-            "sd_velocity": math.sqrt(max(var_u, 0.0)),
-            "velocity_corr1": (float((weight * v_p * next_u).sum()) - mean_u**2) / var_u,
-            "mean_speed": float((weight * speed).sum()),
-            "rms_speed": math.sqrt(float((weight * speed**2).sum())),
-            "phase_hist": phase_hist, "velocity_hist": u_hist}
+    mean_cos = float((weight * c.cos_theta).sum())
+    mean_sin = -mean_u  # the same sum of the negated terms: rounding is symmetric in sign
+    stats = {"mean_cos": mean_cos, "mean_sin": mean_sin,
+             "resultant": math.hypot(mean_cos, mean_sin), "mean_velocity": mean_u,
+             "sd_velocity": math.sqrt(max(var_u, 0.0)),
+             "velocity_corr1": (float((weight_u * next_u).sum()) - mean_u**2) / var_u,
+             "mean_speed": float((weight * speed).sum()),
+             "rms_speed": math.sqrt(float((weight * speed**2).sum()))}
+    if histograms:
+        stats["phase_hist"] = np.histogram(np.mod(c.theta, 2.0 * math.pi).ravel(),
+                                           np.linspace(0.0, 2.0 * math.pi, IMPACT_BINS + 1),
+                                           weights=weight.ravel())[0]
+        stats["velocity_hist"] = np.histogram(v_p.ravel(), np.linspace(-1.0, 1.0,
+                                                                       IMPACT_BINS + 1),
+                                              weights=weight.ravel())[0]
+    return stats
 
 
 def limit_table(eps_values, gamma_values, n_grid=GRID, nodes=NODES):
