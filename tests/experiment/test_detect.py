@@ -47,6 +47,17 @@ def test_pickup_removal_leaves_the_noise_and_gives_the_fundamental():
     assert r.std() == pytest.approx(NOISE, rel=0.05)
 
 
+def test_design_columns_are_the_design_of_the_subset_bit_for_bit():
+    # the detector's design after select_harmonics is taken from the one of pass 1
+    t = np.arange(20001) / FS + 0.37
+    full = signal.pickup_design(t, NU, harmonics=[1, 2, 3, 5, 17])
+    for subset in ([1], [1, 2], [1, 3], [2, 17], [1, 2, 3, 5, 17]):
+        d = signal.design_columns(full, [1, 2, 3, 5, 17], subset)
+        ref = signal.pickup_design(t, NU, harmonics=subset)
+        assert d.flags.f_contiguous and d.shape == ref.shape
+        assert np.array_equal(d.view(np.uint64), ref.view(np.uint64)), subset
+
+
 def test_nyquist_is_checked():
     t, x = pulse_train([], [])
     with pytest.raises(ValueError, match="Nyquist"):

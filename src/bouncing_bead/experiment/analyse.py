@@ -67,14 +67,25 @@ def _template_known(params):
         params.get("template_decay") is not None
 
 
-def calibrate_recording(row, params, *, chunk_rows=CHUNK_ROWS):
+def calibrate_recording(row, params, *, chunk_rows=CHUNK_ROWS, opened=None):
     """The ringing calibrated from the recording of a manifest ``row``
-    (``calibrate.calibrate_in_chunks``), None if it has too few strong isolated pulses."""
+    (``calibrate.calibrate_in_chunks``), None if it has too few strong isolated pulses.
+    ``opened``: the recording and its rails (``open_checked``), else opened here."""
+    rec, rails = opened or open_checked(row, params, chunk_rows=chunk_rows)
+    try:
+        return calibrate_in_chunks(rec, float(row["nu"]), params, exclude=rails[2])
+    except ValueError as err:
+        raise _named(err, rec) from None
+
+
+def open_checked(row, params, *, chunk_rows=CHUNK_ROWS):
+    """The recording of a manifest ``row``, opened and checked
+    (``recordings.open_recording``), with the screening's keys checked and the converter's
+    rails found (``screen.rails_of``: a pass over it): (recording, rails)."""
     rec = _open(row, params, chunk_rows)
     try:
         check_params(params)
-        rails = rails_of(rec, params)
-        return calibrate_in_chunks(rec, float(row["nu"]), params, exclude=rails[2])
+        return rec, rails_of(rec, params)
     except ValueError as err:
         raise _named(err, rec) from None
 
@@ -118,7 +129,7 @@ def quality_verdict(efficiency, false_rate, lost_fraction, limits=QUALITY_LIMITS
 
 
 def analyse_recording(row, step, params, eps, g=G, *, chunk_rows=CHUNK_ROWS, calibration=None,
-                      calibration_source=None, seed=0, injections=None):
+                      calibration_source=None, seed=0, injections=None, opened=None):
     """Analyse the recording of one manifest ``row`` (a dict); return (events, setting): the
     detected collisions with their flights, and the setting's row (see
     ``analyse_recordings``). The recording is read in chunks of ``chunk_rows`` rows
@@ -129,16 +140,12 @@ def analyse_recording(row, step, params, eps, g=G, *, chunk_rows=CHUNK_ROWS, cal
     set; else ``calibration`` (a dict of ``calibrate.calibrate_in_chunks``, labelled
     ``calibration_source``), else the recording's own calibration. ``seed``: the config seed
     of the injections (``efficiency.injection_seed``). ``injections``: a list to which the
-    table of this recording's injections is appended."""
+    table of this recording's injections is appended. ``opened``: the recording and its rails
+    as ``open_checked`` gave them (to the calibration), else opened here."""
     where = f"recording {str(row['file'])!r}"
     nu, gamma = float(row["nu"]), float(row["gamma"])
     mass = setting_mass(row, where)
-    rec = _open(row, params, chunk_rows)
-    try:
-        check_params(params)
-        rails = rails_of(rec, params)
-    except ValueError as err:
-        raise _named(err, rec) from None
+    rec, rails = opened or open_checked(row, params, chunk_rows=chunk_rows)
     if _template_known(params):
         cal, source_label = None, "config"
         f_t, tau_t = float(params["template_frequency"]), float(params["template_decay"])
@@ -342,16 +349,18 @@ def analyse_recordings(manifest, params, eps, g=G, *, seed=0, injections=None):
     rate and lost fraction, <E> with the lost collisions put back, and the quality verdict.
     """
     rows_in = manifest.to_dict("records")
-    cals = [None] * len(rows_in)
-    if not _template_known(params):
-        cals = [calibrate_recording(row, params) for row in rows_in]
+    cals, opened = [None] * len(rows_in), [None] * len(rows_in)
+    if not _template_known(params):  # the analysis reads the recordings as opened here
+        for i, row in enumerate(rows_in):
+            opened[i] = open_checked(row, params)
+            cals[i] = calibrate_recording(row, params, opened=opened[i])
     pooled = pooled_calibration(cals)
     all_events, rows = [], []
     for i, row in enumerate(rows_in):
         cal, label = (cals[i], "recording") if cals[i] is not None else (pooled, "pooled")
         ev, setting = analyse_recording(row, int(row.get("step", i)), params, eps, g,
                                         calibration=cal, calibration_source=label, seed=seed,
-                                        injections=injections)
+                                        injections=injections, opened=opened[i])
         all_events.append(ev)
         rows.append(setting)
     events = pd.concat(all_events, ignore_index=True) if all_events else pd.DataFrame()

@@ -34,7 +34,7 @@ import math
 import numpy as np
 from scipy.optimize import least_squares
 from scipy.signal import find_peaks
-from scipy.sparse import lil_matrix
+from scipy.sparse import csr_matrix
 
 from .signal import Detector, StrideSample, ring_template
 
@@ -94,15 +94,23 @@ def fit_damped_sine(snippet, fs, pre):
     return float(f), float(tau), float(a), float(t0), r2
 
 
-def _like_the_others(snips, fs, pre):
-    """Mask of the snippets whose own damped-sine fit (``fit_damped_sine``) has a frequency
-    within 20 % and a decay within a factor 3 of the median of all the fits: an electrical
-    glitch or burst, stronger than the pulses, is no ringing of the sensor's (issue 17). All
-    True when fewer than ``MIN_PULSES`` fits succeed."""
-    fits = [fit_damped_sine(sn, fs, pre) for sn in snips]
+def _like_the_others(snip, rows, sign, fs, pre, fitted):
+    """Mask of the snippets ``snip[rows] * sign`` whose own damped-sine fit
+    (``fit_damped_sine``) has a frequency within 20 % and a decay within a factor 3 of the
+    median of all the fits: an electrical glitch or burst, stronger than the pulses, is no
+    ringing of the sensor's (issue 17). All True when fewer than ``MIN_PULSES`` fits succeed.
+    ``fitted``: a dict of the fits done so far, by row and sign (the second selection of
+    ``calibrate_in_chunks`` holds most of the first's snippets with their sign: the same
+    numbers in, the same fit out), to which the new ones are added."""
+    fits = []
+    for k, s in zip(rows, sign, strict=True):
+        key = (int(k), float(s), bool(np.signbit(s)))
+        if key not in fitted:
+            fitted[key] = fit_damped_sine(snip[k] * s, fs, pre)
+        fits.append(fitted[key])
     ok = np.array([f is not None for f in fits])
     if ok.sum() < MIN_PULSES:
-        return np.ones(len(snips), bool)
+        return np.ones(len(rows), bool)
     f = np.array([x[0] if x else np.nan for x in fits])
     tau = np.array([x[1] if x else np.nan for x in fits])
     fm, tm = np.nanmedian(f), np.nanmedian(tau)
@@ -165,7 +173,8 @@ def calibrate_in_chunks(source, nu, params, exclude=None, report=None):
         return _failed(report, "isolated", pos, h, snip, strong, isolated, reach, fs, pre,
                        dead_s, exclude)
     sign = np.sign(snip[good, pre])
-    like = _like_the_others(snip[good] * sign[:, None], fs, pre)
+    fitted = {}
+    like = _like_the_others(snip, good, sign, fs, pre, fitted)
     n_isolated = len(good)
     good, sign = good[like], sign[like]
     if len(good) < MIN_PULSES:
@@ -185,7 +194,7 @@ def calibrate_in_chunks(source, nu, params, exclude=None, report=None):
     mf = np.abs(snip[ok] @ ring)
     best = ok[np.argsort(mf)[::-1][:N_FIT]]
     sign = np.sign(snip[best] @ ring)
-    like = _like_the_others(snip[best] * sign[:, None], fs, pre)
+    like = _like_the_others(snip, best, sign, fs, pre, fitted)
     best, sign = best[like], sign[like]
     if len(best) < MIN_PULSES:
         return first
@@ -310,13 +319,9 @@ def fit_pulses(snippets, fs, pre, polarity=1):
                          np.full(m, t00 + 0.5 * fs / f0), np.full(m, np.inf)])
     inner = 1e-9 * (np.abs(x0) + 1e-300)
     x0 = np.minimum(np.maximum(x0, lo + inner), hi - inner)
-    sparsity = lil_matrix((m * n, 2 + 2 * m), dtype=int)
-    sparsity[:, :2] = 1
-    for k in range(m):
-        sparsity[k * n:(k + 1) * n, 2 + k] = 1
-        sparsity[k * n:(k + 1) * n, 2 + m + k] = 1
     try:
-        res = least_squares(resid, x0, bounds=(lo, hi), max_nfev=400, jac_sparsity=sparsity,
+        res = least_squares(resid, x0, bounds=(lo, hi), max_nfev=400,
+                            jac_sparsity=_pulses_sparsity(m, n),
                             x_scale=np.concatenate([[f0, tau0], np.ones(m),
                                                     np.abs(x0[2 + m:]) + 1e-300]))
     except (ValueError, np.linalg.LinAlgError):
@@ -334,3 +339,15 @@ def fit_pulses(snippets, fs, pre, polarity=1):
         return None
     return {"ring_frequency": f, "ring_decay": tau, "ring_frequency_se": se_f,
             "ring_decay_se": se_tau, "n_pulses": m, "polarity": polarity}
+
+
+def _pulses_sparsity(m, n):
+    """The Jacobian's sparsity of ``fit_pulses`` (m snippets of n samples): every residual
+    depends on the frequency and the decay, those of snippet k on its onset and amplitude
+    (columns 2 + k and 2 + m + k). CSR: least_squares reads its columns at every Jacobian
+    (``scipy.sparse.find``, whose entries come out in row-major order whatever the format)."""
+    block = np.arange(m * n) // n
+    cols = np.stack([np.zeros(m * n, int), np.ones(m * n, int), 2 + block, 2 + m + block],
+                    axis=1).ravel()
+    rows = np.repeat(np.arange(m * n), 4)
+    return csr_matrix((np.ones(len(rows), dtype=int), (rows, cols)), shape=(m * n, 2 + 2 * m))

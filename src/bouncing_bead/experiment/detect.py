@@ -289,8 +289,9 @@ def _refit_pickup(det, sigma, n):
             dd = det.design(d[lo:hi][use], full=True)
         else:
             dd = d[lo:hi][use]
-        ne.add(dd, y[lo:hi][use])
-        yy += float(y[lo:hi][use] @ y[lo:hi][use])
+        y_used = y[lo:hi][use]
+        ne.add(dd, y_used)
+        yy += float(y_used @ y_used)
         n_used += int(use.sum())
     refit = n_near < 0.5 * n
     if refit:

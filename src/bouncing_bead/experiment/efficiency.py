@@ -159,9 +159,11 @@ def inject_and_recover(det, info, detected_amps, params, seed_sequence):
             continue
         d = (onset[sel] - half - frac[j]) / fs
         best = int(np.argmin(np.abs(d)))
+        if abs(d[best]) > tol:
+            continue
         fit = shape_fit(pol * segs[j][None, :], onset[sel][best:best + 1], fs, det.f_t,
                         det.tau_t, length, info["sigma"])
-        if abs(d[best]) <= tol and shape_passes(fit, p_shape, mismatch)[0]:
+        if shape_passes(fit, p_shape, mismatch)[0]:
             recovered[j] = True
             err[j] = d[best]
     return {"onset_s": sites[filled] / fs, "amplitude": amps[filled], "group": group[filled],

@@ -12,6 +12,8 @@ and the lost-impact correction use only them (``analyse``).
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 from scipy.stats import chi2 as chi2_law
 
@@ -233,8 +235,19 @@ def shape_fit(rows, onsets, fs, frequency, decay, length, sigma, exclude=None):
 
 
 def shape_limit(fit, pvalue, mismatch):
-    """The largest chi^2 that passes (module docstring)."""
-    return chi2_law.isf(float(pvalue), fit["dof"]) + float(mismatch) * fit["energy"]
+    """The largest chi^2 that passes (module docstring). The chi^2 quantile of each distinct
+    dof once (``_chi2_isf``): a recording's fits share a few, and its injections are tested
+    one at a time."""
+    dof = np.asarray(fit["dof"], dtype=float)
+    levels, where = np.unique(dof, return_inverse=True)
+    isf = np.array([_chi2_isf(float(pvalue), float(v)) for v in levels], dtype=float)
+    return isf[where].reshape(dof.shape) + float(mismatch) * fit["energy"]
+
+
+@functools.lru_cache(maxsize=4096)
+def _chi2_isf(pvalue, dof):
+    """chi2.isf(pvalue, dof): the value it gives elementwise in an array of dof."""
+    return float(chi2_law.isf(pvalue, dof))
 
 
 def shape_passes(fit, pvalue, mismatch):

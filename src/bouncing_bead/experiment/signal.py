@@ -10,6 +10,7 @@ passes are ``detect.detect_in_chunks``'s; ``calibrate`` and ``efficiency`` reuse
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -193,6 +194,19 @@ def pickup_columns(harmonics):
     return np.array(cols)
 
 
+def design_columns(design, harmonics, subset):
+    """``pickup_design(t, nu, harmonics=subset)`` from ``design = pickup_design(t, nu,
+    harmonics=harmonics)``, ``subset`` some of ``harmonics``: its columns of them, in the
+    same (Fortran) order. The same numbers: each harmonic's column is the same power of
+    exp(i omega t), whichever harmonics are asked for."""
+    have = sorted(harmonics)
+    cols = [0]
+    for h in sorted(subset):
+        j = have.index(h)
+        cols += [2 * j + 1, 2 * j + 2]
+    return np.asfortranarray(design[:, cols])
+
+
 # --------------------------------------------------------------------------------------------
 # The matched filter: the sensor's ringing (a damped sine, ``ring_template``), the sampled
 # template of unit norm and zero mean (``_template``), the correlation of a residual with it
@@ -242,26 +256,36 @@ def _side_lobe_envelope(tmpl):
     return np.maximum.accumulate(acf[::-1])[::-1]
 
 
+@functools.lru_cache(maxsize=8)
+def _onset_grid(fs, frequency, decay, length, n_grid):
+    """What ``subsample_onsets`` correlates with, the same at every call of a detector (one
+    per detected pulse and per injection): the shifts d (samples), the offsets m from the
+    peak, the continuous templates at m - d (G, M) and their squared norms; read-only."""
+    d = np.linspace(-1.0, 1.0, n_grid)
+    m = np.arange(-2, length + 1)
+    tm = ring_template((m[None, :] - d[:, None]) / fs, frequency, decay)
+    norm2 = np.sum(tm**2, axis=1)
+    return tuple(_read_only(a) for a in (d, m, tm, norm2))
+
+
 def subsample_onsets(r, peaks, fs, frequency, decay, length, n_grid=41):
     """Onset (in samples, fractional) and amplitude of the pulses near the integer ``peaks``:
     the correlation with the continuous template over shifts in [-1, +1] sample, maximised on
     a grid and refined by a parabola through the best three grid points."""
     if len(peaks) == 0:
         return np.empty(0), np.empty(0)
-    d = np.linspace(-1.0, 1.0, n_grid)
-    m = np.arange(-2, length + 1)
+    d, m, tm, norm2 = _onset_grid(fs, frequency, decay, length, n_grid)
     pad = np.concatenate([r, np.zeros(length + 3)])
-    win = pad[np.clip(peaks[:, None] + m[None, :], 0, None)]  # (P, M)
-    win[(peaks[:, None] + m[None, :]) < 0] = 0.0
-    tm = ring_template((m[None, :] - d[:, None]) / fs, frequency, decay)  # (G, M)
-    norm2 = np.sum(tm**2, axis=1)
+    at = peaks[:, None] + m[None, :]
+    win = pad[np.maximum(at, 0)]  # (P, M)
+    win[at < 0] = 0.0
     corr = win @ tm.T  # (P, G)
-    j = np.clip(np.argmax(corr, axis=1), 1, n_grid - 2)
+    j = np.minimum(np.maximum(np.argmax(corr, axis=1), 1), n_grid - 2)
     rows = np.arange(len(peaks))
     y0, y1, y2 = corr[rows, j - 1], corr[rows, j], corr[rows, j + 1]
     den = y0 - 2.0 * y1 + y2
     frac = np.where(den < 0, 0.5 * (y0 - y2) / np.where(den < 0, den, 1.0), 0.0)
-    shift = d[j] + np.clip(frac, -1.0, 1.0) * (d[1] - d[0])
+    shift = d[j] + np.minimum(np.maximum(frac, -1.0), 1.0) * (d[1] - d[0])
     amp = y1 / norm2[j]
     return peaks + shift, amp
 
@@ -276,9 +300,11 @@ WINDOW_CACHE_BYTES = 64 << 20
 """Most bytes (64 MiB) of windows a ``Detector`` keeps from its first pass for the passes after
 it (4 to 6 per recording): the sample times, the signal less its baseline and the pickup design
 of the harmonics in use, read-only, so that a later pass neither reads the recording nor
-filters it again (the same arrays, so the same numbers). A recording whose windows do not fit
-is read again at every pass, in memory that does not grow with its length (8 s at 60 kHz with
-three harmonics: ~30 MiB)."""
+filters it again (the same arrays, so the same numbers); in what is left, the residual and the
+matched-filter output of the last pass, which the next passes of the same pickup coefficients
+read instead of computing them again. A recording whose windows do not fit is read again at
+every pass, in memory that does not grow with its length (8 s at 60 kHz with three harmonics:
+~30 MiB; ~38 MiB with the residual and the filter output)."""
 
 
 class Detector:
@@ -313,6 +339,8 @@ class Detector:
         self._kept_bytes = 0  # their size
         self._kept_too_big = False  # a whole pass did not fit: never kept
         self._designs = {}  # (w0, length, harmonics) -> a window's design, while they fit
+        self._filtered = []  # [(r, c)] per window of the last pass with ``_filtered_coef``
+        self._filtered_coef = None  # the pickup coefficients of those residuals
 
     def design(self, t, full=False):
         """The pickup design of the harmonics in use (``full``: of all 1..h_max)."""
@@ -327,7 +355,8 @@ class Detector:
 
     def _signal(self):
         """(w0, t, y, lo, hi) per window, y the signal less its baseline: from the recording,
-        or from the windows kept after the first whole pass (``WINDOW_CACHE_BYTES``)."""
+        or from the windows kept after the first whole pass (``WINDOW_CACHE_BYTES``). While
+        the first pass keeps its windows, ``_kept_bytes`` is their size so far."""
         if self._kept is not None:
             yield from self._kept
             return
@@ -340,43 +369,81 @@ class Detector:
                 keep = size <= WINDOW_CACHE_BYTES
                 if keep:
                     kept.append((w0, _read_only(t), _read_only(y), lo, hi))
-                else:
-                    kept = []  # let go of what was kept so far
+                    self._kept_bytes = size
+                    while self._designs and self._held_bytes() > WINDOW_CACHE_BYTES:
+                        self._designs.pop(next(iter(self._designs)))
+                else:  # too big: let go of what was kept so far, and of the designs; every
+                    # pass reads the recording, none tries to keep it again
+                    kept, self._kept_bytes, self._designs = [], 0, {}
+                    self._kept_too_big = True
             yield w0, t, y, lo, hi
         if keep:  # a whole pass that fits: the later passes read it
-            self._kept, self._kept_bytes = kept, size
-        else:  # too big: every pass reads the recording, none tries to keep it again
-            self._kept_too_big = True
+            self._kept = kept
+
+    def _held_bytes(self):
+        """Bytes kept: the windows, their designs and the last pass's residuals."""
+        return (self._kept_bytes + sum(a.nbytes for a in self._designs.values())
+                + sum(r.nbytes + (0 if c is None else c.nbytes) for r, c in self._filtered))
 
     def _window_design(self, w0, t):
         """``design(t)`` of the window of the samples w0 + [0, len(t)) (two windows may start
-        at one sample), kept while the windows and their designs fit in WINDOW_CACHE_BYTES."""
+        at one sample), kept while the windows and their designs fit in WINDOW_CACHE_BYTES
+        (from the first pass on). When the harmonics change (``select_harmonics``) to some of
+        those of the window's kept design, the new design is that design's columns of them
+        (``design_columns``: the numbers ``design`` gives), and replaces it."""
         key = (w0, len(t), tuple(self.harmonics))
         d = self._designs.get(key)
         if d is not None:
             return d
-        d = self.design(t)
-        if self._kept is not None:
-            if any(k[2] != key[2] for k in self._designs):
-                self._designs = {}  # the harmonics changed (select_harmonics)
-            held = sum(a.nbytes for a in self._designs.values())
-            if self._kept_bytes + held + d.nbytes <= WINDOW_CACHE_BYTES:
+        old = [k for k in self._designs if k[:2] == key[:2]]
+        if old and set(key[2]) <= set(old[0][2]):
+            d = design_columns(self._designs[old[0]], old[0][2], key[2])
+        else:
+            d = self.design(t)
+        for k in old:
+            del self._designs[k]
+        if not self._kept_too_big:
+            if self._held_bytes() + d.nbytes <= WINDOW_CACHE_BYTES:
                 self._designs[key] = _read_only(d)
         return d
+
+    def _residual(self, k, y, d, with_filter):
+        """(r, c) of the ``k``-th window of a pass (c None without ``with_filter``): what the
+        passes since the pickup coefficients were set kept of them (the same arrays from the
+        same numbers), the rest computed and, while the windows are kept and there is room in
+        WINDOW_CACHE_BYTES, kept for the next passes."""
+        kept = self._filtered[k] if k < len(self._filtered) else None
+        r, c = kept or (None, None)
+        size = 0
+        if r is None:
+            r = y - d @ self.coef
+            size += r.nbytes
+        if c is None and with_filter:
+            c = _correlate(r, self.tmpl)
+            size += c.nbytes
+        if size and self._kept is not None and k <= len(self._filtered) and \
+                self._held_bytes() + size <= WINDOW_CACHE_BYTES:
+            entry = (_read_only(r), None if c is None else _read_only(c))
+            if kept is None:
+                self._filtered.append(entry)
+            else:
+                self._filtered[k] = entry
+        return r, (c if with_filter else None)
 
     def windows(self, with_filter=True, times=False):
         """(w0, y, d, r, c, lo, hi) per window: y the signal less its baseline, d the pickup
         design of the harmonics in use (``times``: the sample times instead), r the residual
         y - pickup, c its matched-filter output (None without ``with_filter``), the core
-        [lo, hi). y and d may be kept between passes: read-only."""
-        for w0, t, y, lo, hi in self._signal():
+        [lo, hi). y, d, r and c may be kept between passes: read-only."""
+        if self._filtered_coef is not self.coef:  # new coefficients: new residuals
+            self._filtered, self._filtered_coef = [], self.coef
+        for k, (w0, t, y, lo, hi) in enumerate(self._signal()):
             d = self._window_design(w0, t)
             if self.coef is None:
                 yield w0, y, (t if times else d), None, None, lo, hi
                 continue
-            r = y - d @ self.coef
-            yield (w0, y, (t if times else d), r,
-                   (_correlate(r, self.tmpl) if with_filter else None), lo, hi)
+            r, c = self._residual(k, y, d, with_filter)
+            yield w0, y, (t if times else d), r, c, lo, hi
 
     def fit_pickup(self):
         """Pass 1: the least-squares pickup of the baseline-removed signal, all samples, with
