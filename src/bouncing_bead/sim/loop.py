@@ -35,7 +35,6 @@ from .records import (
     KIND_RELEASE,
     KIND_RENEWAL,
     KIND_STICK,
-    N_TALLY,
     RELEASES,
     RENEWALS,
     SEARCH_BUDGET,
@@ -462,7 +461,7 @@ def run_point(p, plate, out, rec, imp, control):
     rel = np.zeros(1, dtype=RELEASES)
     ren = np.zeros(1, dtype=RENEWALS)
     batch = np.zeros(p.n_batches_max, dtype=np.float64)
-    tal = np.zeros((2, N_TALLY), dtype=np.float64)
+    tal = win[0].tally  # a view into the record: no reference count (records.WINDOW)
     b = start(p, plate, win, ren)
     status, b = events(p, plate, b, win, tal, hist, cyc, rel, ren, batch, rec, imp, control)
     finish(p, plate, out, status, b, win, tal, hist, rel, batch)

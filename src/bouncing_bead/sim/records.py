@@ -231,10 +231,14 @@ WINDOW = np.dtype(
         ("extrapolated", np.float64),  # plate periods added from an exact cycle's average
         ("n_rec", np.int64),  # events written into the event record, and collisions among them
         ("n_rec_coll", np.int64),
+        ("tally", np.float64, (2, N_TALLY)),  # the window's and the cycle's (``tally``)
     ],
     align=True,
 )
-"""The averaging window (its batches are an array of their own) and what was counted in it."""
+"""The averaging window (its batches are an array of their own) and what was counted in it.
+The tally lives here so that the loop holds it as a view into this record: an array of its
+own is reference-counted (numba's NRT, an atomic operation) each time an inlined step receives
+it, which made a renewal 1.3x and a collision 1.15x as costly."""
 
 HISTORY = np.dtype(
     [

@@ -5,10 +5,10 @@ The tally is a float64 array of shape (2, N_TALLY): one row for the window (WIND
 for a cycle being measured (CYCLE_ROW, ``attractors.measure_cycle``), one slot per quantity
 (``records.TALLY_*``: the integral of H_b, the time in flight and stuck, the collisions, sticks,
 bead-bead events and rejected renewals). The cycle's row is added to the window's whole, times
-the cycles it stands for (``add_cycles``). A plain array, not a field of a record, so that each
-update is one indexed store. The integral
-of H_b is also split into the window's batches, from which its standard error comes. Counts
-are exact in a float64 below 2^53 (a run's event budget is far below that).
+the cycles it stands for (``add_cycles``). Each update is one indexed store; the array is a
+field of the window's record (``records.WINDOW``), which the loop hands on as a view. The
+integral of H_b is also split into the window's batches, from which its standard error comes.
+Counts are exact in a float64 below 2^53 (a run's event budget is far below that).
 
 A new time average or count is one slot of ``records.TALLY_*`` and a line in the functions
 below for each event kind it changes; ``loop.finish`` turns it into an observable.
