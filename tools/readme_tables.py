@@ -546,8 +546,9 @@ IMPACT_COLUMNS = ("sweep", "eps", "nu_c", "gamma", "n_runs", "n_impacts", "resul
                   "decay_ratio", "limit_resultant", "limit_mean_cos", "limit_mean_velocity",
                   "limit_velocity_corr1", "flux_map_rho1", "flux_map_decay_rate")
 #: Tables that no workflow run writes: measured by a benchmark (``benchmarks/bench_workflow.py
-#: --costs docs/tables/run_costs.csv``) and kept by --update as they are.
-MEASURED = ("run_costs.csv",)
+#: --costs docs/tables/run_costs.csv``, ``benchmarks/bench_tests.py --costs
+#: docs/tables/test_costs.csv``) and kept by --update as they are.
+MEASURED = ("run_costs.csv", "test_costs.csv")
 
 VALUE = re.compile(r"<!--v (?P<spec>.*?)-->(?P<text>.*?)<!--/v-->", re.S)
 BLOCK = re.compile(r"<!--table (?P<name>[\w-]+)-->\n(?P<body>.*?)\n?<!--/table-->", re.S)
@@ -795,7 +796,18 @@ def costs(tables):
         f"| peak memory | {c.peak_rss_mb:.0f} MB (the largest process) |",
         f"| disk | {c.results_disk_mb:.0f} MB under `results/` |",
         f"| the kernels' compile, first use in a fresh environment | {c.compile_core_s:.0f} "
-        f"core-s in each process that compiles first |"])
+        f"core-s in each process that compiles first (in the workflow: rule `kernels`, and the "
+        f"model variants' own plates) |"])
+
+
+def test_costs(tables):
+    """The fast test tier's wall time in a fresh clone and with the kernels cached
+    (test_costs.csv, measured)."""
+    c = read(tables, "test_costs.csv").iloc[0]
+    return (f"On the same {c.machine_cpus} cores the fast tier took {c.fresh_clone_s:.0f} s in "
+            f"a fresh clone, where its first tests compile the kernels, and {c.cached_s:.0f} s "
+            f"once they are cached: the compile adds {c.fresh_clone_s - c.cached_s:.0f} s, "
+            f"once per clone.")
 
 
 # --- docs/results.md: blocks of its own -----------------------------------------------------
@@ -887,6 +899,7 @@ def model_variants_k2(tables, small=0.02):
 
 BLOCKS = {
     "costs": costs,
+    "test_costs": test_costs,
     "readme_runs": lambda t: runs(t),
     "readme_constants": readme_constants,
     "readme_claims": readme_claims,
