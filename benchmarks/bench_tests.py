@@ -4,7 +4,8 @@ and again once they are cached.
     uv run python benchmarks/bench_tests.py
     uv run python benchmarks/bench_tests.py --costs docs/tables/test_costs.csv   # the README's
 
-Clones this checkout's last commit into a temporary directory (no compiled caches), runs
+Copies this checkout's files (those git tracks or would track: no compiled caches, no
+results) into a temporary directory, as a fresh clone has them, runs
 ``pytest -m "not slow and not slurm"`` there twice with this environment's interpreter and the
 clone's package first on the path, and prints both wall times and their difference: what the
 kernels' compile adds to the first run. Asserts nothing; a failing test tier is an error.
@@ -42,7 +43,12 @@ def main():
     work = Path(tempfile.mkdtemp(prefix="bench_tests_"))
     try:
         clone = work / "clone"
-        subprocess.run(["git", "clone", "-q", str(ROOT), str(clone)], check=True)
+        files = subprocess.run(["git", "ls-files", "-co", "--exclude-standard", "-z"], cwd=ROOT,
+                               check=True, capture_output=True, text=True).stdout.split("\0")
+        for name in filter(None, files):
+            if (ROOT / name).is_file():
+                (clone / name).parent.mkdir(parents=True, exist_ok=True)
+                shutil.copy2(ROOT / name, clone / name)
         # the clone's package, not the one the environment was installed from; no SLURM probe
         env = {**os.environ, "PYTHONPATH": str(clone / "src"), "SLURM_CONF": "/dev/null"}
         first, second = timed_tier(clone, env), timed_tier(clone, env)

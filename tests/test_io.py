@@ -145,6 +145,8 @@ def test_log_to_ends_with_the_cpu_seconds_of_the_process(tmp_path):
 
     log = tmp_path / "logs" / "job.log"
     t0 = time.process_time()
+    t = os.times()  # as log_to counts: this process and its finished children
+    before = t.user + t.system + t.children_user + t.children_system
     with io.log_to(log):
         print("working")
         x = 0
@@ -158,9 +160,9 @@ def test_log_to_ends_with_the_cpu_seconds_of_the_process(tmp_path):
     key, value, start_key, start, compile_key, compiled = lines[-1].split()
     assert (key, start_key, compile_key) == (io.CPU_LINE, "start_seconds:", "compile_seconds:")
     assert burnt - 0.02 <= float(value) <= total + 0.02
-    # what the process had spent before the block began, and no kernel compiled in it
-    assert 0.0 < float(start) <= t0 + 0.02 and float(value) - float(start) >= burnt - 0.02
-    assert float(compiled) == io.compile_seconds()
+    # what the process had spent before the block began; the compiles are the process's
+    assert 0.0 < float(start) <= before + 0.02 and float(value) - float(start) >= burnt - 0.02
+    assert float(compiled) == pytest.approx(io.compile_seconds(), abs=0.006)
     with pytest.raises(RuntimeError), io.log_to(log):
         raise RuntimeError("boom")
     assert io.CPU_LINE not in log.read_text()

@@ -804,7 +804,9 @@ def test_costs(tables):
     """The fast test tier's wall time in a fresh clone and with the kernels cached
     (test_costs.csv, measured)."""
     c = read(tables, "test_costs.csv").iloc[0]
-    return (f"On the same {c.machine_cpus} cores the fast tier took {c.fresh_clone_s:.0f} s in "
+    return (f"On the reference machine ({int(c.machine_cpus)} cores, "
+            "`benchmarks/bench_tests.py`) the fast tier took "
+            f"{c.fresh_clone_s:.0f} s in "
             f"a fresh clone, where its first tests compile the kernels, and {c.cached_s:.0f} s "
             f"once they are cached: the compile adds {c.fresh_clone_s - c.cached_s:.0f} s, "
             f"once per clone.")
