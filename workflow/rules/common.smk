@@ -77,9 +77,9 @@ def sources(*stages):
 
 
 SIM_SOURCES = sources("sim", "pipeline")
+# Written once the kernels are compiled (by the kernels rule), an input of every job that calls
+# them in the plain sinusoid's model.
 KERNELS = "results/kernels.txt"
-"""Written by rule kernels once the kernels are compiled: an input of every job that calls
-them in the plain sinusoid's model."""
 FIT_SOURCES = sources("analysis", "paper.py")
 FIGURE_SOURCES = sources("analysis", "plots", "paper.py")
 
