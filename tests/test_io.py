@@ -220,3 +220,13 @@ def test_a_thread_job_logs_its_own_thread_cpu(tmp_path):
     key, cpu, _, start, _, compiled = log.read_text().split()
     assert key == io.CPU_LINE and float(start) == 0.0 and float(compiled) == 0.0
     assert 0.2 <= float(cpu) < 0.3
+
+
+def test_compile_seconds_while_another_thread_imports_the_kernels(monkeypatch):
+    """A job in a thread of Snakemake can ask while another thread is importing the kernels:
+    the module is in sys.modules without its names yet, and nothing has compiled."""
+    import sys
+    import types
+
+    monkeypatch.setitem(sys.modules, "bouncing_bead._jit", types.ModuleType("bouncing_bead._jit"))
+    assert io.compile_seconds() == 0.0 and io.compile_seconds(1) == 0.0

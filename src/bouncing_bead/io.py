@@ -81,8 +81,10 @@ def compile_seconds(thread=None):
     given): 0 where the kernels were never imported."""
     import sys
 
-    jit = sys.modules.get("bouncing_bead._jit")
-    return 0.0 if jit is None else jit.compile_seconds(thread)
+    # None: the kernels not imported, or being imported by another thread right now (a job in
+    # a thread of Snakemake): either way nothing has compiled yet
+    seconds = getattr(sys.modules.get("bouncing_bead._jit"), "compile_seconds", None)
+    return 0.0 if seconds is None else seconds(thread)
 
 
 def cpu_line(cpu, start, compiled):
