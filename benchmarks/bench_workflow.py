@@ -28,7 +28,6 @@ Asserts nothing.
 
 import argparse
 import json
-import math
 import os
 import resource
 import shutil
@@ -89,10 +88,10 @@ def kernel_seconds(work):
 
 def logged_cpu(log):
     """(cpu, start, compile) seconds from the last line of a job's log (``io.cpu_line``), or
-    None (no such line, or no log). ``start`` and ``compile`` are NaN in the logs of versions
-    before 0.7.4, whose line gave the CPU only, and of script jobs only. Snakemake's benchmark
-    files sample a job's CPU every 0.5 s for 15 s, then every 30 s, and keep the last sample:
-    a long job's CPU is short by up to 30 s there."""
+    None (no such line, or no log). ``start`` and ``compile`` are 0 in the logs of versions
+    before 0.7.4, whose line gave the CPU only: the job counts whole as its own work.
+    Snakemake's benchmark files sample a job's CPU every 0.5 s for 15 s, then every 30 s, and
+    keep the last sample: a long job's CPU is short by up to 30 s there."""
     try:
         last = log.read_text().rstrip().rsplit("\n", 1)[-1]
     except OSError:
@@ -101,22 +100,21 @@ def logged_cpu(log):
         return None
     fields = last.split()
     values = dict(zip(fields[2::2], (float(v) for v in fields[3::2]), strict=True))
-    return (float(fields[1]), values.get("start_seconds:", math.nan),
-            values.get("compile_seconds:", math.nan))
+    return (float(fields[1]), values.get("start_seconds:", 0.0),
+            values.get("compile_seconds:", 0.0))
 
 
 def benchmark_files(work):
     """One row per job's `benchmark:` file: its path under results/benchmarks, wall and CPU
     seconds (those its log ends with where it has them, else the benchmark file's), its
-    process start and compile seconds (NaN where its log does not give them), whether they
-    came from its log, and when it was written (as the job ended)."""
+    process start and compile seconds (0 where its log does not give them), whether they
+    came from its log, when it was written (as the job ended) and its rule kind."""
     rows = []
     for tsv in (work / "results/benchmarks").rglob("*.tsv"):
         row = pd.read_csv(tsv, sep="\t").iloc[0]
         rel = tsv.relative_to(work / "results/benchmarks")
         logged = logged_cpu((work / "results/logs" / rel).with_suffix(".log"))
-        cpu, start, compiled = (float(row["cpu_time"]), math.nan, math.nan) if logged is None \
-            else logged
+        cpu, start, compiled = (float(row["cpu_time"]), 0.0, 0.0) if logged is None else logged
         rows.append((rel.as_posix(), float(row["s"]), cpu, start, compiled, logged is not None,
                      tsv.stat().st_mtime))
     jobs = pd.DataFrame(rows, columns=["path", "seconds", "cpu", "start", "compile", "logged",
@@ -125,6 +123,7 @@ def benchmark_files(work):
     # in its benchmark file, more than its wall time allows: its wall time counts
     thread = ~jobs["logged"] & (jobs["cpu"] > jobs["seconds"] + 1.0)
     jobs["cpu"] = jobs["cpu"].where(~thread, jobs["seconds"])
+    jobs["rule_kind"] = jobs["path"].map(rule_kind)
     return jobs
 
 
@@ -141,23 +140,17 @@ def account(jobs, kernel, wall, cpu, cores):
     parts = {"simulation: kernels": 0.0, "simulation: Python side": 0.0, "analysis": 0.0,
              "experiment": 0.0, "figures": 0.0, "process starts (script jobs)": 0.0,
              "kernel compiles": 0.0}
-    job_cpu = 0.0
     for job in jobs.itertuples():
-        own = job.cpu
-        job_cpu += own
-        start = 0.0 if math.isnan(job.start) else job.start
-        compiled = 0.0 if math.isnan(job.compile) else job.compile
-        parts["process starts (script jobs)"] += start
-        parts["kernel compiles"] += compiled
-        kind = rule_kind(job.path)
-        if kind == "simulation":
+        parts["process starts (script jobs)"] += job.start
+        parts["kernel compiles"] += job.compile
+        if job.rule_kind == "simulation":
             name = job.path.removesuffix(".tsv")  # simulate/SWEEP/JOB or convergence/FORM
             sim = kernel.get(name.split("/", 1)[-1], kernel.get(name, 0.0))
-            parts["simulation: kernels"] += sim - compiled
-            parts["simulation: Python side"] += own - sim
+            parts["simulation: kernels"] += sim - job.compile
+            parts["simulation: Python side"] += job.cpu - sim
         else:
-            parts[kind] += own - start - compiled
-    parts["Snakemake itself"] = cpu - job_cpu
+            parts[job.rule_kind] += job.cpu - job.start - job.compile
+    parts["Snakemake itself"] = cpu - jobs["cpu"].sum()
     gaps = free_slots(jobs, cores)
     parts["idle: fewer jobs than cores"] = gaps
     parts["idle: jobs running, no CPU given"] = wall * cores - cpu - gaps
@@ -213,7 +206,6 @@ def profile(runs, kernel, jobs, wall, cpu, cores):
         print(f"  {label:12s} {band['kernel_s'].sum():8.1f} {band['n_collisions'].sum():11.3e} "
               f"{100 * band['n_collisions'].sum() / max(coll, 1):5.1f}% "
               f"{band['n_bead_events'].sum():10.3e}")
-    jobs = jobs.assign(rule_kind=jobs["path"].map(rule_kind))
     print(f"profile: every core-second of the {wall * cores:.0f} available "
           f"(wall x {cores} cores), once")
     for part, sec in account(jobs, kernel, wall, cpu, cores):
@@ -221,10 +213,8 @@ def profile(runs, kernel, jobs, wall, cpu, cores):
     heavy = jobs[jobs["rule_kind"] != "simulation"].nlargest(8, "cpu")
     print("profile: the costliest other jobs (CPU s: start, compile, the job's own work)")
     for job in heavy.itertuples():
-        start = 0.0 if math.isnan(job.start) else job.start
-        compiled = 0.0 if math.isnan(job.compile) else job.compile
-        print(f"  {job.cpu:8.1f}  {start:6.1f} {compiled:6.1f} {job.cpu - start - compiled:8.1f}"
-              f"  {job.path}")
+        print(f"  {job.cpu:8.1f}  {job.start:6.1f} {job.compile:6.1f} "
+              f"{job.cpu - job.start - job.compile:8.1f}  {job.path}")
     kern = sum(kernel.values())
     print(f"  outside the kernels: {wall * cores - kern:.1f} core-s "
           f"({100 * (1 - kern / (wall * cores)):.1f} %)")
@@ -255,6 +245,7 @@ def main():
     args = ap.parse_args()
     if args.kept is not None:
         done = json.loads((args.kept / "bench.json").read_text())
+        args.source = done.get("source", "unknown (a run before 0.7.4)")
         report(args.kept, args, done["wall"], done["cpu"], done.get("delivered_cores"))
         return
     work = Path(tempfile.mkdtemp(prefix="bench_workflow_"))
@@ -280,7 +271,8 @@ def main():
     given = [given, delivered_cores(args.cores)]
     (work / "bench.json").write_text(json.dumps({"wall": wall, "cpu": cpu, "cores": args.cores,
                                                  "configfile": args.configfile,
-                                                 "delivered_cores": given}))
+                                                 "delivered_cores": given,
+                                                 "source": str(args.source)}))
     report(work, args, wall, cpu, given)
     if args.costs:
         write_costs(args.costs, work, args, wall, cpu, compile_s)
@@ -333,7 +325,7 @@ def report(work, args, wall, cpu, given=None):
     per_rule = jobs.groupby(jobs["path"].map(lambda p: p.split("/")[0].removesuffix(".tsv"))
                             .rename("rule"))["seconds"]
     print(f"config {args.configfile}, {args.cores} cores, {os.cpu_count()} on the machine; "
-          f"code of {getattr(args, 'source', ROOT)}")
+          f"code of {args.source}")
     print(f"wall time of `snakemake -j{args.cores}` from empty results/: {wall:.1f} s; CPU "
           f"{cpu:.1f} core-s ({cpu / wall:.2f} cores busy on average)")
     if given:

@@ -94,6 +94,14 @@ def cpu_line(cpu, start, compiled):
     return f"{CPU_LINE} {cpu:.2f} start_seconds: {start:.2f} compile_seconds: {compiled:.2f}\n"
 
 
+def _process_cpu():
+    """CPU seconds of this process and its finished children, user + system."""
+    import os
+
+    t = os.times()
+    return t.user + t.system + t.children_user + t.children_system
+
+
 @contextmanager
 def log_to(path):
     """Send stdout and stderr of the block to the file ``path`` (a rule's log). A WriteError
@@ -103,11 +111,9 @@ def log_to(path):
     miss up to 30 s of a long job), those it had spent when the block began (the interpreter,
     the script's imports) and those numba spent compiling kernels."""
     import contextlib
-    import os
     import sys
 
-    t = os.times()
-    start = t.user + t.system + t.children_user + t.children_system
+    start = _process_cpu()
     Path(path).parent.mkdir(parents=True, exist_ok=True)
     with open(path, "w") as fh, contextlib.redirect_stdout(fh), contextlib.redirect_stderr(fh):
         try:
@@ -122,9 +128,7 @@ def log_to(path):
             raise
         finally:
             sys.stdout.flush()
-        t = os.times()  # this process and its children, user + system
-        fh.write(cpu_line(t.user + t.system + t.children_user + t.children_system, start,
-                          compile_seconds()))
+        fh.write(cpu_line(_process_cpu(), start, compile_seconds()))
 
 
 def _column(values):
