@@ -26,6 +26,8 @@ from pathlib import Path
 
 import numba
 import numba.core.event
+import numba.extending
+from numba.core import cgutils
 
 PACKAGE = Path(__file__).resolve().parent
 
@@ -137,3 +139,31 @@ search, the renewal's draw, the tally): numba inlines them into the loop
 before compiling it, so that the loop runs as one function. A call that LLVM does not inline
 costs a few ns, and a renewal makes about ten: inlining them took a renewal from ~110 to ~50 ns
 (bench_simulate), for ~10 s more of compile time, once per cache."""
+
+
+@numba.extending.intrinsic
+def borrowed(typingctx, array):
+    """A view of ``array`` (a numba array) that holds no reference to its memory: the same
+    data, shape and strides, with no owner (a null meminfo).
+
+    Numba counts the references to an array's memory with an atomic add at each place an
+    array variable is copied, which in the event loop is at each call of an inlined step that
+    takes it: an atomic add and subtract, a few ns each, several times per event (the tally's,
+    the batches', the impact sums' arrays: over half the time of a bead-bead renewal at
+    nu_c = 1000, perf). On a view with no owner the count is a test of a null pointer.
+
+    The caller must keep ``array`` itself in use until its views' last use: numba frees an
+    array after its own last use, and a view does not keep it alive (``loop.run_point``)."""
+    if not isinstance(array, numba.types.Array):
+        return None
+
+    def codegen(context, builder, signature, args):
+        src = context.make_array(array)(context, builder, value=args[0])
+        view = context.make_array(array)(context, builder)
+        for field in ("nitems", "itemsize", "data", "shape", "strides"):
+            setattr(view, field, getattr(src, field))
+        view.meminfo = cgutils.get_null_value(src.meminfo.type)
+        view.parent = cgutils.get_null_value(src.parent.type)
+        return view._getvalue()
+
+    return array(array), codegen

@@ -264,3 +264,44 @@ def test_the_records_outlive_their_calls():
              for arg in node.args if isinstance(arg, ast.Subscript)
              and isinstance(arg.value, ast.Name) and arg.value.id in local_arrays]
     assert views == []
+    # a view with no owner (_jit.borrowed) of a local array: the array is used by a later call
+    calls = sorted((node for node in ast.walk(tree) if isinstance(node, ast.Call)),
+                   key=lambda node: (node.lineno, node.col_offset))
+    for i, node in enumerate(calls):
+        for arg in node.args:
+            if (isinstance(arg, ast.Call) and ast.unparse(arg.func) == "borrowed"
+                    and isinstance(arg.args[0], ast.Name) and arg.args[0].id in local_arrays):
+                later = [ast.unparse(a) for c in calls[i + 1:] if c.lineno > node.lineno
+                         for a in c.args]
+                assert arg.args[0].id in later, ast.unparse(node)
+
+
+def test_a_borrowed_view_is_its_array():
+    """``_jit.borrowed``: the same elements, shape and strides (a strided 2-d slice), writes
+    through it land in the array; anything but an array is refused at compile time."""
+    import numba
+
+    from bouncing_bead._jit import borrowed
+
+    @numba.njit
+    def fill(a):
+        v = borrowed(a)
+        for i in range(v.shape[0]):
+            for j in range(v.shape[1]):
+                v[i, j] = 10.0 * i + j
+        return v.shape, v.strides
+
+    base = np.zeros((6, 8))
+    view = base[1::2, ::3]
+    shape, strides = fill(view)
+    assert shape == view.shape and strides == view.strides
+    expected = np.zeros((6, 8))
+    expected[1::2, ::3] = 10.0 * np.arange(3)[:, None] + np.arange(3)[None, :]
+    np.testing.assert_array_equal(base, expected)
+
+    @numba.njit
+    def scalar(x):
+        return borrowed(x)
+
+    with pytest.raises(numba.core.errors.TypingError):
+        scalar(1.0)

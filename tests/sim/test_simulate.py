@@ -186,6 +186,22 @@ def test_budget_is_reported_not_hung():
     assert r.n_bounces > 30  # the chattering cycle: many bounces, one release, per period
 
 
+def test_budget_counts_every_renewal():
+    """At nu_c = 1000 the loop makes most bead-bead events in a row (``loop.glide``): the run
+    that hits its budget has made exactly that many events, each a renewal or a collision (a
+    bead this fast never sticks), and no more."""
+    from bouncing_bead.sim.api import _event_budget
+
+    kw = dict(gamma=2.0, eps=0.9, nu_c=1000.0, n_periods=100, n_transient=0, seed=3,
+              max_events_per_period=200, allow_incomplete=True)
+    budget = _event_budget(0, 100, 200)
+    cut = bb.simulate(**kw)
+    assert cut.status == "event_budget" and cut.n_sticks == 0
+    assert cut.n_bead_events + cut.n_collisions == budget
+    whole = bb.simulate(**(kw | dict(max_events_per_period=2000)))
+    assert whole.status == "ok" and whole.n_bead_events + whole.n_collisions > budget
+
+
 @pytest.mark.parametrize(
     "kwargs,name",
     [

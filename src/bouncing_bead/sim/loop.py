@@ -16,7 +16,7 @@ import math
 import numpy as np
 from numba import prange
 
-from .._jit import jit, jit_parallel, jit_step
+from .._jit import borrowed, jit, jit_parallel, jit_step
 from . import impact_stats, tally
 from . import plate as plates
 from .attractors import classify, forget, in_window, release_pattern
@@ -39,6 +39,7 @@ from .records import (
     RENEWALS,
     SEARCH_BUDGET,
     SEARCH_FOUND,
+    SEARCH_NONE,
     STATUS_EVENT_BUDGET,
     STATUS_INTERRUPTED,
     STATUS_LAW_RANGE,
@@ -154,7 +155,13 @@ def advance(p, plate, b, tal, batch, horizon):
             z = found.z
             vp = found.vp
         tally.flight(tal, batch, t, s, big_h, b.theta, p, plate)
-    # the clock and the plate
+    return Step(STATUS_OK, s, kind, big_h, elapse(b, s, stuck_left), z, vp)
+
+
+@jit_step
+def elapse(b, s, stuck_left):
+    """The bead ``b`` moved on by a time s along with the plate's phase and the clock (its
+    height and velocity unchanged), ``stuck_left`` its time left on the plate."""
     frac = b.frac + s
     n_per = b.n_per
     if not 0.0 < frac < TWO_PI_INSIDE:  # (inside, w below is 0 and frac unchanged: skip it)
@@ -162,8 +169,16 @@ def advance(p, plate, b, tal, batch, horizon):
         n_per += int(w)
         frac -= TWO_PI * w
     theta = wrap_phase(b.theta + s)
-    moved = bead_with(b, theta=theta, n_per=n_per, frac=frac, stuck_left=stuck_left)
-    return Step(STATUS_OK, s, kind, big_h, moved, z, vp)
+    return bead_with(b, theta=theta, n_per=n_per, frac=frac, stuck_left=stuck_left)
+
+
+@jit_step
+def coast(p, b, s):
+    """The height and velocity of a bead in flight after a time s that ends in no event (a
+    window boundary or a bead-bead event cuts it), the clock already moved on (``elapse``).
+    Returns (the velocity there, the bead)."""
+    v_in = b.v - s / p.gamma
+    return v_in, bead_with(b, h=b.h + (b.v - 0.5 * s / p.gamma) * s, v=v_in, stuck=False)
 
 
 @jit_step
@@ -209,7 +224,7 @@ def land(p, plate, step, ren):
         kind = landed.kind
         b = landed.bead
     else:
-        b = bead_with(b, h=b.h + (b.v - 0.5 * s / p.gamma) * s, v=v_in, stuck=False)
+        v_in, b = coast(p, b, s)
     # flight time since the bead left the plate (by a bounce or a release), which the sticking
     # cutoff is on: window boundaries and bead-bead renewals cut a flight without ending it
     # (a renewal is not a bounce; resetting here made every collision within the cutoff of
@@ -252,6 +267,50 @@ def renewal(p, plate, b, tal, ren, big_h):
         b = take_off_here(p, plate, b)
     ren.t_event -= math.log(1.0 - rng_uniform(ren.rng)) / ren.rate
     return ok, b
+
+
+@jit_step
+def bead_event(p, plate, b, win, tal, hist, cyc, rel, ren, imp, rec, big_h):
+    """A bead-bead event (``renewal``) and what an accepted renewal ends: the orbit's history
+    and the impact statistics' clean pairs; recorded where the run keeps a record. Returns
+    (renewed, bead)."""
+    v_in = b.v
+    renewed, b = renewal(p, plate, b, tal, ren, big_h)
+    if renewed:
+        forget(hist, cyc, rel)
+        if p.impact_stats > 0:
+            impact_stats.renewed(imp)
+        if rec.shape[0] > 0:
+            record(rec, win, p, elapsed(b), b, v_in, KIND_RENEWAL)
+    return renewed, b
+
+
+@jit_step
+def glide(p, plate, b, win, tal, hist, cyc, rel, ren, batch, imp, rec, n_max):
+    """After an accepted renewal: at most n_max more events, as long as each is a flight
+    that meets no plate before the next bead-bead event, and that event (at high nu_c, all
+    but a few in a thousand). The same steps as ``events`` takes for them, in the same order
+    (the same numbers, bit for bit), without the dispatch over every other event kind around
+    them. Stops before a flight that meets the plate or outlasts the window (the contact
+    search is then made again by ``advance``) and after a rejected renewal. Returns (events
+    made, bead)."""
+    for n in range(n_max):
+        if not ren.t_event < win.t_stop:
+            return n, b
+        t = elapsed(b)
+        found = plates.contact(plate, p.gamma, b.h, b.v, b.theta, b.start,
+                               max(ren.t_event - t, 0.0))
+        if found.found != SEARCH_NONE:
+            return n, b
+        s = found.s
+        big_h = 0.5 * p.gamma * b.v * b.v + b.h
+        tally.flight(tal, batch, t, s, big_h, b.theta, p, plate)
+        _, b = coast(p, elapse(b, s, b.stuck_left), s)
+        b = bead_with(b, cut=b.cut + s)
+        renewed, b = bead_event(p, plate, b, win, tal, hist, cyc, rel, ren, imp, rec, big_h)
+        if not renewed:
+            return n + 1, b
+    return n_max, b
 
 
 # --------------------------------------------------------------------------------------------
@@ -313,7 +372,9 @@ def events(p, plate, b, windows, tal, histories, cycles, releases, renewals, bat
     # without draws between two bead-bead events a repeated state means a repeated future
     deterministic = p.release_noise == 0.0 and p.eps_noise == 0.0
     can_jump = p.extrapolate_cycles and rec.shape[0] == 0 and p.eps_noise == 0.0
-    for n_events in range(1, p.max_events + 1):
+    n_events = 0
+    while n_events < p.max_events:
+        n_events += 1
         if n_events % CHECK_EVERY == 0 and control[0] != 0:
             return STATUS_INTERRUPTED, b
         by_event = ren.t_event < win.t_stop
@@ -349,14 +410,13 @@ def events(p, plate, b, windows, tal, histories, cycles, releases, renewals, bat
                     continue
             return STATUS_OK, b
         else:  # a bead-bead event
-            v_in = b.v
-            renewed, b = renewal(p, plate, b, tal, ren, step.big_h)
-            if renewed:
-                forget(hist, cyc, rel)
-                if p.impact_stats > 0:
-                    impact_stats.renewed(imp)
-                if rec.shape[0] > 0:
-                    record(rec, win, p, elapsed(b), b, v_in, KIND_RENEWAL)
+            renewed, b = bead_event(p, plate, b, win, tal, hist, cyc, rel, ren, imp, rec,
+                                    step.big_h)
+            if renewed:  # within the budget, and up to the next look at control[0]
+                last = min(p.max_events, (n_events // CHECK_EVERY + 1) * CHECK_EVERY - 1)
+                made, b = glide(p, plate, b, win, tal, hist, cyc, rel, ren, batch, imp, rec,
+                                last - n_events)
+                n_events += made
     return STATUS_EVENT_BUDGET, b
 
 
@@ -463,7 +523,10 @@ def run_point(p, plate, out, rec, imp, control):
     batch = np.zeros(p.n_batches_max, dtype=np.float64)
     tal = win[0].tally  # a view into the record: no reference count (records.WINDOW)
     b = start(p, plate, win, ren)
-    status, b = events(p, plate, b, win, tal, hist, cyc, rel, ren, batch, rec, imp, control)
+    # the loop's arrays as views without a reference count (_jit.borrowed): ``batch`` is in
+    # use below, after them; the others are the caller's
+    status, b = events(p, plate, b, win, tal, hist, cyc, rel, ren, borrowed(batch),
+                       borrowed(rec), borrowed(imp), borrowed(control))
     finish(p, plate, out, status, b, win, tal, hist, rel, batch)
 
 
