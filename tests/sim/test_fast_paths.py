@@ -5,6 +5,7 @@ compared bit for bit across versions, ``tools/compare_results.py``)."""
 import math
 
 import numpy as np
+import pytest
 
 from bouncing_bead._jit import jit
 from bouncing_bead.sim import plate, records, renewal, sinusoid
@@ -123,3 +124,41 @@ def test_wrap_phase_fast_path_is_the_reduction_bit_for_bit():
     assert ((got >= 0.0) & (got < two_pi)).all()
     # TWO_PI_INSIDE is below 2 pi by more than any rounding of x / 2 pi
     assert math.floor(np.nextafter(records.TWO_PI_INSIDE, 0.0) / two_pi) == 0.0
+
+
+def _run_kernel(gamma, eps, nu_c, seed, event_by_event, n_periods=30, n_rec=100_000):
+    """One run through the kernel with the run of renewals at once (``loop.glide``) or with
+    every event taken by the loop: (observables, recorded events)."""
+    from bouncing_bead.sim import api, impact_stats, loop
+    from bouncing_bead.sim.checks import SIM
+
+    prep = api._prepare(gamma, eps, nu_c, SIM["cutoff"], n_periods, 0, seed, None, None, None,
+                        None, 20, 5000, SIM["h0_range"], {"release_noise": SIM["release_noise"]})
+    params = prep.params.copy()
+    params[0]["event_by_event"] = event_by_event
+    out = np.zeros(1, dtype=records.OBSERVABLES)
+    rec = np.zeros(n_rec, dtype=records.EVENT)
+    loop.run_recorded(params, out, rec, np.zeros(impact_stats.N_SLOTS), np.zeros(1, np.int64),
+                      api.plate_of(params))
+    assert out[0]["status"] == records.STATUS_OK and out[0]["n_recorded"] < n_rec
+    return out[0], rec[: out[0]["n_recorded"]]
+
+
+@pytest.mark.parametrize("gamma,eps,nu_c", [(2.0, 0.9, 1000.0), (1.0, 0.8, 1000.0),
+                                            (1.5, 0.88, 300.0), (0.9, 0.9, 300.0),
+                                            (1.1, 0.9, 100.0), (3.0, 0.7, 30.0)])
+def test_renewals_taken_at_once_are_the_events_one_by_one(gamma, eps, nu_c):
+    """The flights that cannot reach the plate before the next bead-bead event, skipped in a
+    row (``loop.glide``), against the loop that takes each event with its contact search: the
+    same draws give the same events (every collision and renewal, 10^3-3 10^4 of them in 30
+    periods), to the rounding of the energy that glide keeps constant and of its clock."""
+    fast, ev_fast = _run_kernel(gamma, eps, nu_c, 7, False)
+    slow, ev_slow = _run_kernel(gamma, eps, nu_c, 7, True)
+    assert len(ev_fast) == len(ev_slow) > 30 * nu_c / 2
+    np.testing.assert_array_equal(ev_fast["kind"], ev_slow["kind"])
+    for field in ("time", "phase", "v_before", "v_after"):
+        np.testing.assert_allclose(ev_fast[field], ev_slow[field], rtol=0, atol=1e-9)
+    for key in ("n_collisions", "n_bead_events", "n_rejected_renewals", "n_sticks"):
+        assert fast[key] == slow[key], key
+    assert fast["mean_H"] == pytest.approx(slow["mean_H"], rel=1e-9)
+    assert fast["flight_fraction"] == pytest.approx(slow["flight_fraction"], rel=1e-9)

@@ -9,6 +9,10 @@ tally (``tally.flight``); ``land`` applies the event, ``impact`` with the impact
 (``restitution.impact_eps``); the event is then counted and looked at for a repeat
 (``attractors.in_window``). ``run_point``'s docstring states what a run does; the public
 wrappers, with input checks and docstrings for users, are in ``api``.
+
+At high nu_c most events are bead-bead renewals high above the plate: after one, ``glide``
+takes the renewals that follow in a row, as long as no flight between them can reach the
+plate, without the contact search or the tally of each flight.
 """
 
 import math
@@ -65,6 +69,12 @@ from .rng import rng_init, rng_uniform
 
 law_eps = jit_step(impact_eps)
 """The impact law of ``restitution``, compiled into the loop."""
+
+CLEAR_MARGIN = 1e-9
+"""Time (1/omega) by which a flight must end before the bead could come down to the plate's
+crest for ``glide`` to skip its contact search; the rounding of that time is added to it."""
+EPS = 2.0 ** -52
+"""The float64 machine epsilon."""
 
 
 # --------------------------------------------------------------------------------------------
@@ -286,31 +296,70 @@ def bead_event(p, plate, b, win, tal, hist, cyc, rel, ren, imp, rec, big_h):
 
 
 @jit_step
-def glide(p, plate, b, win, tal, hist, cyc, rel, ren, batch, imp, rec, n_max):
-    """After an accepted renewal: at most n_max more events, as long as each is a flight
-    that meets no plate before the next bead-bead event, and that event (at high nu_c, all
-    but a few in a thousand). The same steps as ``events`` takes for them, in the same order
-    (the same numbers, bit for bit), without the dispatch over every other event kind around
-    them. Stops before a flight that meets the plate or outlasts the window (the contact
-    search is then made again by ``advance``) and after a rejected renewal. Returns (events
-    made, bead)."""
-    for n in range(n_max):
-        if not ren.t_event < win.t_stop:
-            return n, b
-        t = elapsed(b)
-        found = plates.contact(plate, p.gamma, b.h, b.v, b.theta, b.start,
-                               max(ren.t_event - t, 0.0))
-        if found.found != SEARCH_NONE:
-            return n, b
-        s = found.s
-        big_h = 0.5 * p.gamma * b.v * b.v + b.h
-        tally.flight(tal, batch, t, s, big_h, b.theta, p, plate)
-        _, b = coast(p, elapse(b, s, b.stuck_left), s)
-        b = bead_with(b, cut=b.cut + s)
-        renewed, b = bead_event(p, plate, b, win, tal, hist, cyc, rel, ren, imp, rec, big_h)
-        if not renewed:
-            return n + 1, b
-    return n_max, b
+def glide(p, plate, b, win, tal, ren, batch, rec, n_max):
+    """After an accepted renewal: at most n_max more bead-bead events, as long as the flight
+    up to each of them cannot meet the plate. Returns (events made, bead).
+
+    Every renewal keeps the bead's energy H_b, so while the bead flies above the plate's crest
+    it comes down through the crest at the speed R = sqrt(2 (H_b - crest) / Gamma), whatever
+    the renewal drew: the flight from height h > crest with velocity v stays above the crest
+    for the time Gamma (v + R). A flight shorter than that (less CLEAR_MARGIN) ends at the next
+    bead-bead event, with no contact search, no clock or tally update of its own: the flights
+    of a run of them are added to the tally and the clock at once, at the constant H_b (at
+    nu_c = 1000, nearly every event of a run). The draws are those of the
+    event-by-event loop, in the same order: the phase and velocity of each renewal
+    (``renewal.renew``), then the time of the next event. Stops before a flight that may meet
+    the plate or that the window's end cuts (``events`` takes it on, with the contact search),
+    after a rejected renewal (the bead flies on), and at n_max. What an accepted renewal ends
+    (the orbit's history, the impact statistics' clean pairs) the renewal before it ended.
+    ``p.event_by_event``: make none (the loop takes every event, tests)."""
+    if p.event_by_event:
+        return 0, b
+    gamma = p.gamma
+    crest = plate.crest
+    big_h = 0.5 * gamma * b.v * b.v + b.h
+    if not big_h > crest:
+        return 0, b
+    r = math.sqrt(2.0 * (big_h - crest) / gamma)
+    # the crest time's error from the rounding of h = H_b - Gamma v^2 / 2 (a few ulp of H_b,
+    # over the slope R of the crossing) and of Gamma (v + R) itself (|v| <= vmax)
+    vmax = math.sqrt(2.0 * big_h / gamma)
+    margin = CLEAR_MARGIN + 16.0 * EPS * ((abs(big_h) + 1.0) / r + gamma * (vmax + r))
+    t0 = elapsed(b)
+    t = t0
+    t_event = ren.t_event
+    theta, h, v = b.theta, b.h, b.v
+    made = 0
+    ok = True
+    for _ in range(n_max):
+        tau = t_event - t
+        if not (t_event < win.t_stop and h > crest and gamma * (v + r) - tau > margin):
+            break
+        # the flight reaches the next event, at t_event, above the crest
+        th, hh, vv, ok = renew(plate, big_h, gamma, theta, h, v, ren.rng)
+        if t_event >= p.t_window:
+            tally.renewal(tal, ok)
+        made += 1
+        if not ok:  # no state drawn: the bead flies on from where the flight took it
+            _, flying = coast(p, bead_with(b, h=h, v=v), tau)
+            theta, h, v = wrap_phase(theta + tau), flying.h, flying.v
+            t = t_event
+            t_event -= math.log(1.0 - rng_uniform(ren.rng)) / ren.rate
+            break
+        if rec.shape[0] > 0:
+            record(rec, win, p, t_event, bead_with(b, theta=th, v=vv), v - tau / gamma,
+                   KIND_RENEWAL)
+        theta, h, v = th, hh, vv
+        t = t_event
+        t_event -= math.log(1.0 - rng_uniform(ren.rng)) / ren.rate
+    ren.t_event = t_event
+    if made == 0:
+        return 0, b
+    flown = t - t0
+    tally.flight(tal, batch, t0, flown, big_h, b.theta, p, plate)
+    moved = elapse(b, flown, b.stuck_left)
+    b = bead_with(moved, theta=theta, h=h, v=v, stuck=False, start=0.0, cut=b.cut + flown)
+    return made, b if ok else take_off_here(p, plate, b)
 
 
 # --------------------------------------------------------------------------------------------
@@ -414,8 +463,7 @@ def events(p, plate, b, windows, tal, histories, cycles, releases, renewals, bat
                                     step.big_h)
             if renewed:  # within the budget, and up to the next look at control[0]
                 last = min(p.max_events, (n_events // CHECK_EVERY + 1) * CHECK_EVERY - 1)
-                made, b = glide(p, plate, b, win, tal, hist, cyc, rel, ren, batch, imp, rec,
-                                last - n_events)
+                made, b = glide(p, plate, b, win, tal, ren, batch, rec, last - n_events)
                 n_events += made
     return STATUS_EVENT_BUDGET, b
 

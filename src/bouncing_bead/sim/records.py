@@ -134,6 +134,7 @@ PARAMS = np.dtype(
         ("release_noise", np.float64),  # each release delayed by U[0, release_noise] (radians)
         ("eps_noise", np.float64),  # each impact uses eps + U[-eps_noise, eps_noise]
         ("extrapolate_cycles", np.bool_),  # an exact cycle may end the run early (see run_point)
+        ("event_by_event", np.bool_),  # no run of renewals at once (loop.glide): tests only
         ("record_stop", np.int64),  # > 0: stop after that many recorded collisions
         ("record_from", np.float64),  # events are recorded from this elapsed time on
         ("impact_stats", np.int64),  # the first that many collisions of the window enter the
