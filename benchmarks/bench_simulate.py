@@ -166,13 +166,13 @@ def main():
         flights, per = kernel_parts.contact_steps(gamma, eps, 10**4 if args.quick else 10**5)
         print(f"{band:>11} {gamma:6.2f} {eps:5.2f} {flights:11d} {per:12.2f}")
     print("\nprofile: the parts of a renewal (eps 0.88, gamma 1.5; ns per renewal, best of 3; "
-          "the bookkeeping is the run's measured cost less the parts)")
+          "the bookkeeping is the run's measured cost less the first three parts)")
     for nu_c in (300.0, 1000.0):
         big_h, total, parts = kernel_parts.renewal_parts(1.5, 0.88, nu_c,
                                                          2 * 10**5 if args.quick else 2 * 10**6)
         print(f"  nu_c/nu = {nu_c:g} (H_b = {big_h:.1f}): {total:.1f} ns per event in the run")
         for part, ns in parts.items():
-            print(f"    {part:38s} {ns:6.1f}")
+            print(f"    {part:50s} {ns:6.1f}")
 
     n_points = 16
     table = pd.DataFrame({

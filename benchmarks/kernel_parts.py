@@ -4,11 +4,12 @@
   flights of a recorded trajectory through the kernel's own search (``sinusoid.contact`` from
   the start ``sinusoid.flight_start`` gives), event by event: the same inputs the run's loop
   gave it, so the same steps.
-* ``renewal_parts``: the cost of each part of a bead-bead renewal (the exponential draw of the
-  next event, the draw of phase and velocity with its rejection test, the flight's start, its
-  contact search up to the next renewal), each part timed in a loop of its own over the states
-  the renewal process itself produces; the rest of a renewal's measured cost is the loop's own
-  bookkeeping (clock, batches, records).
+* ``renewal_parts``: the cost of each part of a bead-bead renewal as ``loop.glide`` makes it
+  (the exponential draw of the next event, the draw of phase and velocity with its rejection
+  test, the test that the flight cannot reach the plate's crest before the next event), each
+  part timed in a loop of its own over the states the renewal process itself produces, and the
+  contact search of the same flight, which that test spares; the rest of a renewal's measured
+  cost is the loop's own bookkeeping (clock, tally, records).
 """
 
 import math
@@ -24,11 +25,9 @@ from bouncing_bead.sim.renewal import renew
 from bouncing_bead.sim.rng import rng_init, rng_uniform
 from bouncing_bead.sim.sinusoid import contact, flight_start
 
-SKIPS_START = True
-"""The kernel starts an accepted renewal's search at 0 without flight_start."""
-
-RENEWAL_STAGES = ("next event drawn", "phase and velocity drawn (renew)", "flight start",
-                  "contact search")
+RENEWAL_STAGES = ("next event drawn", "phase and velocity drawn (renew)",
+                  "the flight cannot reach the crest (glide's test)",
+                  "its contact search (skipped where the test holds)")
 
 
 @jit
@@ -69,16 +68,16 @@ def contact_steps(gamma, eps, n_collisions=200_000, seed=1):
 
 
 @jit
-def _renewals(p, big_h, n, stage, seed, skip_start):
+def _renewals(p, big_h, n, stage, seed):
     """n renewals at energy big_h doing the parts up to ``stage`` (0: the next event's draw;
-    1: + renew; 2: + the flight's start, which the kernel skips after an accepted draw where
-    ``skip_start``; 3: + its contact search up to the next event). Returns a checksum so that
-    nothing is optimised away."""
+    1: + renew; 2: + the test ``loop.glide`` makes of the flight up to the next event, that it
+    cannot reach the plate's crest; 3: + the contact search of that flight, which glide skips
+    where the test passes). Returns a checksum so that nothing is optimised away."""
     rng = np.zeros(4, dtype=np.uint64)
     rng_init(seed, rng)
     rate = p.nu_c / records.TWO_PI
+    r = math.sqrt(2.0 * (big_h - 1.0) / p.gamma) if big_h > 1.0 else math.nan
     theta, h, v = 0.0, big_h - 1.0, 0.0
-    ok = False
     acc = 0.0
     for _ in range(n):
         horizon = -math.log(1.0 - rng_uniform(rng)) / rate
@@ -86,18 +85,17 @@ def _renewals(p, big_h, n, stage, seed, skip_start):
         if stage >= 1:
             theta, h, v, ok = renew(SINUSOID, big_h, p.gamma, theta, h, v, rng)
             acc += h
-        s0 = 0.0
-        if stage >= 2 and not (ok and skip_start):
-            s0 = flight_start(SINUSOID, p.gamma, h, v, theta, math.cos(theta), -math.sin(theta))
-            acc += s0
+        if stage >= 2 and h > 1.0 and p.gamma * (v + r) > horizon:
+            acc += 1.0
         if stage >= 3:
-            acc += contact(SINUSOID, p.gamma, h, v, theta, s0, horizon).s
+            acc += contact(SINUSOID, p.gamma, h, v, theta, 0.0, horizon).s
     return acc
 
 
 def renewal_parts(gamma, eps, nu_c, n=2_000_000):
     """{part: ns per renewal} at (gamma, eps, nu_c), big_h the run's mean H_b, and the
-    renewal's whole cost in the run (ns per event), best of 3."""
+    renewal's whole cost in the run (ns per event), best of 3. The bookkeeping is that cost
+    less the first three parts (the contact search is what the kernel does not do)."""
     run = bb.simulate(gamma, eps, nu_c=nu_c, n_periods=max(int(n / nu_c), 10), n_transient=0,
                       seed=1)
     big_h = float(run.mean_H)
@@ -105,11 +103,11 @@ def renewal_parts(gamma, eps, nu_c, n=2_000_000):
     p[0]["gamma"], p[0]["nu_c"] = gamma, nu_c
     cum = []
     for stage in range(len(RENEWAL_STAGES)):
-        _renewals(p[0], big_h, 10, stage, 1, SKIPS_START)
+        _renewals(p[0], big_h, 10, stage, 1)
         best = math.inf
         for _ in range(3):
             t0 = time.perf_counter()
-            _renewals(p[0], big_h, n, stage, 1, SKIPS_START)
+            _renewals(p[0], big_h, n, stage, 1)
             best = min(best, time.perf_counter() - t0)
         cum.append(1e9 * best / n)
     parts = dict(zip(RENEWAL_STAGES, np.diff([0.0] + cum), strict=True))
@@ -120,5 +118,5 @@ def renewal_parts(gamma, eps, nu_c, n=2_000_000):
                         seed=1)
         best = min(best, time.perf_counter() - t0)
     total = 1e9 * best / (r.n_bead_events + r.n_collisions)
-    parts["the loop's bookkeeping (the rest)"] = total - cum[-1]
+    parts["the loop's bookkeeping (the rest)"] = total - cum[2]
     return big_h, total, parts
