@@ -294,10 +294,13 @@ def bead_event(p, plate, b, win, tal, hist, cyc, rel, ren, imp, rec, big_h):
     return renewed, b
 
 
-@jit_step
+@jit
 def glide(p, plate, b, win, tal, ren, batch, rec, n_max):
     """After an accepted renewal: at most n_max more bead-bead events, as long as the flight
-    up to each of them cannot meet the plate. Returns (events made, bead).
+    up to each of them cannot meet the plate. Returns (events made, bead, whether the last
+    renewal was accepted: if not, the bead flies on and its flight's start is the caller's to
+    find, ``take_off_here``). A function of its own, not inlined into ``events``: it is
+    called once per run of renewals, and inlined it made the loop's compile 3 s longer.
 
     Every renewal keeps the bead's energy H_b, so while the bead flies above the plate's crest
     it comes down through the crest at the speed R = sqrt(2 (H_b - crest) / Gamma), whatever
@@ -313,12 +316,12 @@ def glide(p, plate, b, win, tal, ren, batch, rec, n_max):
     (the orbit's history, the impact statistics' clean pairs) the renewal before it ended.
     ``p.event_by_event``: make none (the loop takes every event, tests)."""
     if p.event_by_event:
-        return 0, b
+        return 0, b, True
     gamma = p.gamma
     crest = plate.crest
     big_h = 0.5 * gamma * b.v * b.v + b.h
     if not big_h > crest:
-        return 0, b
+        return 0, b, True
     r = math.sqrt(2.0 * (big_h - crest) / gamma)
     # the crest time's error from the rounding of h = H_b - Gamma v^2 / 2 (a few ulp of H_b,
     # over the slope R of the crossing) and of Gamma (v + R) itself (|v| <= vmax)
@@ -353,12 +356,12 @@ def glide(p, plate, b, win, tal, ren, batch, rec, n_max):
         t_event -= math.log(1.0 - rng_uniform(ren.rng)) / ren.rate
     ren.t_event = t_event
     if made == 0:
-        return 0, b
+        return 0, b, True
     flown = t - t0
     tally.flight(tal, batch, t0, flown, big_h, b.theta, p, plate)
     moved = elapse(b, flown, b.stuck_left)
-    b = bead_with(moved, theta=theta, h=h, v=v, stuck=False, start=0.0, cut=b.cut + flown)
-    return made, b if ok else take_off_here(p, plate, b)
+    return made, bead_with(moved, theta=theta, h=h, v=v, stuck=False, start=0.0,
+                           cut=b.cut + flown), ok
 
 
 # --------------------------------------------------------------------------------------------
@@ -462,8 +465,10 @@ def events(p, plate, b, windows, tal, histories, cycles, releases, renewals, bat
                                     step.big_h)
             if renewed:  # within the budget, and up to the next look at control[0]
                 last = min(p.max_events, (n_events // CHECK_EVERY + 1) * CHECK_EVERY - 1)
-                made, b = glide(p, plate, b, win, tal, ren, batch, rec, last - n_events)
+                made, b, ok = glide(p, plate, b, win, tal, ren, batch, rec, last - n_events)
                 n_events += made
+                if not ok:
+                    b = take_off_here(p, plate, b)
     return STATUS_EVENT_BUDGET, b
 
 
