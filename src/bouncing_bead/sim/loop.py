@@ -300,7 +300,7 @@ def glide(p, plate, b, win, tal, ren, batch, rec, n_max):
     up to each of them cannot meet the plate. Returns (events made, bead, whether the last
     renewal was accepted: if not, the bead flies on and its flight's start is the caller's to
     find, ``take_off_here``). A function of its own, not inlined into ``events``: it is
-    called once per run of renewals, and inlined it made the loop's compile 3 s longer.
+    called once per run of renewals, and inlined it made the loop's compile about 4 s longer.
 
     Every renewal keeps the bead's energy H_b, so while the bead flies above the plate's crest
     it comes down through the crest at the speed R = sqrt(2 (H_b - crest) / Gamma), whatever
@@ -312,8 +312,9 @@ def glide(p, plate, b, win, tal, ren, batch, rec, n_max):
     event-by-event loop, in the same order: the phase and velocity of each renewal
     (``renewal.renew``), then the time of the next event. Stops before a flight that may meet
     the plate or that the window's end cuts (``events`` takes it on, with the contact search),
-    after a rejected renewal (the bead flies on), and at n_max. What an accepted renewal ends
-    (the orbit's history, the impact statistics' clean pairs) the renewal before it ended.
+    after a rejected renewal (the bead flies on), and at n_max. The orbit's history and the
+    impact statistics' clean pairs, which an accepted renewal ends, were ended by the renewal
+    before glide (``bead_event``), and no collision comes in between.
     ``p.event_by_event``: make none (the loop takes every event, tests)."""
     if p.event_by_event:
         return 0, b, True
