@@ -5,7 +5,8 @@
     uv run python benchmarks/bench_simulate.py --baseline ../old-checkout   # side by side
 
 Reports, for each benchmark point of issue 2 (nu_c = 0, 10^6 plate periods): collisions per
-second and plate periods per second on one core; the cost per bead-bead renewal at
+second and plate periods per second on one core; the cost per collision at three points that
+end on sticking cycles (STICKING_POINTS, 10^5 periods); the cost per bead-bead renewal at
 nu_c / nu = 30, 300 and 1000 (and how many renewals one plate collision costs); the profile of
 where the kernel's time goes (``kernel_parts``): the contact-search evaluations per plate
 collision by Gamma band (chattering is (1.0, 1.3]) and the cost of each part of a renewal at
@@ -40,6 +41,10 @@ import kernel_parts  # noqa: E402
 
 POINTS = [(2.0, 0.88), (1.5, 0.8), (2.5, 0.95), (1.2, 0.7), (1.1, 0.8), (1.25, 0.9)]
 """(gamma, eps) of the one-core collision figures; the last three chatter."""
+
+STICKING_POINTS = [(1.1, 0.9, 1), (1.3, 0.8, 1), (1.26, 0.9, 3)]
+"""(gamma, eps, seed) that end on a sticking cycle, each cycle an inelastic collapse of 14-81
+bounces (with the seed 1 of POINTS, (1.1, 0.8) and (1.2, 0.7) settle on period-1 orbits)."""
 
 STEP_POINTS = [(1.05, 0.7), (1.1, 0.8), (1.2, 0.7), (1.25, 0.9), (1.5, 0.88), (2.0, 0.88),
                (2.5, 0.95), (3.0, 0.9)]
@@ -143,6 +148,16 @@ def main():
         dt = times[-1]
         print(f"{gamma:6.2f} {eps:5.2f} {coll:11d}{columns(times)} {coll / dt / 1e6:8.2f} "
               f"{(n_periods + 1000) / dt / 1e6:10.2f}")
+
+    print(f"\none core, sticking cycles, nu_c = 0, {n_periods // 10:.0e} periods, no cycle "
+          f"extrapolated ({best})")
+    print(f"{'gamma':>6} {'eps':>5} {'seed':>4} {'collisions':>11}{head} {'ns/collision':>13}")
+    for gamma, eps, seed in STICKING_POINTS:
+        kwargs = dict(gamma=gamma, eps=eps, n_periods=n_periods // 10, n_transient=0, seed=seed,
+                      extrapolate_cycles=False)
+        times, coll, _ = one_core(kwargs, sources)
+        print(f"{gamma:6.2f} {eps:5.2f} {seed:4d} {coll:11d}{columns(times)} "
+              f"{1e9 * times[-1] / coll:13.1f}")
 
     # bead-bead renewals: at large nu_c nearly every event is a renewal (a phase and velocity
     # draw, then the exact first contact of the new flight), so their cost sets the limit sweep's
