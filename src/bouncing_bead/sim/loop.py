@@ -274,8 +274,15 @@ def renewal(p, plate, b, tal, ren, big_h):
         b = bead_with(b, theta=th, h=hh, v=vv, stuck=False, start=0.0)
     elif not b.stuck:
         b = take_off_here(p, plate, b)
-    ren.t_event -= math.log(1.0 - rng_uniform(ren.rng)) / ren.rate
+    ren.t_event = next_event(ren, ren.t_event)
     return ok, b
+
+
+@jit_step
+def next_event(ren, t):
+    """The time of the bead-bead event after the one at elapsed time t (an exponential draw
+    from the run's stream)."""
+    return t - math.log(1.0 - rng_uniform(ren.rng)) / ren.rate
 
 
 @jit_step
@@ -343,18 +350,18 @@ def glide(p, plate, b, win, tal, ren, batch, rec, n_max):
         if t_event >= p.t_window:
             tally.renewal(tal, ok)
         made += 1
-        if not ok:  # no state drawn: the bead flies on from where the flight took it
+        if ok:
+            if rec.shape[0] > 0:
+                record(rec, win, p, t_event, bead_with(b, theta=th, v=vv), v - tau / gamma,
+                       KIND_RENEWAL)
+            theta, h, v = th, hh, vv
+        else:  # no state drawn: the bead flies on from where the flight took it
             _, flying = coast(p, bead_with(b, h=h, v=v), tau)
             theta, h, v = wrap_phase(theta + tau), flying.h, flying.v
-            t = t_event
-            t_event -= math.log(1.0 - rng_uniform(ren.rng)) / ren.rate
-            break
-        if rec.shape[0] > 0:
-            record(rec, win, p, t_event, bead_with(b, theta=th, v=vv), v - tau / gamma,
-                   KIND_RENEWAL)
-        theta, h, v = th, hh, vv
         t = t_event
-        t_event -= math.log(1.0 - rng_uniform(ren.rng)) / ren.rate
+        t_event = next_event(ren, t_event)
+        if not ok:
+            break
     ren.t_event = t_event
     if made == 0:
         return 0, b, True
