@@ -45,7 +45,8 @@ def _replay(p, phase, v_after, kind, t):
         vp = -math.sin(th)
         v = v_after[i]
         s0 = flight_start(SINUSOID, p.gamma, z, v, th, z, vp)
-        found = contact(SINUSOID, p.gamma, z, v, th, s0, (t[i + 1] - t[i]) * 2.0 + 1.0)
+        found = contact(SINUSOID, p.gamma, z, v, th, s0, (t[i + 1] - t[i]) * 2.0 + 1.0, z, vp,
+                        0)
         if found.found == records.SEARCH_FOUND:
             flights += 1
             steps += found.steps + 1  # the evaluation that finds the root counts
@@ -88,7 +89,8 @@ def _renewals(p, big_h, n, stage, seed):
         if stage >= 2 and h > 1.0 and p.gamma * (v + r) > horizon:
             acc += 1.0
         if stage >= 3:
-            acc += contact(SINUSOID, p.gamma, h, v, theta, 0.0, horizon).s
+            acc += contact(SINUSOID, p.gamma, h, v, theta, 0.0, horizon, math.nan, math.nan,
+                           0).s
     return acc
 
 

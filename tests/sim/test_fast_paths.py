@@ -126,9 +126,12 @@ def test_wrap_phase_fast_path_is_the_reduction_bit_for_bit():
     assert math.floor(np.nextafter(records.TWO_PI_INSIDE, 0.0) / two_pi) == 0.0
 
 
-def _run_kernel(gamma, eps, nu_c, seed, event_by_event, n_periods=30, n_rec=100_000):
+def _run_kernel(gamma, eps, nu_c, seed, event_by_event, n_periods=30, n_rec=100_000,
+                no_turns=False):
     """One run through the kernel with the run of renewals at once (``loop.glide``) or with
-    every event taken by the loop: (observables, recorded events)."""
+    every event taken by the loop, and with the plate's state carried along short flights
+    (``sinusoid.turn``) or computed at every phase (``no_turns``): (observables, recorded
+    events)."""
     from bouncing_bead.sim import api, impact_stats, loop
     from bouncing_bead.sim.checks import SIM
 
@@ -136,6 +139,7 @@ def _run_kernel(gamma, eps, nu_c, seed, event_by_event, n_periods=30, n_rec=100_
                         None, 20, 5000, SIM["h0_range"], {"release_noise": SIM["release_noise"]})
     params = prep.params.copy()
     params[0]["event_by_event"] = event_by_event
+    params[0]["no_turns"] = no_turns
     out = np.zeros(1, dtype=records.OBSERVABLES)
     rec = np.zeros(n_rec, dtype=records.EVENT)
     loop.run_recorded(params, out, rec, np.zeros(impact_stats.N_SLOTS), np.zeros(1, np.int64),
@@ -162,3 +166,24 @@ def test_renewals_taken_at_once_are_the_events_one_by_one(gamma, eps, nu_c):
         assert fast[key] == slow[key], key
     assert fast["mean_H"] == pytest.approx(slow["mean_H"], rel=1e-9)
     assert fast["flight_fraction"] == pytest.approx(slow["flight_fraction"], rel=1e-9)
+
+
+@pytest.mark.parametrize("gamma,eps,seed", [(1.1, 0.9, 1), (1.3, 0.8, 1)])
+def test_a_collapse_with_its_plate_states_rotated_is_the_one_computed(gamma, eps, seed):
+    """Two sticking cycles of Gamma (1, 1.3] (bench_simulate's), whose collapses make most of
+    their collisions,
+    with the plate's state carried along each short flight from the impact before it
+    (``sinusoid.turn``, up to TURNS_MAX in a row) against the same run with every state
+    computed at its own phase (``cos_sin``): the same draws (the release noise) give the same
+    events, 10^3-10^4 in 100 periods, every collision and stick, to 1e-9 (a collapse contracts:
+    the rounding does not grow), and the same counts. (A chaotic run parts after a few hundred
+    collisions, as with any change of rounding: those are compared as samples.)"""
+    turned, ev_turned = _run_kernel(gamma, eps, 0.0, seed, False, n_periods=100)
+    plain, ev_plain = _run_kernel(gamma, eps, 0.0, seed, False, n_periods=100, no_turns=True)
+    assert len(ev_turned) == len(ev_plain) > 1000
+    np.testing.assert_array_equal(ev_turned["kind"], ev_plain["kind"])
+    for field in ("time", "phase", "v_before", "v_after"):
+        np.testing.assert_allclose(ev_turned[field], ev_plain[field], rtol=0, atol=1e-9)
+    for key in ("n_collisions", "n_sticks"):
+        assert turned[key] == plain[key], key
+    assert turned["mean_H"] == pytest.approx(plain["mean_H"], rel=1e-9)

@@ -17,10 +17,29 @@ def flight_start(gamma, h, v, theta):
     return sinusoid.flight_start(S, gamma, h, v, theta, math.cos(theta), -math.sin(theta))
 
 
-def first_root(gamma, h, v, theta, s, s_max):
+def known_state(theta, known):
+    """(z0, vp0, turns) for the contact search: the plate's state at theta (its evaluations up
+    to TURN_MAX along the flight are then rotations of it, ``sinusoid.turn``) or unknown (NaN:
+    each is ``cos_sin``'s)."""
+    if known:
+        return math.cos(theta), -math.sin(theta), 0
+    return math.nan, math.nan, 0
+
+
+def plate_at(theta, s, exact_sum):
+    """(cos, -sin) at theta + s: the sum rounded to a float, or exact (in long double)."""
+    x = np.longdouble(theta) + np.longdouble(s) if exact_sum else theta + s
+    return float(np.cos(x)), float(-np.sin(x))
+
+
+def search(gamma, h, v, theta, s, s_max, known):
+    return sinusoid.contact(S, gamma, h, v, theta, s, s_max, *known_state(theta, known))
+
+
+def first_root(gamma, h, v, theta, s, s_max, known=False):
     """The root the sinusoid's contact search reports in [s, s_max], or None if it finds that
     there is none (a search that hits its step bound fails the test)."""
-    found = sinusoid.contact(S, gamma, h, v, theta, s, s_max)
+    found = search(gamma, h, v, theta, s, s_max, known)
     assert found.found != records.SEARCH_BUDGET
     return found.s if found.found == records.SEARCH_FOUND else None
 
@@ -35,11 +54,12 @@ def random_flights(n, seed):
         yield gamma, h, v, theta
 
 
-def test_first_contact_matches_brute_force_on_random_flights():
+@pytest.mark.parametrize("known", [False, True])
+def test_first_contact_matches_brute_force_on_random_flights(known):
     checked = 0
     for gamma, h, v, theta in random_flights(150, seed=1):
         s_max = 30.0
-        found = sinusoid.contact(S, gamma, h, v, theta, flight_start(gamma, h, v, theta), s_max)
+        found = search(gamma, h, v, theta, flight_start(gamma, h, v, theta), s_max, known)
         root, z, vp = found.s, found.z, found.vp
         ref = brute_first_root(gamma, h, v, theta, 0.0, s_max)
         if ref < 0:
@@ -47,9 +67,13 @@ def test_first_contact_matches_brute_force_on_random_flights():
             assert math.isnan(z) and math.isnan(vp)
         else:
             assert root == pytest.approx(ref, abs=1e-7), (gamma, h, v, theta)
-            # the plate's position and velocity handed to the impact are those at the root
-            assert z == pytest.approx(math.cos(theta + root), abs=2e-16)
-            assert vp == pytest.approx(-math.sin(theta + root), abs=2e-16)
+            # the plate's position and velocity handed to the impact are those at the root: at
+            # the phase theta + root as rounded (cos_sin's argument), or, rotated, at the exact
+            # sum (long double), within the rotation's ulp of 1
+            turned = found.turns > 0
+            assert turned == (known and root <= sinusoid.TURN_MAX)
+            assert (z, vp) == pytest.approx(plate_at(theta, root, turned),
+                                            abs=4e-16 if turned else 2e-16)
             checked += 1
     assert checked > 100
 
@@ -117,9 +141,10 @@ def test_a_local_step_stops_short_of_the_root_of_its_bound_and_close_to_it():
     assert series > 50_000
 
 
+@pytest.mark.parametrize("known", [False, True])
 @pytest.mark.parametrize("offset", [-1e-6, -1e-9, -1e-11, 1e-9, 1e-6])
 @pytest.mark.parametrize("gamma,theta_g", [(2.0, 0.3), (3.0, -0.5), (1.3, 0.1), (5.0, 1.0)])
-def test_grazing_contacts_are_never_missed(gamma, theta_g, offset):
+def test_grazing_contacts_are_never_missed(gamma, theta_g, offset, known):
     """A parabola tangent to the plate at u = 0 (where the plate is more curved than the
     parabola), shifted by ``offset``. The flight starts from the last crossing before that
     point (a take-off from the plate). Below the plate the search must stop just before the
@@ -140,13 +165,82 @@ def test_grazing_contacts_are_never_missed(gamma, theta_g, offset):
     v0 = v_g + tau / gamma
     h0 = math.cos(theta0)  # on the plate, moving away from it
     start = flight_start(gamma, h0, v0, theta0)
-    root = first_root(gamma, h0, v0, theta0, start, tau + 3.0)
+    root = first_root(gamma, h0, v0, theta0, start, tau + 3.0, known)
     if offset < -1e-12:
         width = math.sqrt(2 * -offset / f2)
         assert tau - 1.5 * width <= root <= tau + 1e-12
         assert abs(gap(gamma, h0, v0, theta0, root)) < 1e-10
     else:
         assert root is None or root > tau + 1e-3
+
+
+def collapse_flights(n, seed):
+    """Take-offs from the plate as in an inelastic collapse: Gamma in (1, 1.4], a phase where
+    the plate's acceleration is above -g (cos theta < 1 / Gamma, the bead comes back), and a
+    velocity relative to the plate from 1e-7 to 0.2, log-uniform: flights of about 1e-6 to
+    0.4, most of them within ``sinusoid.TURN_MAX``."""
+    rng = np.random.default_rng(seed)
+    while n > 0:
+        gamma = rng.uniform(1.0, 1.4)
+        theta = rng.uniform(0, 2 * np.pi)
+        if not math.cos(theta) < 1 / gamma - 0.02:
+            continue
+        rel = 10 ** rng.uniform(-7, math.log10(0.2))
+        n -= 1
+        yield gamma, math.cos(theta), -math.sin(theta) + rel, theta, rel
+
+
+@pytest.mark.parametrize("known", [False, True])
+def test_short_flights_after_an_impact_match_brute_force(known):
+    """The flights of a collapse, the plate's state at the take-off known (the search rotates
+    it, ``sinusoid.turn``) or not: the first contact is brute force's (a grid 500 times finer
+    than the flight, then bisection), never a root stepped over, and the plate's position and
+    velocity handed to the impact are cos and -sin at the root to 4e-16."""
+    rotated = 0
+    for gamma, h, v, theta, rel in collapse_flights(300, seed=11):
+        b = 1 / gamma - math.cos(theta)  # f(u) ~ rel u - b u^2 / 2: the root near 2 rel / b
+        approx = 2 * rel / b
+        s_max = 3 * approx + 1e-3
+        start = flight_start(gamma, h, v, theta)
+        found = search(gamma, h, v, theta, start, s_max, known)
+        ref = brute_first_root(gamma, h, v, theta, start, s_max, step=s_max / 500)
+        if ref < 0:  # the flight is longer than the quadratic says (large rel)
+            assert found.found == records.SEARCH_NONE, (gamma, theta, rel)
+            continue
+        assert found.found == records.SEARCH_FOUND, (gamma, theta, rel)
+        # a contact is a gap below GAP_TOL: the root within GAP_TOL / |f'| before the true
+        # one, either side of it by the rounding of a gap of order 1, as the search and as brute
+        # force compute it (a few 1e-16 each), over |f'|
+        slope = abs(v - found.s / gamma + math.sin(theta + found.s))
+        rounding = 1e-15 / slope
+        assert ref - 2e-12 / slope - rounding <= found.s <= ref + rounding, (gamma, theta, rel)
+        assert found.turns == (1 if known and found.s <= sinusoid.TURN_MAX else 0)
+        assert (found.z, found.vp) == pytest.approx(plate_at(theta, found.s, found.turns > 0),
+                                                    abs=4e-16)
+        rotated += found.turns
+    assert (rotated > 200) == known
+
+
+def test_a_turn_is_the_rotation_to_an_ulp():
+    """``sinusoid.turn`` against cos and sin of theta + u in long double, for 10^5 phases and
+    offsets in [0, TURN_MAX] (log-uniform down to 1e-12, and 0): within 1.5 ulp of 1 (its
+    results are rounded near their own size; the phase theta + u is taken exact, as the
+    rotation does), and a u of 0 gives the state back."""
+    rng = np.random.default_rng(12)
+    n = 100_000
+    theta = rng.uniform(0, 2 * np.pi, n)
+    u = np.where(rng.random(n) < 0.5, rng.uniform(0, sinusoid.TURN_MAX, n),
+                 10 ** rng.uniform(-12, math.log10(sinusoid.TURN_MAX), n))
+    c0, s0 = np.cos(theta), np.sin(theta)
+    got = np.array([sinusoid.turn(a, b, x) for a, b, x in zip(c0, s0, u)])
+    # the exact rotation of (c0, s0) by u: c0 cos u - s0 sin u, in extended precision
+    ul = u.astype(np.longdouble)
+    cu, su = np.cos(ul), np.sin(ul)
+    c0l, s0l = c0.astype(np.longdouble), s0.astype(np.longdouble)
+    want = np.stack([c0l * cu - s0l * su, s0l * cu + c0l * su], axis=1)
+    err = np.abs(got.astype(np.longdouble) - want).max()
+    assert float(err) <= 1.5 * 2.0**-52
+    assert sinusoid.turn(0.6, 0.8, 0.0) == (0.6, 0.8)
 
 
 def test_flight_starting_on_the_plate_does_not_report_its_own_takeoff():

@@ -14,6 +14,7 @@ from bouncing_bead.sim import series as PL
 from bouncing_bead.sim.plate_motion import PlateMotion
 
 TWO_PI = 2 * math.pi
+NAN = math.nan  # a plate state not known to the search (records.Bead.plate_z)
 NONE = np.zeros((0, 3))
 
 
@@ -190,7 +191,7 @@ def brute_first_contact(terms, gamma, h, v, theta, s0, s_max, points=200_001):
 def search(terms, gamma, h, v, theta, s_max):
     harm, n = as_harm(terms)
     start = series_start(gamma, harm, n, h, v, theta)
-    return PL.contact(series_of(harm, n), gamma, h, v, theta, start, s_max)
+    return PL.contact(series_of(harm, n), gamma, h, v, theta, start, s_max, NAN, NAN, 0)
 
 
 def test_first_contact_matches_brute_force_on_random_flights():
@@ -247,7 +248,8 @@ def test_near_grazing_contacts_are_never_missed(offset):
         if 0 <= ref < u_g - 0.01:  # the plate catches the bead elsewhere first
             continue
         harm, n = as_harm(terms)
-        root = root_of(PL.contact(series_of(harm, n), gamma, h, v, theta, 0.0, u_g + 0.3))
+        root = root_of(PL.contact(series_of(harm, n), gamma, h, v, theta, 0.0, u_g + 0.3, NAN,
+                                  NAN, 0))
         if offset < 0:
             assert ref >= 0 and root == pytest.approx(ref, abs=1e-6), (terms, gamma, x_g)
             assert root <= ref + 1e-12
@@ -269,8 +271,8 @@ def test_sinusoid_kernels_agree_with_flight():
         # the same steps; the sinusoid's cosine and sine are trig.cos_sin's, the series' libm's
         # (both within 1 ulp), so the root and the plate's state there agree to rounding
         # (NaN where there is no root)
-        got = PL.contact(series_of(harm, n), gamma, h, v, theta, start, 30.0)
-        ref = sinusoid.contact(S, gamma, h, v, theta, start, 30.0)
+        got = PL.contact(series_of(harm, n), gamma, h, v, theta, start, 30.0, NAN, NAN, 0)
+        ref = sinusoid.contact(S, gamma, h, v, theta, start, 30.0, NAN, NAN, 0)
         assert got.found == ref.found and got.steps == ref.steps
         np.testing.assert_allclose(got.s, ref.s, rtol=1e-14, atol=1e-14)
         np.testing.assert_allclose([got.z, got.vp], [ref.z, ref.vp], rtol=0, atol=1e-15)

@@ -81,15 +81,21 @@ EPS = 2.0 ** -52
 # --------------------------------------------------------------------------------------------
 @jit_step
 def bead_with(b, theta=None, h=None, v=None, stuck=None, n_per=None, frac=None, start=None,
-              cut=None, stuck_left=None):
+              cut=None, stuck_left=None, plate_z=None, plate_vp=None, turns=None):
     """The bead ``b`` with the fields given changed (numba has no ``_replace``; an omitted
-    field costs nothing, it is resolved when the loop is compiled)."""
+    field costs nothing, it is resolved when the loop is compiled). A new theta without the
+    plate's state there makes that state unknown (NaN)."""
+    if plate_z is None:
+        plate_z = b.plate_z if theta is None else math.nan
+    if plate_vp is None:
+        plate_vp = b.plate_vp if theta is None else math.nan
     return Bead(theta=b.theta if theta is None else theta, h=b.h if h is None else h,
                 v=b.v if v is None else v, stuck=b.stuck if stuck is None else stuck,
                 n_per=b.n_per if n_per is None else n_per,
                 frac=b.frac if frac is None else frac,
                 start=b.start if start is None else start, cut=b.cut if cut is None else cut,
-                stuck_left=b.stuck_left if stuck_left is None else stuck_left)
+                stuck_left=b.stuck_left if stuck_left is None else stuck_left,
+                plate_z=plate_z, plate_vp=plate_vp, turns=b.turns if turns is None else turns)
 
 
 @jit_step
@@ -99,9 +105,12 @@ def elapsed(b):
 
 
 @jit_step
-def take_off(p, plate, b, z, vp):
-    """A flight starts, the plate at z with velocity vp: where its contact search may begin."""
-    return bead_with(b, start=plates.flight_start(plate, p.gamma, b.h, b.v, b.theta, z, vp))
+def take_off(p, plate, b, z, vp, turns):
+    """A flight starts, the plate at z with velocity vp (made by ``turns`` rotations,
+    ``records.Search``): where its contact search may begin, and the plate's state that it
+    starts from."""
+    return bead_with(b, start=plates.flight_start(plate, p.gamma, b.h, b.v, b.theta, z, vp),
+                     plate_z=z, plate_vp=vp, turns=turns)
 
 
 @jit_step
@@ -109,7 +118,7 @@ def take_off_here(p, plate, b):
     """``take_off`` where the plate's position and velocity at the bead's phase are not known
     yet: they are computed here."""
     z, vp = plates.state(plate, b.theta)
-    return take_off(p, plate, b, z, vp)
+    return take_off(p, plate, b, z, vp, 0)
 
 
 @jit_step
@@ -138,12 +147,13 @@ def advance(p, plate, b, tal, batch, horizon):
     stuck_left = b.stuck_left
     z = math.nan
     vp = math.nan
+    turns = 0
     if b.stuck:
         big_h = 0.0
         if p.release_noise == 0.0:
             found = plates.release_delay(plate, p.gamma, b.theta)
             if found.found == SEARCH_BUDGET:
-                return Step(STATUS_ROOT_BUDGET, 0.0, kind, big_h, b, z, vp)
+                return Step(STATUS_ROOT_BUDGET, 0.0, kind, big_h, b, z, vp, 0)
             s = found.s
         else:
             s = stuck_left
@@ -155,16 +165,19 @@ def advance(p, plate, b, tal, batch, horizon):
         tally.on_plate(tal, batch, t, s, b.theta, p, plate)
     else:
         big_h = 0.5 * p.gamma * b.v * b.v + b.h
-        found = plates.contact(plate, p.gamma, b.h, b.v, b.theta, b.start, horizon)
+        z0 = math.nan if p.no_turns else b.plate_z
+        found = plates.contact(plate, p.gamma, b.h, b.v, b.theta, b.start, horizon, z0,
+                               b.plate_vp, b.turns)
         if found.found == SEARCH_BUDGET:
-            return Step(STATUS_ROOT_BUDGET, 0.0, kind, big_h, b, z, vp)
+            return Step(STATUS_ROOT_BUDGET, 0.0, kind, big_h, b, z, vp, 0)
         s = found.s
         if found.found == SEARCH_FOUND:
             kind = KIND_COLLISION
             z = found.z
             vp = found.vp
+            turns = found.turns
         tally.flight(tal, batch, t, s, big_h, b.theta, p, plate)
-    return Step(STATUS_OK, s, kind, big_h, elapse(b, s, stuck_left), z, vp)
+    return Step(STATUS_OK, s, kind, big_h, elapse(b, s, stuck_left), z, vp, turns)
 
 
 @jit_step
@@ -191,9 +204,9 @@ def coast(p, b, s):
 
 
 @jit_step
-def impact(p, plate, b, ren, s, v_in, z, vp):
+def impact(p, plate, b, ren, s, v_in, z, vp, turns):
     """A collision with the plate (Eq. 2) at the bead's phase, the plate at height z with
-    velocity vp; a bounce after a flight shorter than the cutoff is a stick instead. Returns a
+    velocity vp (made by ``turns`` rotations); a bounce after a flight shorter than the cutoff is a stick instead. Returns a
     ``records.Landing``: STATUS_LAW_RANGE (the bead unchanged) for an impact speed outside the
     range of the impact law."""
     e = law_eps(p.law, p.law_b, p.eps, p.gamma, vp - v_in)
@@ -208,7 +221,7 @@ def impact(p, plate, b, ren, s, v_in, z, vp):
         return Landing(STATUS_OK, KIND_STICK, v_in,
                        bead_with(b, h=z, v=vp, stuck=True, stuck_left=stuck_left))
     return Landing(STATUS_OK, KIND_COLLISION, v_in,
-                   take_off(p, plate, bead_with(b, h=z, v=v, stuck=False), z, vp))
+                   take_off(p, plate, bead_with(b, h=z, v=v, stuck=False), z, vp, turns))
 
 
 @jit_step
@@ -225,9 +238,9 @@ def land(p, plate, step, ren):
         v_in = vp
         b = bead_with(b, h=z, v=vp, stuck=kind != KIND_RELEASE)
         if kind == KIND_RELEASE:
-            b = take_off(p, plate, b, z, vp)
+            b = take_off(p, plate, b, z, vp, 0)
     elif kind == KIND_COLLISION:
-        landed = impact(p, plate, b, ren, s, v_in, step.z, step.vp)
+        landed = impact(p, plate, b, ren, s, v_in, step.z, step.vp, step.turns)
         if landed.status != STATUS_OK:
             return landed
         kind = landed.kind
@@ -392,7 +405,7 @@ def start(p, plate, windows, renewals):
     if p.stuck0:
         stuck_left = time_on_plate(p, plate, theta, ren)
     b = Bead(theta=theta, h=p.h0, v=p.v0, stuck=p.stuck0, n_per=0, frac=0.0, start=0.0,
-             cut=0.0, stuck_left=stuck_left)
+             cut=0.0, stuck_left=stuck_left, plate_z=math.nan, plate_vp=math.nan, turns=0)
     return b if p.stuck0 else take_off_here(p, plate, b)
 
 

@@ -82,11 +82,13 @@ def state(plate, theta):
 
 
 @_operation(inline=True)
-def contact(plate, gamma, h, v, theta, s, s_max):
+def contact(plate, gamma, h, v, theta, s, s_max, z0, vp0, turns):
     """The first contact in [s, s_max] of the flight h + v u - u^2 / (2 Gamma) that starts at
     phase theta, a ``records.Search``. The caller guarantees a positive gap on (0, s)
     (``flight_start``); a contact is a gap of at most GAP_TOL + GAP_REL_TOL times the size of
-    its terms, and no root is stepped over."""
+    its terms, and no root is stepped over. z0, vp0: the plate's position and velocity at
+    theta where the caller knows them (NaN: not known), made by ``turns`` rotations
+    (``records.Search.turns``); a plate may carry its state along the flight from them."""
 
 
 @_operation(inline=True)

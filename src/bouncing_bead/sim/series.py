@@ -112,7 +112,7 @@ def _above(gamma, inv_g, h, v, level):
 
 
 @jit
-def contact(plate, gamma, h, v, theta, s, s_max):
+def contact(plate, gamma, h, v, theta, s, s_max, z0, vp0, turns):
     """First root in [s, s_max] of the gap f(u) = h + v u - u^2/(2 Gamma) - z(theta + u).
 
     ``sinusoid.contact`` for the series: the caller guarantees f > 0 on (0, s)
@@ -124,7 +124,8 @@ def contact(plate, gamma, h, v, theta, s, s_max):
     With n = 0 the operations are those of ``sinusoid.contact`` in its order.
 
     Returns a ``records.Search`` as ``sinusoid.contact`` does, with the plate's position and
-    velocity at the root.
+    velocity at the root. The plate's state at theta (z0, vp0, turns) is not used: every
+    evaluation is the series' own.
     """
     harm, n, m3 = plate.harm, plate.n, plate.m3
     inv_g = 1.0 / gamma
@@ -134,14 +135,14 @@ def contact(plate, gamma, h, v, theta, s, s_max):
         if s > s_lo and s < s_hi:
             s = s_hi
         if s > s_max:
-            return Search(SEARCH_NONE, s_max, it, math.nan, math.nan)
+            return Search(SEARCH_NONE, s_max, it, math.nan, math.nan, 0)
         z, dz, d2z = plate_triple(harm, n, theta + s, 0)
         f = h + v * s - 0.5 * s * s * inv_g - z
         tol = GAP_TOL + GAP_REL_TOL * (abs(h) + abs(v * s) + 0.5 * s * s * inv_g)
         if f <= tol:
-            return Search(SEARCH_FOUND, s, it, z, dz)
+            return Search(SEARCH_FOUND, s, it, z, dz, 0)
         s += contact_step(f, v - s * inv_g - dz, inv_g + d2z, m, m3)
-    return Search(SEARCH_BUDGET, s, MAX_ROOT_ITER, math.nan, math.nan)
+    return Search(SEARCH_BUDGET, s, MAX_ROOT_ITER, math.nan, math.nan, 0)
 
 
 @jit
@@ -258,11 +259,11 @@ def release_delay(plate, gamma, theta):
     harm, n = plate.harm, plate.n
     inv_g = 1.0 / gamma
     if plate_derivative(harm, n, theta, 2) + inv_g <= 0.0:
-        return Search(SEARCH_FOUND, 0.0, 0, math.nan, math.nan)
+        return Search(SEARCH_FOUND, 0.0, 0, math.nan, math.nan, 0)
     found, lo, hi = _curvature_crossing(harm, n, theta, inv_g, 1.0, plate.m3, plate.m4, TWO_PI)
     if found == SEARCH_BUDGET:
-        return Search(SEARCH_BUDGET, lo, MAX_ROOT_ITER, math.nan, math.nan)
-    return Search(found, hi, 0, math.nan, math.nan)
+        return Search(SEARCH_BUDGET, lo, MAX_ROOT_ITER, math.nan, math.nan, 0)
+    return Search(found, hi, 0, math.nan, math.nan, 0)
 
 
 @jit

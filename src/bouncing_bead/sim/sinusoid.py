@@ -56,7 +56,7 @@ def state(plate, theta):
 
 
 @jit_step
-def contact(plate, gamma, h, v, theta, s, s_max):
+def contact(plate, gamma, h, v, theta, s, s_max, z0, vp0, turns):
     """First root in [s, s_max] of the gap f(u) = h + v u - u^2/(2 Gamma) - cos(theta + u).
 
     The caller guarantees f > 0 on (0, s) (for a flight that starts on the plate it makes the
@@ -74,10 +74,21 @@ def contact(plate, gamma, h, v, theta, s, s_max):
     rounding of f itself; a root is reported where f <= tol with tol = GAP_TOL plus GAP_REL_TOL
     times the size of the terms of f (a contact within ~GAP_TOL counts as a collision).
 
+    The plate's cosine and sine at theta + u: ``cos_sin`` (inlined), or, where the caller knows
+    the plate's state at theta, z0 = cos theta and vp0 = -sin theta (NaN: not known), the
+    rotation of that state by u (``turn``) for u <= TURN_MAX: a dozen multiplications where
+    ``cos_sin`` reduces its argument and sums two series of degree 17, with an error of
+    about an ulp of its own (tests). ``turns`` says how many rotations made z0 and vp0: their
+    error grows by about an ulp with each, so the rotation is used while turns < TURNS_MAX
+    (below 64 ulp, some 1e-14, far below GAP_TOL) and the state at the next root is computed
+    again after that. The flights of an inelastic collapse, after an impact that gave the
+    state, are the short ones it serves: at Gamma 1.1-1.3 half of all collisions.
+
     Returns a ``records.Search``: SEARCH_FOUND with the root in [s, s_max] and the plate's
     position cos(theta + root) and velocity -sin(theta + root) there, from the evaluation that
-    found it (``cos_sin``, inlined); SEARCH_NONE (s = s_max) if f > 0 on all of [s, s_max];
-    SEARCH_BUDGET if the step bound MAX_ROOT_ITER was hit.
+    found it, with its ``turns`` (turns + 1 if it was a rotation, 0 if not); SEARCH_NONE
+    (s = s_max) if f > 0 on all of [s, s_max]; SEARCH_BUDGET if the step bound MAX_ROOT_ITER
+    was hit.
     """
     inv_g = 1.0 / gamma
     m = 1.0 + inv_g
@@ -89,19 +100,25 @@ def contact(plate, gamma, h, v, theta, s, s_max):
         r = math.sqrt(disc)
         s_lo = gamma * (v - r)
         s_hi = gamma * (v + r)
+    # the state at theta may be rotated (z0 == z0: not NaN)
+    known = turns < TURNS_MAX and z0 == z0
     for it in range(MAX_ROOT_ITER):
         if s > s_lo and s < s_hi:
             s = s_hi
         if s > s_max:
-            return Search(SEARCH_NONE, s_max, it, math.nan, math.nan)
-        c, sn = cos_sin(theta + s)  # inlined; the impact takes both at the root
+            return Search(SEARCH_NONE, s_max, it, math.nan, math.nan, 0)
+        rotated = known and s <= TURN_MAX
+        if rotated:
+            c, sn = turn(z0, -vp0, s)
+        else:
+            c, sn = cos_sin(theta + s)  # inlined; the impact takes both at the root
         hb = h + v * s - 0.5 * s * s * inv_g
         f = hb - c
         tol = GAP_TOL + GAP_REL_TOL * (abs(h) + abs(v * s) + 0.5 * s * s * inv_g)
         if f <= tol:
-            return Search(SEARCH_FOUND, s, it, c, -sn)
+            return Search(SEARCH_FOUND, s, it, c, -sn, turns + 1 if rotated else 0)
         s += contact_step(f, v - s * inv_g + sn, inv_g - c, m, 1.0)
-    return Search(SEARCH_BUDGET, s, MAX_ROOT_ITER, math.nan, math.nan)
+    return Search(SEARCH_BUDGET, s, MAX_ROOT_ITER, math.nan, math.nan, 0)
 
 
 @jit_step
@@ -137,12 +154,12 @@ def release_delay(plate, gamma, theta):
     increasing (the plate's downward acceleration then exceeds g); SEARCH_NONE (inf) for
     Gamma <= 1. A closed form: never SEARCH_BUDGET."""
     if gamma <= 1.0:
-        return Search(SEARCH_NONE, math.inf, 0, math.nan, math.nan)
+        return Search(SEARCH_NONE, math.inf, 0, math.nan, math.nan, 0)
     inv_g = 1.0 / gamma
     if math.cos(theta) >= inv_g:
-        return Search(SEARCH_FOUND, 0.0, 0, math.nan, math.nan)
+        return Search(SEARCH_FOUND, 0.0, 0, math.nan, math.nan, 0)
     return Search(SEARCH_FOUND, wrap_phase(TWO_PI - math.acos(inv_g) - theta), 0, math.nan,
-                  math.nan)
+                  math.nan, 0)
 
 
 @jit
@@ -223,3 +240,36 @@ def cos_sin(x):
     if q == 2:
         return -c, -s
     return s, -c
+
+
+# --------------------------------------------------------------------------------------------
+# The cosine and sine carried along a flight
+# --------------------------------------------------------------------------------------------
+TURN_MAX = 0.25
+"""Longest offset u that ``turn`` takes: its series' remainders (u^13/13!, u^14/14!) are below
+3e-18 there."""
+TURNS_MAX = 32
+"""Rotations in a row after which the plate's state is computed at its own phase again: each
+adds about an ulp (and the rounding of the phase theta + u, which the loop keeps, another), so
+the state that ``contact`` starts from stays within some 1e-14 of cos and sin at theta."""
+T1, T2, T3 = -1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0
+T4, T5 = 1.0 / 362880.0, -1.0 / 39916800.0
+"""sin u = u (1 + T1 u^2 + ... + T5 u^10) + O(u^13)."""
+U1, U2, U3 = 1.0 / 24.0, -1.0 / 720.0, 1.0 / 40320.0
+U4, U5 = -1.0 / 3628800.0, 1.0 / 479001600.0
+"""cos u - 1 = -u^2/2 + U1 u^4 + ... + U5 u^12 + O(u^14)."""
+
+
+@jit_step
+def turn(c0, s0, u):
+    """(cos(theta + u), sin(theta + u)) from c0 = cos theta, s0 = sin theta, for 0 <= u <=
+    TURN_MAX: the rotation by u, c0 cos u - s0 sin u and s0 cos u + c0 sin u, written as c0 and
+    s0 plus small corrections (cos u - 1 and sin u by their series, Estrin's scheme) so that
+    each result is rounded once near its own size: within about an ulp of the rotation of
+    (c0, s0) (tests), and exact for u = 0."""
+    z = u * u
+    z2 = z * z
+    ps = z * ((T1 + T2 * z) + z2 * ((T3 + T4 * z) + z2 * T5))
+    su = u + u * ps  # sin u
+    cm = z * ((-0.5 + U1 * z) + z2 * ((U2 + U3 * z) + z2 * (U4 + U5 * z)))  # cos u - 1
+    return c0 + (c0 * cm - s0 * su), s0 + (s0 * cm + c0 * su)
