@@ -8,7 +8,9 @@ error of ~1e-8).
 
 Each operation of the interface is a function of the same name here (``state``, ``contact``,
 ``flight_start``, ``release_delay``, ``never_releases``, ``stuck_integral``, ``above``); the
-contact search evaluates the plate's cosine and sine together with ``cos_sin``, below.
+contact search evaluates the plate's cosine and sine together with ``cos_sin``, below, or,
+along a short flight that starts where they are known (after an impact), rotates them
+(``turn``, at the end).
 
 ``cos_sin``: libm's sincos reduces an argument beyond 2.4 rad with tables in extra precision:
 about 35 ns per call on the reference machine, 40 % of a plate collision at Gamma ~ 1.1-1.2
