@@ -7,7 +7,7 @@ collisions simulated and the precision reached.
 Runs `snakemake -j CORES` from an empty results/ in a temporary copy of the project (its own
 package, compiled anew as in a fresh clone), then
 reads the seconds each simulation job spent inside the kernels (recorded in the metadata of
-its parquet file as kernel_seconds) and the per-job wall times of the `benchmark:` files, and
+its parquet file as kernel_seconds) and the per-job wall times of their logs' last lines, and
 prints: total wall time, kernel core-seconds, and the share of the available core-seconds
 (wall x cores) spent outside the kernels (Snakemake, interpreter start, imports, I/O, fits,
 figures, experiment); the collisions of all runs and the plate periods simulated and added
@@ -53,9 +53,9 @@ RULE_KINDS = {
     "experiment": ("experiment",),
     "figures": ("figures", "figure", "experiment/figures"),
 }
-"""Rule kind of a benchmark file by the first part of its path under results/benchmarks/
-(``experiment/figures`` before ``experiment``; ``figure`` in versions before 0.7.4); every
-other rule is analysis. A job's log has the path of its benchmark file under results/logs/."""
+"""Rule kind of a job by the first part of its log's path under results/logs/ (that of its
+benchmark file under results/benchmarks/ before 0.9.0; ``experiment/figures`` before
+``experiment``; ``figure`` in versions before 0.7.4); every other rule is analysis."""
 
 
 def _children_cpu():
@@ -66,7 +66,7 @@ def _children_cpu():
 
 
 def rule_kind(rel):
-    """The kind of the job whose benchmark file is ``rel`` (a path under results/benchmarks)."""
+    """The kind of the job ``rel`` (its log's path under results/logs, as ``.tsv``)."""
     name = rel.removesuffix(".tsv")
     for kind in ("figures", "simulation", "experiment"):
         if any(name == k or name.startswith(k + "/") for k in RULE_KINDS[kind]):
@@ -87,11 +87,11 @@ def kernel_seconds(work):
 
 
 def logged_cpu(log):
-    """(cpu, start, compile) seconds from the last line of a job's log (``io.cpu_line``), or
-    None (no such line, or no log). ``start`` and ``compile`` are 0 in the logs of versions
-    before 0.7.4, whose line gave the CPU only: the job counts whole as its own work.
-    Snakemake's benchmark files sample a job's CPU every 0.5 s for 15 s, then every 30 s, and
-    keep the last sample: a long job's CPU is short by up to 30 s there."""
+    """(cpu, start, compile, wall, ended) seconds from the last line of a job's log
+    (``io.cpu_line``), or None (no such line, or no log). ``start`` and ``compile`` are 0 in
+    the logs of versions before 0.7.4, whose line gave the CPU only: the job counts whole as
+    its own work; ``wall`` and ``ended`` (its wall seconds, and when it ended, Unix time) are
+    None before 0.9.0, whose jobs had Snakemake's benchmark files for them."""
     try:
         last = log.read_text().rstrip().rsplit("\n", 1)[-1]
     except OSError:
@@ -101,22 +101,36 @@ def logged_cpu(log):
     fields = last.split()
     values = dict(zip(fields[2::2], (float(v) for v in fields[3::2]), strict=True))
     return (float(fields[1]), values.get("start_seconds:", 0.0),
-            values.get("compile_seconds:", 0.0))
+            values.get("compile_seconds:", 0.0), values.get("wall_seconds:"),
+            values.get("ended:"))
 
 
-def benchmark_files(work):
-    """One row per job's `benchmark:` file: its path under results/benchmarks, wall and CPU
-    seconds (those its log ends with where it has them, else the benchmark file's), its
-    process start and compile seconds (0 where its log does not give them), whether they
-    came from its log, when it was written (as the job ended) and its rule kind."""
+def job_times(work):
+    """One row per job: its path (that of its log under results/logs, as ``.tsv``), wall and
+    CPU seconds, its process start and compile seconds, whether they came from its log, when
+    it ended and its rule kind. All from the last line of its log; in a run of a version before
+    0.9.0, the wall seconds and the end (the file's time) from the job's `benchmark:` file
+    under results/benchmarks, and the CPU too where its log has no line (the file samples a
+    job's CPU every 0.5 s for 15 s, then every 30 s, and keeps the last sample: a long job's
+    CPU is short by up to 30 s there)."""
+    logs, bench = work / "results/logs", work / "results/benchmarks"
+    paths = {p.relative_to(logs).with_suffix(".tsv").as_posix() for p in logs.rglob("*.log")}
+    if bench.is_dir():
+        paths |= {p.relative_to(bench).as_posix() for p in bench.rglob("*.tsv")}
     rows = []
-    for tsv in (work / "results/benchmarks").rglob("*.tsv"):
-        row = pd.read_csv(tsv, sep="\t").iloc[0]
-        rel = tsv.relative_to(work / "results/benchmarks")
-        logged = logged_cpu((work / "results/logs" / rel).with_suffix(".log"))
-        cpu, start, compiled = (float(row["cpu_time"]), 0.0, 0.0) if logged is None else logged
-        rows.append((rel.as_posix(), float(row["s"]), cpu, start, compiled, logged is not None,
-                     tsv.stat().st_mtime))
+    for rel in sorted(paths):
+        logged = logged_cpu((logs / rel).with_suffix(".log"))
+        tsv = bench / rel
+        if logged is not None and logged[3] is not None:
+            cpu, start, compiled, seconds, ended = logged
+        elif tsv.is_file():
+            row = pd.read_csv(tsv, sep="\t").iloc[0]
+            seconds, ended = float(row["s"]), tsv.stat().st_mtime
+            cpu, start, compiled = ((float(row["cpu_time"]), 0.0, 0.0) if logged is None
+                                    else logged[:3])
+        else:  # a log that a failed job left, without its line
+            continue
+        rows.append((rel, seconds, cpu, start, compiled, logged is not None, ended))
     jobs = pd.DataFrame(rows, columns=["path", "seconds", "cpu", "start", "compile", "logged",
                                        "ended"])
     # a job in a thread of Snakemake without a log line has the CPU time of the whole process
@@ -134,7 +148,7 @@ def account(jobs, kernel, wall, cpu, cores):
     CPU, less its process's start and compile); the script jobs' process starts (interpreter
     and imports until the job's log opens); the kernels' compiles, in every process that
     compiled them; Snakemake itself (all the CPU of the run less every job's); idle cores.
-    ``jobs`` as ``benchmark_files`` gives it, ``kernel`` as ``kernel_seconds``. A log without
+    ``jobs`` as ``job_times`` gives it, ``kernel`` as ``kernel_seconds``. A log without
     the split (before 0.7.4) counts a job whole as its kind's work; a thread job without a
     log line counts its wall seconds."""
     parts = {"simulation: kernels": 0.0, "simulation: Python side": 0.0, "analysis": 0.0,
@@ -159,7 +173,7 @@ def account(jobs, kernel, wall, cpu, cores):
 
 def free_slots(jobs, cores):
     """Core-seconds without a job: the sum over the run of (cores - jobs running), counted
-    from the jobs' start and end (each benchmark file is written as its job ends)."""
+    from the jobs' start and end (each job's log says when it ended and its wall seconds)."""
     edges = sorted([(e - s, 1) for s, e in zip(jobs["seconds"], jobs["ended"], strict=True)]
                    + [(e, -1) for e in jobs["ended"]])
     free, running, last = 0.0, 0, edges[0][0] if edges else 0.0
@@ -184,7 +198,7 @@ def delivered_cores(cores, seconds=5.0):
 
 def profile(runs, kernel, jobs, wall, cpu, cores):
     """Print core-seconds by sweep, by Gamma band and by rule kind (see the module's doc);
-    ``kernel`` and ``jobs`` as ``kernel_seconds`` and ``benchmark_files`` give them."""
+    ``kernel`` and ``jobs`` as ``kernel_seconds`` and ``job_times`` give them."""
     by_sweep = pd.Series(kernel).groupby(lambda k: k.split("/")[0]).sum()
     print("\nprofile: kernel core-s by sweep")
     for sweep, sec in by_sweep.sort_values(ascending=False).items():
@@ -218,8 +232,8 @@ def profile(runs, kernel, jobs, wall, cpu, cores):
     kern = sum(kernel.values())
     print(f"  outside the kernels: {wall * cores - kern:.1f} core-s "
           f"({100 * (1 - kern / (wall * cores)):.1f} %)")
-    # the end of the run: the jobs that finished last (a benchmark file is written as its job
-    # ends), and the longest ones, which set how well two cores can be kept busy
+    # the end of the run: the jobs that finished last, and the longest ones, which set how
+    # well two cores can be kept busy
     end = jobs["ended"].max()
     print("profile: the last jobs to finish (seconds before the last one ended, their wall s)")
     for job in jobs.nlargest(6, "ended").itertuples():
@@ -321,7 +335,7 @@ def report(work, args, wall, cpu, given=None):
     cores the machine delivered to as many busy processes, before and after the run)."""
     kernels = kernel_seconds(work)
     kernel = sum(kernels.values())
-    jobs = benchmark_files(work)
+    jobs = job_times(work)
     per_rule = jobs.groupby(jobs["path"].map(lambda p: p.split("/")[0].removesuffix(".tsv"))
                             .rename("rule"))["seconds"]
     print(f"config {args.configfile}, {args.cores} cores, {os.cpu_count()} on the machine; "

@@ -139,12 +139,14 @@ def test_full_configuration_compares_the_sweeps_with_the_reference(tmp_path):
 def test_log_to_ends_with_the_cpu_seconds_of_the_process(tmp_path):
     """A block that ends well leaves the process's CPU seconds as the log's last line: at
     least the CPU the block burnt (measured apart, by time.process_time) and at most all the
-    CPU the process and its children have used; a failed block leaves its traceback last."""
+    CPU the process and its children have used; its wall seconds and when it ended; a failed
+    block leaves its traceback last."""
     import resource
     import time
 
     log = tmp_path / "logs" / "job.log"
     t0 = time.process_time()
+    w0 = time.time()
     t = os.times()  # as log_to counts: this process and its finished children
     before = t.user + t.system + t.children_user + t.children_system
     with io.log_to(log):
@@ -157,8 +159,13 @@ def test_log_to_ends_with_the_cpu_seconds_of_the_process(tmp_path):
                                                   resource.getrusage(resource.RUSAGE_CHILDREN)))
     lines = log.read_text().splitlines()
     assert lines[0] == "working"
-    key, value, start_key, start, compile_key, compiled = lines[-1].split()
-    assert (key, start_key, compile_key) == (io.CPU_LINE, "start_seconds:", "compile_seconds:")
+    w1 = time.time()
+    key, value, start_key, start, compile_key, compiled, wall_key, wall, end_key, ended = (
+        lines[-1].split())
+    assert (key, start_key, compile_key, wall_key, end_key) == (
+        io.CPU_LINE, "start_seconds:", "compile_seconds:", "wall_seconds:", "ended:")
+    assert w0 <= float(ended) <= w1 + 0.01
+    assert float(wall) >= w1 - w0 - 0.01  # from the process's start: test_a_script_job_...
     assert burnt - 0.02 <= float(value) <= total + 0.02
     # what the process had spent before the block began; the compiles are the process's
     assert 0.0 < float(start) <= before + 0.02 and float(value) - float(start) >= burnt - 0.02
@@ -166,6 +173,34 @@ def test_log_to_ends_with_the_cpu_seconds_of_the_process(tmp_path):
     with pytest.raises(RuntimeError), io.log_to(log):
         raise RuntimeError("boom")
     assert io.CPU_LINE not in log.read_text()
+
+
+_WALL_PROBE = """
+import sys, time
+time.sleep(0.5)
+from bouncing_bead import io
+with io.log_to(sys.argv[1]):
+    time.sleep(0.2)
+"""
+
+
+def test_a_script_job_logs_its_wall_seconds_from_its_process_start(tmp_path):
+    """A script job's wall seconds count its process from its start (the interpreter, the
+    imports: here half a second of sleep before the block) to the block's end, within the
+    wall time the parent measured around the whole process; it ended within that time too."""
+    import subprocess
+    import sys
+    import time
+
+    (tmp_path / "probe.py").write_text(_WALL_PROBE)
+    log = tmp_path / "job.log"
+    t0 = time.time()
+    subprocess.run([sys.executable, "probe.py", str(log)], cwd=tmp_path, check=True)
+    t1 = time.time()
+    fields = log.read_text().split()
+    wall, ended = float(fields[fields.index("wall_seconds:") + 1]), float(fields[-1])
+    assert 0.7 <= wall <= t1 - t0 + 0.01
+    assert t0 + 0.7 <= ended <= t1 + 0.01
 
 
 _COMPILE_PROBE = """
@@ -217,9 +252,10 @@ def test_a_thread_job_logs_its_own_thread_cpu(tmp_path):
     job.start()
     job.join()
     other.join()
-    key, cpu, _, start, _, compiled = log.read_text().split()
+    key, cpu, _, start, _, compiled, _, wall, _, _ = log.read_text().split()
     assert key == io.CPU_LINE and float(start) == 0.0 and float(compiled) == 0.0
     assert 0.2 <= float(cpu) < 0.3
+    assert float(wall) >= 0.2  # the thread's job from its start: at least its own CPU
 
 
 def test_compile_seconds_while_another_thread_imports_the_kernels(monkeypatch):

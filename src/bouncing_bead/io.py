@@ -87,11 +87,28 @@ def compile_seconds(thread=None):
     return 0.0 if seconds is None else seconds(thread)
 
 
-def cpu_line(cpu, start, compiled):
+def cpu_line(cpu, start, compiled, wall):
     """The last line of a job's log: its CPU seconds, of which ``start`` before its work began
     (the interpreter and the imports of a script job; 0 in a thread) and ``compiled`` compiling
-    kernels; ``benchmarks/bench_workflow.py`` reads it."""
-    return f"{CPU_LINE} {cpu:.2f} start_seconds: {start:.2f} compile_seconds: {compiled:.2f}\n"
+    kernels, its wall seconds (from its process's start for a script job, from its start in a
+    thread) and when it ended (Unix time); ``benchmarks/bench_workflow.py`` reads it. (The
+    rules have no ``benchmark:`` files: Snakemake samples each job's memory for them every
+    0.5 s, reading the smaps of its whole process tree, Snakemake's own process for a job in a
+    thread, at some 20 core-s per full run.)"""
+    import time
+
+    return (f"{CPU_LINE} {cpu:.2f} start_seconds: {start:.2f} compile_seconds: {compiled:.2f} "
+            f"wall_seconds: {wall:.2f} ended: {time.time():.3f}\n")
+
+
+def _process_age():
+    """Wall seconds since this process started (Linux: /proc), 0 where that is not known."""
+    try:
+        ticks = int(Path("/proc/self/stat").read_text().rsplit(")", 1)[1].split()[19])
+        uptime = float(Path("/proc/uptime").read_text().split()[0])
+        return max(uptime - ticks / os.sysconf("SC_CLK_TCK"), 0.0)
+    except (OSError, ValueError, IndexError):
+        return 0.0
 
 
 def _process_cpu():
@@ -107,13 +124,15 @@ def log_to(path):
     """Send stdout and stderr of the block to the file ``path`` (a rule's log). A WriteError
     ends the script with its one line, in the log and on stderr, and no traceback. A block
     that ends well leaves a last line ``cpu_line``: the CPU seconds of the process (a script
-    job's own: Snakemake's benchmark files sample them, every 30 s after the first 15 s, and
-    miss up to 30 s of a long job), those it had spent when the block began (the interpreter,
-    the script's imports) and those numba spent compiling kernels."""
+    job's own), those it had spent when the block began (the interpreter, the script's
+    imports), those numba spent compiling kernels, and the wall seconds since the process
+    started."""
     import contextlib
     import sys
+    import time
 
     start = _process_cpu()
+    began = time.perf_counter() - _process_age()
     Path(path).parent.mkdir(parents=True, exist_ok=True)
     with open(path, "w") as fh, contextlib.redirect_stdout(fh), contextlib.redirect_stderr(fh):
         try:
@@ -128,7 +147,7 @@ def log_to(path):
             raise
         finally:
             sys.stdout.flush()
-        fh.write(cpu_line(_process_cpu(), start, compile_seconds()))
+        fh.write(cpu_line(_process_cpu(), start, compile_seconds(), time.perf_counter() - began))
 
 
 def _column(values):

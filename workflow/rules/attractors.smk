@@ -23,8 +23,6 @@ rule bifurcation:
         ),
     log:
         "results/logs/bifurcation.log",
-    benchmark:
-        "results/benchmarks/bifurcation.tsv"
     priority: PRIORITY_LAST
     conda:
         CONDA_ENV

@@ -13,8 +13,6 @@ rule renewal_limit:
         impacts=IMPACT_LIMIT_TABLE,
     log:
         "results/logs/renewal_limit.log",
-    benchmark:
-        "results/benchmarks/renewal_limit.tsv"
     priority: PRIORITY_LONG
     conda:
         CONDA_ENV
@@ -43,8 +41,6 @@ rule claims:
         claims=CLAIM_TABLES["claims"],
     log:
         "results/logs/claims.log",
-    benchmark:
-        "results/benchmarks/claims.tsv"
     conda:
         CONDA_ENV
     resources:
@@ -66,8 +62,6 @@ rule orbit_thresholds:
         THRESHOLD_TABLE,
     log:
         "results/logs/orbit_thresholds.log",
-    benchmark:
-        "results/benchmarks/orbit_thresholds.tsv"
     conda:
         CONDA_ENV
     params:
@@ -100,8 +94,6 @@ if THRESHOLD_VARIANT:
             ],
         log:
             "results/logs/experiment/threshold_variant.log",
-        benchmark:
-            "results/benchmarks/experiment/threshold_variant.tsv"
         priority: PRIORITY_LONG
         conda:
             CONDA_ENV

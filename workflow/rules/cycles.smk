@@ -11,8 +11,6 @@ rule convergence_runs:
         "results/sims/convergence/{form}.parquet",
     log:
         "results/logs/convergence/{form}.log",
-    benchmark:
-        "results/benchmarks/convergence/{form}.tsv"
     wildcard_constraints:
         form="|".join(pipeline.CONVERGENCE_FORMS),
     group:
@@ -41,8 +39,6 @@ rule cycles:
         deterministic=CYCLE_TABLES["deterministic"],
     log:
         "results/logs/cycles.log",
-    benchmark:
-        "results/benchmarks/cycles.tsv"
     conda:
         CONDA_ENV
     script:

@@ -39,8 +39,6 @@ if EXP_SYNTHETIC:
             truth=EXP_TRUTH["settings"],
         log:
             "results/logs/experiment/generate.log",
-        benchmark:
-            "results/benchmarks/experiment/generate.tsv"
         priority: PRIORITY_CHAIN
         conda:
             CONDA_ENV
@@ -60,8 +58,6 @@ else:
             EXP_MANIFEST,
         log:
             "results/logs/experiment/manifest.log",
-        benchmark:
-            "results/benchmarks/experiment/manifest.tsv"
         conda:
             CONDA_ENV
         params:
@@ -83,8 +79,6 @@ rule experiment_analyse:
         injections=f"{EXP_DIR}/analysis/injections.parquet",
     log:
         "results/logs/experiment/analyse.log",
-    benchmark:
-        "results/benchmarks/experiment/analyse.tsv"
     priority: PRIORITY_LONG
     conda:
         CONDA_ENV
@@ -111,8 +105,6 @@ rule experiment_tables:
         thresholds="results/tables/experiment_thresholds.csv",
     log:
         "results/logs/experiment/tables.log",
-    benchmark:
-        "results/benchmarks/experiment/tables.tsv"
     conda:
         CONDA_ENV
     params:
@@ -136,8 +128,6 @@ rule experiment_impacts:
         EXPERIMENT_IMPACT_TABLE,
     log:
         "results/logs/experiment/impacts.log",
-    benchmark:
-        "results/benchmarks/experiment/impacts.tsv"
     conda:
         CONDA_ENV
     params:
@@ -204,8 +194,6 @@ rule experiment_figures:
         ],
     log:
         "results/logs/experiment/figures.log",
-    benchmark:
-        "results/benchmarks/experiment/figures.tsv"
     conda:
         CONDA_ENV
     params:

@@ -17,8 +17,6 @@ rule figure:
         pdf="results/figures/{name}.pdf",
     log:
         "results/logs/figures/{name}.log",
-    benchmark:
-        "results/benchmarks/figures/{name}.tsv"
     wildcard_constraints:
         name="|".join(plots.names(plots.SIMULATION_INPUTS)),
     params:

@@ -13,8 +13,6 @@ rule fit_free:
         points="results/tables/points_free.csv",
     log:
         "results/logs/fit_free.log",
-    benchmark:
-        "results/benchmarks/fit_free.tsv"
     priority: PRIORITY_CHAIN
     conda:
         CONDA_ENV
@@ -38,8 +36,6 @@ rule fit:
         sensitivity="results/tables/sensitivity.csv",
     log:
         "results/logs/fit.log",
-    benchmark:
-        "results/benchmarks/fit.tsv"
     conda:
         CONDA_ENV
     params:

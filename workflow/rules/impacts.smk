@@ -14,8 +14,6 @@ rule impact_statistics:
         parquet=IMPACT_TABLES["parquet"],
     log:
         "results/logs/impact_statistics.log",
-    benchmark:
-        "results/benchmarks/impact_statistics.tsv"
     conda:
         CONDA_ENV
     resources:

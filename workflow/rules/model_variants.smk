@@ -12,8 +12,6 @@ rule model_variants:
         ramp=MODEL_RAMP_TABLE,
     log:
         "results/logs/model_variants.log",
-    benchmark:
-        "results/benchmarks/model_variants.tsv"
     priority: PRIORITY_LONG
     conda:
         CONDA_ENV

@@ -12,8 +12,6 @@ rule provenance:
         "results/tables/provenance.json",
     log:
         "results/logs/provenance.log",
-    benchmark:
-        "results/benchmarks/provenance.tsv"
     conda:
         CONDA_ENV
     params:
@@ -42,8 +40,6 @@ rule comparison:
         ),
     log:
         "results/logs/comparison.log",
-    benchmark:
-        "results/benchmarks/comparison.tsv"
     conda:
         CONDA_ENV
     script:
@@ -68,8 +64,6 @@ for _name, _page in TABLE_PAGES.items():
             ),
         log:
             f"results/logs/report/{_name}.log",
-        benchmark:
-            f"results/benchmarks/report/{_name}.tsv"
         localrule: True
         params:
             title=_page["title"],

@@ -13,8 +13,6 @@ rule kernels:
         KERNELS,
     log:
         "results/logs/kernels.log",
-    benchmark:
-        "results/benchmarks/kernels.tsv"
     priority: PRIORITY_FIRST
     threads: 1
     run:
@@ -33,8 +31,6 @@ rule simulate:
         "results/sims/{sweep}/eps{eps}_nuc{nu_c}.parquet",
     log:
         "results/logs/simulate/{sweep}/eps{eps}_nuc{nu_c}.log",
-    benchmark:
-        "results/benchmarks/simulate/{sweep}/eps{eps}_nuc{nu_c}.tsv"
     priority: simulate_priority
     group:
         "simulate"
@@ -57,8 +53,6 @@ rule aggregate_sweep:
         "results/tables/runs_{sweep}.parquet",
     log:
         "results/logs/aggregate_{sweep}.log",
-    benchmark:
-        "results/benchmarks/aggregate_{sweep}.tsv"
     priority: lambda w: PRIORITY_CHAIN if w.sweep == "free" else 0
     run:
         pipeline.aggregate_logged(input, output[0], config, BEAD_DIR, log[0])
@@ -71,7 +65,5 @@ rule aggregate:
         "results/tables/simulations.parquet",
     log:
         "results/logs/aggregate.log",
-    benchmark:
-        "results/benchmarks/aggregate.tsv"
     run:
         pipeline.aggregate_logged(input, output[0], config, BEAD_DIR, log[0])

@@ -85,7 +85,7 @@ def _logged(step, log_path, *args, **kwargs):
 
     Path(log_path).parent.mkdir(parents=True, exist_ok=True)
     me = threading.get_ident()
-    cpu0, compiled0 = time.thread_time(), compile_seconds(me)
+    cpu0, compiled0, wall0 = time.thread_time(), compile_seconds(me), time.perf_counter()
     with open(log_path, "w") as fh:
         try:
             step(*args, log=lambda msg: print(msg, file=fh), **kwargs)
@@ -97,7 +97,8 @@ def _logged(step, log_path, *args, **kwargs):
             raise
         # this thread's CPU: the job's, kernels included (they run in the job's thread, one
         # thread per job), not that of the jobs in the process's other threads
-        fh.write(cpu_line(time.thread_time() - cpu0, 0.0, compile_seconds(me) - compiled0))
+        fh.write(cpu_line(time.thread_time() - cpu0, 0.0, compile_seconds(me) - compiled0,
+                          time.perf_counter() - wall0))
 
 def run_convergence_job_logged(job, output, log_path, threads=1):
     """``run_convergence_job`` with its report or traceback in ``log_path`` (see
