@@ -127,7 +127,7 @@ def test_wrap_phase_fast_path_is_the_reduction_bit_for_bit():
 
 
 def _run_kernel(gamma, eps, nu_c, seed, event_by_event, n_periods=30, n_rec=100_000,
-                no_turns=False):
+                no_turns=False, state=None):
     """One run through the kernel with the run of renewals at once (``loop.glide``) or with
     every event taken by the loop, and with the plate's state carried along short flights
     (``sinusoid.turn``) or computed at every phase (``no_turns``): (observables, recorded
@@ -136,7 +136,7 @@ def _run_kernel(gamma, eps, nu_c, seed, event_by_event, n_periods=30, n_rec=100_
     from bouncing_bead.sim.checks import SIM
 
     prep = api._prepare(gamma, eps, nu_c, SIM["cutoff"], n_periods, 0, seed, None, None, None,
-                        None, 20, 5000, SIM["h0_range"], {"release_noise": SIM["release_noise"]})
+                        state, 20, 5000, SIM["h0_range"], {"release_noise": SIM["release_noise"]})
     params = prep.params.copy()
     params[0]["event_by_event"] = event_by_event
     params[0]["no_turns"] = no_turns
@@ -168,18 +168,25 @@ def test_renewals_taken_at_once_are_the_events_one_by_one(gamma, eps, nu_c):
     assert fast["flight_fraction"] == pytest.approx(slow["flight_fraction"], rel=1e-9)
 
 
-@pytest.mark.parametrize("gamma,eps,seed", [(1.1, 0.9, 1), (1.3, 0.8, 1)])
+@pytest.mark.parametrize("gamma,eps,seed", [(1.1, 0.9, 1), (1.3, 0.8, 1), (1.25, 0.85, 1),
+                                            (1.05, 0.95, 3)])
 def test_a_collapse_with_its_plate_states_rotated_is_the_one_computed(gamma, eps, seed):
-    """Two sticking cycles of Gamma (1, 1.3] (bench_simulate's), whose collapses make most of
-    their collisions,
+    """Sticking cycles of Gamma (1, 1.3], whose collapses make most of their collisions,
     with the plate's state carried along each short flight from the impact before it
     (``sinusoid.turn``, up to TURNS_MAX in a row) against the same run with every state
-    computed at its own phase (``cos_sin``): the same draws (the release noise) give the same
-    events, 10^3-10^4 in 100 periods, every collision and stick, to 1e-9 (a collapse contracts:
-    the rounding does not grow), and the same counts. (A chaotic run parts after a few hundred
-    collisions, as with any change of rounding: those are compared as samples.)"""
-    turned, ev_turned = _run_kernel(gamma, eps, 0.0, seed, False, n_periods=100)
-    plain, ev_plain = _run_kernel(gamma, eps, 0.0, seed, False, n_periods=100, no_turns=True)
+    computed at its own phase (``cos_sin``, NO_TURNS): the same draws (the release noise) give
+    the same events, 10^3-10^4 in 100 periods, every collision and stick, to 1e-9 (a collapse
+    contracts: the rounding does not grow), and the same counts. (A chaotic run parts after a
+    few hundred collisions, as with any change of rounding: those are compared as samples.)"""
+    from bouncing_bead import State
+
+    # the bead starts at rest on the plate: it is released into its sticking cycle, without
+    # the chaotic transient of a start from above it, which rounding would set apart
+    on_plate = State(phase=0.5, h=math.cos(0.5), v=-math.sin(0.5), stuck=True)
+    turned, ev_turned = _run_kernel(gamma, eps, 0.0, seed, False, n_periods=100,
+                                    state=on_plate)
+    plain, ev_plain = _run_kernel(gamma, eps, 0.0, seed, False, n_periods=100, no_turns=True,
+                                  state=on_plate)
     assert len(ev_turned) == len(ev_plain) > 1000
     np.testing.assert_array_equal(ev_turned["kind"], ev_plain["kind"])
     for field in ("time", "phase", "v_before", "v_after"):

@@ -32,6 +32,13 @@ def plate_at(theta, s, exact_sum):
     return float(np.cos(x)), float(-np.sin(x))
 
 
+def state_error(found, theta):
+    """What the plate's state at a root may be off by: 2e-16 computed at its phase (at the
+    phase theta + root as rounded); rotated, against the exact sum, 1.5 ulp of 1
+    (``test_a_turn_is_the_rotation_to_an_ulp``) and 2e-16 more."""
+    return 2e-16 if found.turns == 0 else 5.3e-16
+
+
 def search(gamma, h, v, theta, s, s_max, known):
     return sinusoid.contact(S, gamma, h, v, theta, s, s_max, *known_state(theta, known))
 
@@ -70,10 +77,9 @@ def test_first_contact_matches_brute_force_on_random_flights(known):
             # the plate's position and velocity handed to the impact are those at the root: at
             # the phase theta + root as rounded (cos_sin's argument), or, rotated, at the exact
             # sum (long double), within the rotation's ulp of 1
-            turned = found.turns > 0
-            assert turned == (known and root <= sinusoid.TURN_MAX)
-            assert (z, vp) == pytest.approx(plate_at(theta, root, turned),
-                                            abs=4e-16 if turned else 2e-16)
+            assert (found.turns > 0) == (known and root <= sinusoid.TURN_MAX)
+            assert (z, vp) == pytest.approx(plate_at(theta, root, found.turns > 0),
+                                            abs=state_error(found, theta))
             checked += 1
     assert checked > 100
 
@@ -195,7 +201,7 @@ def test_short_flights_after_an_impact_match_brute_force(known):
     """The flights of a collapse, the plate's state at the take-off known (the search rotates
     it, ``sinusoid.turn``) or not: the first contact is brute force's (a grid 500 times finer
     than the flight, then bisection), never a root stepped over, and the plate's position and
-    velocity handed to the impact are cos and -sin at the root to 4e-16."""
+    velocity handed to the impact are cos and -sin at the root to 5e-16."""
     rotated = 0
     for gamma, h, v, theta, rel in collapse_flights(300, seed=11):
         b = 1 / gamma - math.cos(theta)  # f(u) ~ rel u - b u^2 / 2: the root near 2 rel / b
@@ -214,10 +220,11 @@ def test_short_flights_after_an_impact_match_brute_force(known):
         slope = abs(v - found.s / gamma + math.sin(theta + found.s))
         rounding = 1e-15 / slope
         assert ref - 2e-12 / slope - rounding <= found.s <= ref + rounding, (gamma, theta, rel)
+        # the state at a root within TURN_MAX is the impact's rotated, where that is known
         assert found.turns == (1 if known and found.s <= sinusoid.TURN_MAX else 0)
-        assert (found.z, found.vp) == pytest.approx(plate_at(theta, found.s, found.turns > 0),
-                                                    abs=4e-16)
         rotated += found.turns
+        assert (found.z, found.vp) == pytest.approx(plate_at(theta, found.s, found.turns > 0),
+                                                    abs=state_error(found, theta))
     assert (rotated > 200) == known
 
 
@@ -232,7 +239,7 @@ def test_a_turn_is_the_rotation_to_an_ulp():
     u = np.where(rng.random(n) < 0.5, rng.uniform(0, sinusoid.TURN_MAX, n),
                  10 ** rng.uniform(-12, math.log10(sinusoid.TURN_MAX), n))
     c0, s0 = np.cos(theta), np.sin(theta)
-    got = np.array([sinusoid.turn(a, b, x) for a, b, x in zip(c0, s0, u)])
+    got = np.array([sinusoid.turn(a, b, x) for a, b, x in zip(c0, s0, u, strict=True)])
     # the exact rotation of (c0, s0) by u: c0 cos u - s0 sin u, in extended precision
     ul = u.astype(np.longdouble)
     cu, su = np.cos(ul), np.sin(ul)

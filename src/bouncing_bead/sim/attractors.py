@@ -57,7 +57,7 @@ def detect_period(hist_theta, hist_t, hist_kind, count, tol=PERIOD_TOL):
         # subtraction wraps them, where a modulo is an integer division per pair)
         a = first + p - 1
         b = first - 1
-        for j in range(p, n):
+        for _ in range(p, n):  # j = p, ..., n - 1
             a += 1
             if a >= n_hist:
                 a -= n_hist

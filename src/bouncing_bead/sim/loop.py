@@ -39,6 +39,7 @@ from .records import (
     KIND_RELEASE,
     KIND_RENEWAL,
     KIND_STICK,
+    NO_TURNS,
     RELEASES,
     RENEWALS,
     SEARCH_BUDGET,
@@ -81,21 +82,15 @@ EPS = 2.0 ** -52
 # --------------------------------------------------------------------------------------------
 @jit_step
 def bead_with(b, theta=None, h=None, v=None, stuck=None, n_per=None, frac=None, start=None,
-              cut=None, stuck_left=None, plate_z=None, plate_vp=None, turns=None):
+              cut=None, stuck_left=None):
     """The bead ``b`` with the fields given changed (numba has no ``_replace``; an omitted
-    field costs nothing, it is resolved when the loop is compiled). A new theta without the
-    plate's state there makes that state unknown (NaN)."""
-    if plate_z is None:
-        plate_z = b.plate_z if theta is None else math.nan
-    if plate_vp is None:
-        plate_vp = b.plate_vp if theta is None else math.nan
+    field costs nothing, it is resolved when the loop is compiled)."""
     return Bead(theta=b.theta if theta is None else theta, h=b.h if h is None else h,
                 v=b.v if v is None else v, stuck=b.stuck if stuck is None else stuck,
                 n_per=b.n_per if n_per is None else n_per,
                 frac=b.frac if frac is None else frac,
                 start=b.start if start is None else start, cut=b.cut if cut is None else cut,
-                stuck_left=b.stuck_left if stuck_left is None else stuck_left,
-                plate_z=plate_z, plate_vp=plate_vp, turns=b.turns if turns is None else turns)
+                stuck_left=b.stuck_left if stuck_left is None else stuck_left)
 
 
 @jit_step
@@ -105,12 +100,9 @@ def elapsed(b):
 
 
 @jit_step
-def take_off(p, plate, b, z, vp, turns):
-    """A flight starts, the plate at z with velocity vp (made by ``turns`` rotations,
-    ``records.Search``): where its contact search may begin, and the plate's state that it
-    starts from."""
-    return bead_with(b, start=plates.flight_start(plate, p.gamma, b.h, b.v, b.theta, z, vp),
-                     plate_z=z, plate_vp=vp, turns=turns)
+def take_off(p, plate, b, z, vp):
+    """A flight starts, the plate at z with velocity vp: where its contact search may begin."""
+    return bead_with(b, start=plates.flight_start(plate, p.gamma, b.h, b.v, b.theta, z, vp))
 
 
 @jit_step
@@ -118,7 +110,7 @@ def take_off_here(p, plate, b):
     """``take_off`` where the plate's position and velocity at the bead's phase are not known
     yet: they are computed here."""
     z, vp = plates.state(plate, b.theta)
-    return take_off(p, plate, b, z, vp, 0)
+    return take_off(p, plate, b, z, vp)
 
 
 @jit_step
@@ -135,9 +127,12 @@ def time_on_plate(p, plate, theta, ren):
 # The steps
 # --------------------------------------------------------------------------------------------
 @jit_step
-def advance(p, plate, b, tal, batch, horizon):
+def advance(p, plate, b, tal, batch, horizon, z0, vp0, turns):
     """Move the bead to its next event, or by ``horizon`` if none comes first, adding the
-    flight or the stay on the plate to the tally (and to the cycle being measured).
+    flight or the stay on the plate to the tally (and to the cycle being measured). z0, vp0:
+    the plate's position and velocity at the bead's phase where the loop knows them (the
+    impact that started the flight found them, by ``turns`` rotations, ``records.Search``),
+    NaN where it does not.
 
     Returns a ``records.Step``: the bead moved along with the plate's phase and the clock (its
     height and velocity are for ``land`` to set), and for a collision the plate's position and
@@ -147,7 +142,7 @@ def advance(p, plate, b, tal, batch, horizon):
     stuck_left = b.stuck_left
     z = math.nan
     vp = math.nan
-    turns = 0
+    turned = 0
     if b.stuck:
         big_h = 0.0
         if p.release_noise == 0.0:
@@ -165,9 +160,8 @@ def advance(p, plate, b, tal, batch, horizon):
         tally.on_plate(tal, batch, t, s, b.theta, p, plate)
     else:
         big_h = 0.5 * p.gamma * b.v * b.v + b.h
-        z0 = math.nan if p.no_turns else b.plate_z
-        found = plates.contact(plate, p.gamma, b.h, b.v, b.theta, b.start, horizon, z0,
-                               b.plate_vp, b.turns)
+        found = plates.contact(plate, p.gamma, b.h, b.v, b.theta, b.start, horizon, z0, vp0,
+                               turns)
         if found.found == SEARCH_BUDGET:
             return Step(STATUS_ROOT_BUDGET, 0.0, kind, big_h, b, z, vp, 0)
         s = found.s
@@ -175,9 +169,9 @@ def advance(p, plate, b, tal, batch, horizon):
             kind = KIND_COLLISION
             z = found.z
             vp = found.vp
-            turns = found.turns
+            turned = found.turns
         tally.flight(tal, batch, t, s, big_h, b.theta, p, plate)
-    return Step(STATUS_OK, s, kind, big_h, elapse(b, s, stuck_left), z, vp, turns)
+    return Step(STATUS_OK, s, kind, big_h, elapse(b, s, stuck_left), z, vp, turned)
 
 
 @jit_step
@@ -204,9 +198,9 @@ def coast(p, b, s):
 
 
 @jit_step
-def impact(p, plate, b, ren, s, v_in, z, vp, turns):
+def impact(p, plate, b, ren, s, v_in, z, vp):
     """A collision with the plate (Eq. 2) at the bead's phase, the plate at height z with
-    velocity vp (made by ``turns`` rotations); a bounce after a flight shorter than the cutoff is a stick instead. Returns a
+    velocity vp; a bounce after a flight shorter than the cutoff is a stick instead. Returns a
     ``records.Landing``: STATUS_LAW_RANGE (the bead unchanged) for an impact speed outside the
     range of the impact law."""
     e = law_eps(p.law, p.law_b, p.eps, p.gamma, vp - v_in)
@@ -221,7 +215,7 @@ def impact(p, plate, b, ren, s, v_in, z, vp, turns):
         return Landing(STATUS_OK, KIND_STICK, v_in,
                        bead_with(b, h=z, v=vp, stuck=True, stuck_left=stuck_left))
     return Landing(STATUS_OK, KIND_COLLISION, v_in,
-                   take_off(p, plate, bead_with(b, h=z, v=v, stuck=False), z, vp, turns))
+                   take_off(p, plate, bead_with(b, h=z, v=v, stuck=False), z, vp))
 
 
 @jit_step
@@ -238,9 +232,9 @@ def land(p, plate, step, ren):
         v_in = vp
         b = bead_with(b, h=z, v=vp, stuck=kind != KIND_RELEASE)
         if kind == KIND_RELEASE:
-            b = take_off(p, plate, b, z, vp, 0)
+            b = take_off(p, plate, b, z, vp)
     elif kind == KIND_COLLISION:
-        landed = impact(p, plate, b, ren, s, v_in, step.z, step.vp, step.turns)
+        landed = impact(p, plate, b, ren, s, v_in, step.z, step.vp)
         if landed.status != STATUS_OK:
             return landed
         kind = landed.kind
@@ -405,7 +399,7 @@ def start(p, plate, windows, renewals):
     if p.stuck0:
         stuck_left = time_on_plate(p, plate, theta, ren)
     b = Bead(theta=theta, h=p.h0, v=p.v0, stuck=p.stuck0, n_per=0, frac=0.0, start=0.0,
-             cut=0.0, stuck_left=stuck_left, plate_z=math.nan, plate_vp=math.nan, turns=0)
+             cut=0.0, stuck_left=stuck_left)
     return b if p.stuck0 else take_off_here(p, plate, b)
 
 
@@ -445,13 +439,16 @@ def events(p, plate, b, windows, tal, histories, cycles, releases, renewals, bat
     deterministic = p.release_noise == 0.0 and p.eps_noise == 0.0
     can_jump = p.extrapolate_cycles and rec.shape[0] == 0 and p.eps_noise == 0.0
     n_events = 0
+    # the plate's state at the bead's phase, known after a bounce (the impact's, which the next
+    # flight's contact search may rotate, ``plate.contact``): NaN where it is not
+    z0, vp0, turns = math.nan, math.nan, NO_TURNS if p.no_turns else 0
     while n_events < p.max_events:
         n_events += 1
         if n_events % CHECK_EVERY == 0 and control[0] != 0:
             return STATUS_INTERRUPTED, b
         by_event = ren.t_event < win.t_stop
         horizon = max((ren.t_event if by_event else win.t_stop) - elapsed(b), 0.0)
-        step = advance(p, plate, b, tal, batch, horizon)
+        step = advance(p, plate, b, tal, batch, horizon, z0, vp0, turns)
         if step.status != STATUS_OK:
             return step.status, step.bead
         landed = land(p, plate, step, ren)
@@ -459,6 +456,10 @@ def events(p, plate, b, windows, tal, histories, cycles, releases, renewals, bat
         if landed.status != STATUS_OK:
             return landed.status, b
         kind = landed.kind
+        # only a bounce leaves the bead on the plate at a known state; whatever else moves it
+        # (a stick, a release, a bead-bead event, the window's end) comes with another kind
+        z0 = step.z if kind == KIND_COLLISION else math.nan
+        vp0, turns = step.vp, NO_TURNS if p.no_turns else step.turns
         if kind != KIND_NONE:  # an event of the bead and the plate
             hist.n_kind += 1
             t = elapsed(b)

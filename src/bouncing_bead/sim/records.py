@@ -135,8 +135,8 @@ PARAMS = np.dtype(
         ("eps_noise", np.float64),  # each impact uses eps + U[-eps_noise, eps_noise]
         ("extrapolate_cycles", np.bool_),  # an exact cycle may end the run early (see run_point)
         ("event_by_event", np.bool_),  # no run of renewals at once (loop.glide): tests only
-        ("no_turns", np.bool_),  # every plate state computed at its phase (plate.contact's
-                                 # z0 unknown, no sinusoid.turn): tests only
+        ("no_turns", np.bool_),  # every plate state computed at its phase (NO_TURNS, no
+                                 # sinusoid.turn): tests only
         ("record_stop", np.int64),  # > 0: stop after that many recorded collisions
         ("record_from", np.float64),  # events are recorded from this elapsed time on
         ("impact_stats", np.int64),  # the first that many collisions of the window enter the
@@ -200,7 +200,7 @@ EVENT = np.dtype(
 # The loop's state
 # --------------------------------------------------------------------------------------------
 Bead = namedtuple("Bead", ["theta", "h", "v", "stuck", "n_per", "frac", "start", "cut",
-                           "stuck_left", "plate_z", "plate_vp", "turns"])
+                           "stuck_left"])
 """The bead and the clock, the loop's hot state (a tuple, so that it lives in registers; the
 steps return a new one, built by keyword or by ``loop.bead_with``):
 
@@ -210,12 +210,7 @@ steps return a new one, built by keyword or by ``loop.bead_with``):
   remainder so that neither loses precision over 10**7 periods;
 * start: the contact search of this flight may start there (``plate.flight_start``);
 * cut: flight time since the last bounce or release (what the sticking cutoff is on);
-* stuck_left: time left on the plate (a noisy release);
-* plate_z, plate_vp: the plate's position and velocity at theta where the loop knows them (at
-  the start of a flight: from the evaluation that found the impact, or computed there), NaN
-  where it does not (``loop.bead_with`` sets them to NaN whenever theta changes without them);
-  turns: how many times they were carried along a flight from the last ones rather than
-  computed at their own phase (``plate.contact``, ``sinusoid.turn``)."""
+* stuck_left: time left on the plate (a noisy release)."""
 
 Search = namedtuple("Search", ["found", "s", "steps", "z", "vp", "turns"])
 """What a search along a flight (the first contact) or along the plate (the release) gives:
@@ -224,6 +219,10 @@ Search = namedtuple("Search", ["found", "s", "steps", "z", "vp", "turns"])
 z and velocity vp there, from the evaluation that found it (NaN otherwise), and how many times
 that evaluation and the ones before it were carried from a known state rather than computed at
 their own phase (``turns``: 0 where it was computed, see ``sinusoid.contact``)."""
+
+NO_TURNS = -1
+"""``turns`` that makes a plate's contact search compute every state at its own phase, never
+rotate one (``sinusoid.contact``; ``PARAMS.no_turns``, tests)."""
 
 Step = namedtuple("Step", ["status", "s", "kind", "big_h", "bead", "z", "vp", "turns"])
 """One move of the loop (``loop.advance``): STATUS_OK or the status that ends the run, the time

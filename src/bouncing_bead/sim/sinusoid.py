@@ -41,6 +41,7 @@ from .records import (
     GAP_REL_TOL,
     GAP_TOL,
     MAX_ROOT_ITER,
+    NO_TURNS,
     RELEASE_TOL,
     SEARCH_BUDGET,
     SEARCH_FOUND,
@@ -77,20 +78,21 @@ def contact(plate, gamma, h, v, theta, s, s_max, z0, vp0, turns):
     times the size of the terms of f (a contact within ~GAP_TOL counts as a collision).
 
     The plate's cosine and sine at theta + u: ``cos_sin`` (inlined), or, where the caller knows
-    the plate's state at theta, z0 = cos theta and vp0 = -sin theta (NaN: not known), the
-    rotation of that state by u (``turn``) for u <= TURN_MAX: a dozen multiplications where
-    ``cos_sin`` reduces its argument and sums two series of degree 17, with an error of
-    about an ulp of its own (tests). ``turns`` says how many rotations made z0 and vp0: their
-    error grows by about an ulp with each, so the rotation is used while turns < TURNS_MAX
-    (below 64 ulp, some 1e-14, far below GAP_TOL) and the state at the next root is computed
-    again after that. The flights of an inelastic collapse, after an impact that gave the
-    state, are the short ones it serves: at Gamma 1.1-1.3 half of all collisions.
+    the plate's state at theta, z0 = cos theta and vp0 = -sin theta (NaN: not known; after a
+    bounce, the impact's), the rotation of that state by u (``turn``) for u <= TURN_MAX: a
+    dozen multiplications where ``cos_sin`` reduces its argument and sums two series of degree
+    17, with an error of about an ulp of its own (tests). ``turns`` says how many rotations
+    made z0 and vp0 (NO_TURNS: rotate none, tests): the error grows by about an ulp with each,
+    so the rotation is used while turns < TURNS_MAX (some 1e-14 at most, far below GAP_TOL)
+    and the state at the next root is computed at its phase after that. The flights of an
+    inelastic collapse, after the impact that gave the state, are the short ones it serves:
+    at Gamma 1.1-1.3, most of all collisions.
 
     Returns a ``records.Search``: SEARCH_FOUND with the root in [s, s_max] and the plate's
     position cos(theta + root) and velocity -sin(theta + root) there, from the evaluation that
-    found it, with its ``turns`` (turns + 1 if it was a rotation, 0 if not); SEARCH_NONE
-    (s = s_max) if f > 0 on all of [s, s_max]; SEARCH_BUDGET if the step bound MAX_ROOT_ITER
-    was hit.
+    found it, with its ``turns`` (turns + 1 if it was a rotation, 0 if it was computed);
+    SEARCH_NONE (s = s_max) if f > 0 on all of [s, s_max]; SEARCH_BUDGET if the step
+    bound MAX_ROOT_ITER was hit.
     """
     inv_g = 1.0 / gamma
     m = 1.0 + inv_g
@@ -102,8 +104,8 @@ def contact(plate, gamma, h, v, theta, s, s_max, z0, vp0, turns):
         r = math.sqrt(disc)
         s_lo = gamma * (v - r)
         s_hi = gamma * (v + r)
-    # the state at theta may be rotated (z0 == z0: not NaN)
-    known = turns < TURNS_MAX and z0 == z0
+    # the caller's state at theta may be rotated (z0 == z0: known, not NaN)
+    known = turns != NO_TURNS and turns < TURNS_MAX and z0 == z0
     for it in range(MAX_ROOT_ITER):
         if s > s_lo and s < s_hi:
             s = s_hi
