@@ -48,22 +48,14 @@ def detect_period(hist_theta, hist_t, hist_kind, count, tol=PERIOD_TOL):
     Returns (p, q, bounces) with bounces the collisions among p events, or (0, 0, 0)."""
     n_hist = hist_theta.shape[0]
     n = min(count, n_hist)
-    first = (count - n) % n_hist  # where the oldest recorded event is in the ring
+    first = count - n  # index (in event order) of the oldest recorded event
     dt_tol = max(tol, PERIOD_TOL)
     for p in range(1, n // 2 + 1):
         q = -1
         ok = True
-        # the ring's slots of events j and j - p, from j = p on (first + j < 2 n_hist: one
-        # subtraction wraps them, where a modulo is an integer division per pair)
-        a = first + p - 1
-        b = first - 1
-        for _ in range(p, n):  # j = p, ..., n - 1
-            a += 1
-            if a >= n_hist:
-                a -= n_hist
-            b += 1
-            if b >= n_hist:
-                b -= n_hist
+        for j in range(p, n):
+            a = (first + j) % n_hist
+            b = (first + j - p) % n_hist
             if hist_kind[a] != hist_kind[b]:
                 ok = False
                 break
