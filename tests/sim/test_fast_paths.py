@@ -174,7 +174,7 @@ def test_a_collapse_with_its_plate_states_rotated_is_the_one_computed(gamma, eps
     """Sticking cycles of Gamma (1, 1.3], whose collapses make most of their collisions,
     with the plate's state carried along each short flight from the impact before it
     (``sinusoid.turn``, up to TURNS_MAX in a row) against the same run with every state
-    computed at its own phase (``cos_sin``, NO_TURNS): the same draws (the release noise) give
+    computed at its own phase (``cos_sin``, ``no_turns``): the same draws (the release noise) give
     the same events, 10^3-10^4 in 100 periods, every collision and stick, to 1e-9 (a collapse
     contracts: the rounding does not grow), and the same counts. (A chaotic run parts after a
     few hundred collisions, as with any change of rounding: those are compared as samples.)"""

@@ -41,7 +41,6 @@ from .records import (
     GAP_REL_TOL,
     GAP_TOL,
     MAX_ROOT_ITER,
-    NO_TURNS,
     RELEASE_TOL,
     SEARCH_BUDGET,
     SEARCH_FOUND,
@@ -82,7 +81,7 @@ def contact(plate, gamma, h, v, theta, s, s_max, z0, vp0, turns):
     bounce, the impact's), the rotation of that state by u (``turn``) for u <= TURN_MAX: a
     dozen multiplications where ``cos_sin`` reduces its argument and sums two series of degree
     17, with an error of about an ulp of its own (tests). ``turns`` says how many rotations
-    made z0 and vp0 (NO_TURNS: rotate none, tests): the error grows by about an ulp with each,
+    made z0 and vp0: the error grows by about an ulp with each,
     so the rotation is used while turns < TURNS_MAX (some 1e-14 at most, far below GAP_TOL)
     and the state at the next root is computed at its phase after that. The flights of an
     inelastic collapse, after the impact that gave the state, are the short ones it serves:
@@ -105,7 +104,7 @@ def contact(plate, gamma, h, v, theta, s, s_max, z0, vp0, turns):
         s_lo = gamma * (v - r)
         s_hi = gamma * (v + r)
     # the caller's state at theta may be rotated (z0 == z0: known, not NaN)
-    known = turns != NO_TURNS and turns < TURNS_MAX and z0 == z0
+    known = turns < TURNS_MAX and z0 == z0
     for it in range(MAX_ROOT_ITER):
         if s > s_lo and s < s_hi:
             s = s_hi
@@ -256,12 +255,6 @@ TURNS_MAX = 32
 """Rotations in a row after which the plate's state is computed at its own phase again: each
 adds about an ulp (and the rounding of the phase theta + u, which the loop keeps, another), so
 the state that ``contact`` starts from stays within some 1e-14 of cos and sin at theta."""
-T1, T2, T3 = -1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0
-T4, T5 = 1.0 / 362880.0, -1.0 / 39916800.0
-"""sin u = u (1 + T1 u^2 + ... + T5 u^10) + O(u^13)."""
-U1, U2, U3 = 1.0 / 24.0, -1.0 / 720.0, 1.0 / 40320.0
-U4, U5 = -1.0 / 3628800.0, 1.0 / 479001600.0
-"""cos u - 1 = -u^2/2 + U1 u^4 + ... + U5 u^12 + O(u^14)."""
 
 
 @jit_step
@@ -270,10 +263,11 @@ def turn(c0, s0, u):
     TURN_MAX: the rotation by u, c0 cos u - s0 sin u and s0 cos u + c0 sin u, written as c0 and
     s0 plus small corrections (cos u - 1 and sin u by their series, Estrin's scheme) so that
     each result is rounded once near its own size: within about an ulp of the rotation of
-    (c0, s0) (tests), and exact for u = 0."""
+    (c0, s0) (tests), and exact for u = 0. The series are cos_sin's, to u^11 and u^12 (S1-S5,
+    C1-C5)."""
     z = u * u
     z2 = z * z
-    ps = z * ((T1 + T2 * z) + z2 * ((T3 + T4 * z) + z2 * T5))
+    ps = z * ((S1 + S2 * z) + z2 * ((S3 + S4 * z) + z2 * S5))
     su = u + u * ps  # sin u
-    cm = z * ((-0.5 + U1 * z) + z2 * ((U2 + U3 * z) + z2 * (U4 + U5 * z)))  # cos u - 1
+    cm = z * ((-0.5 + C1 * z) + z2 * ((C2 + C3 * z) + z2 * (C4 + C5 * z)))  # cos u - 1
     return c0 + (c0 * cm - s0 * su), s0 + (s0 * cm + c0 * su)
