@@ -35,6 +35,7 @@ import numpy as np
 import pandas as pd
 
 import bouncing_bead as bb
+from bouncing_bead.sim.api import default_threads
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import kernel_parts  # noqa: E402
@@ -198,7 +199,7 @@ def main():
     bb.simulate_many(table.head(2), threads=2)
     print(f"\nsimulate_many, {n_points} points x {n_periods // 4:.0e} periods")
     times = {}
-    for threads in sorted({1, min(2, numba.config.NUMBA_NUM_THREADS)}):
+    for threads in sorted({1, min(2, default_threads())}):
         times[threads], res = best_of(lambda t=threads: bb.simulate_many(table, threads=t), 2)
         coll = int(res["n_collisions"].sum())
         print(f"  {threads} thread(s): {times[threads]:.3f} s, {coll / times[threads] / 1e6:.2f} "

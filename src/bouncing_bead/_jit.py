@@ -125,11 +125,6 @@ def compile_seconds(thread=None):
 jit = functools.partial(numba.njit, cache=True, nogil=True, error_model="numpy")
 """Decorator for serial kernels."""
 
-jit_parallel = functools.partial(
-    numba.njit, cache=True, nogil=True, error_model="numpy", parallel=True
-)
-"""Decorator for the kernels that loop over parameter points with ``numba.prange``."""
-
 jit_step = functools.partial(
     numba.njit, cache=True, nogil=True, error_model="numpy", inline="always"
 )

@@ -139,7 +139,8 @@ def test_same_seed_same_bits_in_another_process():
     assert bb.simulate(1.9, 0.85, n_periods=3000, nu_c=0.3, seed=100).mean_H != r.mean_H
 
 
-def test_simulate_many_equals_point_by_point():
+@pytest.mark.parametrize("threads", [2, 9])  # 9: more threads than runs
+def test_simulate_many_equals_point_by_point(threads):
     table = pd.DataFrame({
         "gamma": [0.9, 1.2, 2.0, 2.5, 1.05, 3.0],
         "eps": [0.88, 0.7, 0.88, 0.95, 0.9, 0.5],
@@ -147,7 +148,7 @@ def test_simulate_many_equals_point_by_point():
         "seed": [1, 2, 3, 4, 5, 6],
         "n_periods": [2000, 1000, 3000, 1500, 500, 800],
     })
-    parallel = bb.simulate_many(table, threads=2)
+    parallel = bb.simulate_many(table, threads=threads)
     serial = bb.simulate_many(table, threads=1)
     pd.testing.assert_frame_equal(parallel, serial, check_exact=True)
     for rec, row in zip(table.to_dict("records"), parallel.itertuples(), strict=True):
@@ -316,10 +317,11 @@ def test_progress_bar_counts_the_finished_runs(capsys):
 
 
 @pytest.mark.slow
-def test_a_stopped_batch_keeps_the_runs_that_finished(monkeypatch):
+@pytest.mark.parametrize("threads", [1, 2])
+def test_a_stopped_batch_keeps_the_runs_that_finished(monkeypatch, threads):
     """request_stop from another thread while simulate_many runs one long run after short
-    ones, serially: the short runs' rows come back in the exception, equal to running them
-    alone."""
+    ones, in one thread or two: the short runs' rows come back in the exception, equal to
+    running them alone."""
     import importlib
     import threading
 
@@ -353,7 +355,7 @@ def test_a_stopped_batch_keeps_the_runs_that_finished(monkeypatch):
     stopper = threading.Thread(target=stop_after_the_short_runs)
     stopper.start()
     with pytest.raises(bb.SimulationInterrupted) as info:
-        bb.simulate_many(table, threads=1, progress=False, max_events_per_period=100)
+        bb.simulate_many(table, threads=threads, progress=False, max_events_per_period=100)
     stopper.join()
     assert not failure, failure[0]
     assert int(counters[-1].sum()) == 2  # the long run had not finished

@@ -148,11 +148,11 @@ def run_convergence_job(job, output, threads=1, log=print):
 
 
 def compile_kernels(output, log=print):
-    """Compile the kernels of the plain sinusoid that the workflow's jobs call (the serial and
-    the parallel sweep, the recorded run and the trajectory) into the kernel cache, by a few
-    periods of each, and write ``output``: the cache directory and the compile seconds. A job
-    that starts after this loads them from the cache (~0.5 s) instead of compiling them again
-    in its own process (~20 s each)."""
+    """Compile the kernels of the plain sinusoid that the workflow's jobs call (the sweep's,
+    in one thread or several, the recorded run's and the trajectory's) into the kernel cache,
+    by a few periods of each, and write ``output``: the cache directory and the compile
+    seconds. A job that starts after this loads them from the cache (~0.5 s) instead of
+    compiling them again in its own process (~20 s each)."""
     import threading
 
     from .. import _jit
@@ -163,8 +163,7 @@ def compile_kernels(output, log=print):
     cols = {"eps": np.array([0.8, 0.8]), "gamma": np.array([1.5, 2.5]),
             "nu_c": np.array([0.0, 10.0]), "seed": np.array([1, 2], dtype=np.uint64),
             "n_periods": np.array([20, 20]), "n_transient": np.array([0, 0])}
-    for threads in (1, 2):
-        simulate_columns(cols, threads=threads)
+    simulate_columns(cols, threads=1)
     simulate(1.5, 0.8, n_periods=20, seed=1, record_events=1000)
     trajectory(1.5, 0.8, h0=1.5, v0=0.0, phase0=0.0, n_collisions=4)
     compiled = compile_seconds(me)

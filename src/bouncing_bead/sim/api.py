@@ -4,8 +4,11 @@ what a run returns in ``results``."""
 
 from __future__ import annotations
 
+import itertools
 import math
+import os
 from collections import namedtuple
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import replace
 
 import numpy as np
@@ -380,7 +383,8 @@ def simulate_columns(columns, *, threads=None, h0_range=DEFAULT_H0_RANGE,
     """Like ``simulate_many``, on a mapping of equal-length columns, returning a dict of numpy
     arrays (no pandas: the workflow's simulation jobs need only numpy, numba and pyarrow).
 
-    ``threads``: None uses numba's default thread count; 1 runs the serial kernel.
+    ``threads``: None uses ``default_threads()``, the CPUs this process may use; 1 runs the
+    runs in turn in one call.
     ``progress``: a progress bar of finished runs (True, False, or None: in a terminal). Ctrl-C
     stops the runs within ~10 ms of work and raises SimulationInterrupted. The other keywords
     are as in ``simulate``, defaults included. The result records them: columns
@@ -520,34 +524,51 @@ def plate_of(params):
                   m4=float(first["plate_m4"]))
 
 
-def _run_params(params, out, imp, done, threads):
-    """Run the kernel over ``params`` into ``out`` and ``imp``: serially for one thread or one
-    run, else in parallel (one run per thread at a time)."""
-    n = params.shape[0]
-    if n and (threads == 1 or n == 1):
-        loop.run_rows(params, out, imp, STOP, done, plate_of(params))
-    elif n:
-        import numba
+def default_threads():
+    """The threads a call with ``threads=None`` runs: the CPUs this process may run on."""
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
 
-        old = numba.get_num_threads()  # thread-local settings: set in the thread that runs
-        numba.set_num_threads(min(threads or old, numba.config.NUMBA_NUM_THREADS))
-        chunk = numba.set_parallel_chunksize(1)  # points differ in cost: one at a time
-        try:
-            loop.run_many(params, out, imp, STOP, done, plate_of(params))
-        finally:
-            numba.set_parallel_chunksize(chunk)
-            numba.set_num_threads(old)
+
+def _run_params(params, out, imp, done, threads):
+    """Run the kernel over ``params`` into ``out`` and ``imp``: in one call for one thread or
+    one run, else from ``threads`` threads (None: ``default_threads``) that take the runs one
+    at a time, in order (points differ in cost), each run a call of its own. A kernel call
+    releases the GIL, so the threads run in parallel; each run seeds its own generator, so the
+    numbers are those of one call. The parallel runtime of numba (``prange``) would give the
+    same, for a second compile of the whole loop (~9 s per cache)."""
+    n = params.shape[0]
+    plate = plate_of(params) if n else None
+    workers = min(n, threads or default_threads())
+    if workers <= 1:
+        if n:
+            loop.run_rows(params, out, imp, STOP, done, plate)
+        return
+    order = itertools.count()  # its next() is atomic: each run is taken by one thread
+
+    def worker():
+        for _ in range(n):
+            i = next(order)
+            if i >= n:
+                return
+            loop.run_rows(params[i:i + 1], out[i:i + 1], imp[i:i + 1], STOP, done[i:i + 1],
+                          plate)
+
+    with ThreadPoolExecutor(workers, thread_name_prefix="bouncing_bead") as pool:
+        for running in [pool.submit(worker) for _ in range(workers)]:
+            running.result()  # a worker's error, raised here
 
 
 @_with_model_doc
 def simulate_many(table, *, threads=None, **kwargs):
-    """Run many parameter points at once, in parallel over points (numba prange).
+    """Run many parameter points at once, in parallel over points (one thread per run at a
+    time).
 
     ``table`` is a DataFrame (or a mapping of equal-length columns) with columns gamma, eps,
     n_periods and optionally nu_c, seed, n_transient, cutoff (defaults as in ``simulate``) and
     h0, v0, phase0 (NaN or missing: drawn from the seed as in ``simulate``). Every row gives the
     same numbers as ``simulate`` called with the same values, whatever the number of threads
-    (``threads``: None for numba's default, 1 for the serial kernel). The keywords h0_range,
+    (``threads``: None for ``default_threads()``, the CPUs this process may use; 1 runs them
+    in turn in one call). The keywords h0_range,
     n_batches, max_events_per_period, allow_incomplete, extrapolate_cycles, target_rel_se,
     max_periods and the model's (below) are as in ``simulate``; ``progress`` as in
     ``simulate_columns``.

@@ -18,9 +18,8 @@ plate, without the contact search or the tally of each flight.
 import math
 
 import numpy as np
-from numba import prange
 
-from .._jit import borrowed, jit, jit_parallel, jit_step
+from .._jit import borrowed, jit, jit_step
 from . import impact_stats, tally
 from . import plate as plates
 from .attractors import classify, forget, in_window, release_pattern
@@ -631,22 +630,13 @@ def _run_unrecorded(params, out, imp, i, control, done, plate):
 
 @jit
 def run_rows(params, out, imp, control, done, plate):
-    """Serial loop over the runs of ``params``: the same numbers as ``run_many``, without the
-    start-up cost of the parallel runtime (for one-thread jobs). ``imp``: the runs' impact
-    statistics (runs x impact_stats.N_SLOTS, zeros). ``done[i]`` is set when run i has
+    """The entry point of runs without an event record: every run of ``params`` (PARAMS
+    records) in turn, into ``out`` (OBSERVABLES records). Each run seeds its own generator from
+    its seed, so its numbers do not depend on the other rows of the call: ``api`` runs several
+    threads, each calling this on one row at a time (the kernel releases the GIL), for the
+    same numbers as one call. ``imp``: the runs' impact statistics (runs x
+    impact_stats.N_SLOTS, zeros). ``done[i]`` is set when run i has
     finished (progress); the loop stops early when control[0] is set. ``plate``: the plate
     that every run of ``params`` shares."""
     for i in range(params.shape[0]):
-        _run_unrecorded(params, out, imp, i, control, done, plate)
-
-
-@jit_parallel
-def run_many(params, out, imp, control, done, plate):
-    """Parallel entry point: every run of ``params`` (PARAMS records), one thread per run at a
-    time, into ``out`` (OBSERVABLES records) and ``imp``; ``control``, ``done`` and ``plate``
-    as in ``run_rows``.
-
-    Each run seeds its own generator from its seed, so the results do not depend on which
-    thread runs which point, nor on their order."""
-    for i in prange(params.shape[0]):
         _run_unrecorded(params, out, imp, i, control, done, plate)
