@@ -122,9 +122,11 @@ def test_regularised_replicates_are_independent_and_deterministic_ones_collapse(
     assert {r.attractor for r in det} == {"sticking_cycle"}
     cycles = {(r.cycle_events, r.cycle_periods) for r in det}
     assert len(cycles) == 1
-    # once on the cycle, a window of whole cycles gives every seed the same average
+    # once on the cycle, a window of whole cycles gives every seed the same average; each run
+    # above found the cycle repeating within its 20 000 periods, so after as many every seed
+    # is on it (how long the way there takes depends on the seed: some take over 10 000)
     (_, periods), = cycles
-    whole = [bb.simulate(**STICKY, **DET, n_transient=10_000, n_periods=6 * int(periods),
+    whole = [bb.simulate(**STICKY, **DET, n_transient=20_000, n_periods=6 * int(periods),
                          seed=s) for s in range(6)]
     m = np.array([r.mean_H for r in whole])
     assert m.std() / m.mean() < 1e-9

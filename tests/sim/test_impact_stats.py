@@ -94,7 +94,9 @@ def test_a_period_k_orbit_has_the_statistics_of_its_fixed_point(k, eps, gamma):
     theta, h, v = orbit_state(k, eps, gamma)
     got = run_stats(gamma, eps, n_periods=500, h0=h, v0=v, phase0=theta)
     u_star = gamma_k(k, eps) / gamma
-    assert got["impact_n"] == 500 // k
+    # an impact every k periods from the start: the last falls on the window's end in exact
+    # arithmetic, inside or just outside it by the rounding of the summed flight times
+    assert got["impact_n"] - 500 // k in (0, 1)
     assert got["impact_mean_velocity"] == pytest.approx(u_star, rel=1e-9)
     assert got["impact_resultant"] == pytest.approx(1.0, rel=1e-12)
     assert got["impact_mean_cos"] == pytest.approx(math.cos(theta), abs=1e-9)
