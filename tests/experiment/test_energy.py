@@ -85,15 +85,17 @@ def test_missed_collisions_are_found_and_put_back_where_they_were():
     coll, amp, pa, pb = _true_collisions(2.0)
     t = coll["time_s"].to_numpy()
     gap = np.diff(t)
-    # take out 10 collisions between flights of at least 5 ms (not a chattering bounce) that
+    # take out 10 collisions between flights of at least 10 ms (not a chattering bounce) that
     # hit the plate at least at half its speed amplitude: a weaker impact changes the flight
-    # by less than the impact law's tolerance, and its loss is rightly not seen
+    # by less than the impact law's tolerance, and its loss is rightly not seen; so does a
+    # short flight after it (the merged flight takes off faster by about g tau / 2 only: one
+    # of 7 ms after a strong impact can stay within the tolerance)
     omega = 2 * math.pi * 60.0
     landing = np.diff(amp * (pa * np.cos(omega * t) + pb * np.sin(omega * t))) / gap \
         - 0.5 * 9.81 * gap
     plate_v = amp * omega * (-pa * np.sin(omega * t) + pb * np.cos(omega * t))
     strong = np.abs(landing[:-1] - plate_v[1:-1]) > 0.5 * amp * omega
-    cand = np.flatnonzero((gap[:-1] > 5e-3) & (gap[1:] > 5e-3) & strong) + 1
+    cand = np.flatnonzero((gap[:-1] > 1e-2) & (gap[1:] > 1e-2) & strong) + 1
     out = cand[np.linspace(5, len(cand) - 5, 10).astype(int)]
     kept = np.delete(t, out)
     flagged, n_ins, new = lost_impacts(kept, 60.0, amp, pa, pb, 0.88)
