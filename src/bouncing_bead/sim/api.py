@@ -526,7 +526,9 @@ def plate_of(params):
 
 def default_threads():
     """The threads a call with ``threads=None`` runs: the CPUs this process may run on."""
-    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    if hasattr(os, "sched_getaffinity"):
+        return len(os.sched_getaffinity(0))
+    return os.cpu_count() or 1
 
 
 def _run_params(params, out, imp, done, threads):
@@ -537,11 +539,12 @@ def _run_params(params, out, imp, done, threads):
     numbers are those of one call. The parallel runtime of numba (``prange``) would give the
     same, for a second compile of the whole loop (~9 s per cache)."""
     n = params.shape[0]
-    plate = plate_of(params) if n else None
+    if n == 0:
+        return
+    plate = plate_of(params)
     workers = min(n, threads or default_threads())
-    if workers <= 1:
-        if n:
-            loop.run_rows(params, out, imp, STOP, done, plate)
+    if workers == 1:
+        loop.run_rows(params, out, imp, STOP, done, plate)
         return
     order = itertools.count()  # its next() is atomic: each run is taken by one thread
 
@@ -568,10 +571,9 @@ def simulate_many(table, *, threads=None, **kwargs):
     h0, v0, phase0 (NaN or missing: drawn from the seed as in ``simulate``). Every row gives the
     same numbers as ``simulate`` called with the same values, whatever the number of threads
     (``threads``: None for ``default_threads()``, the CPUs this process may use; 1 runs them
-    in turn in one call). The keywords h0_range,
-    n_batches, max_events_per_period, allow_incomplete, extrapolate_cycles, target_rel_se,
-    max_periods and the model's (below) are as in ``simulate``; ``progress`` as in
-    ``simulate_columns``.
+    in turn in one call). The keywords h0_range, n_batches, max_events_per_period,
+    allow_incomplete, extrapolate_cycles, target_rel_se, max_periods and the model's (below)
+    are as in ``simulate``; ``progress`` as in ``simulate_columns``.
 
     {model}
     Returns a DataFrame, one row per input row: the input columns; how the runs were made
