@@ -79,23 +79,27 @@ def test_every_true_flight_passes_the_impact_law():
     assert len(coll) > 200 and not flagged.any() and n_ins == 0
 
 
-def test_missed_collisions_are_found_and_put_back_where_they_were():
-    from bouncing_bead.experiment.energy import lost_impacts
-
-    coll, amp, pa, pb = _true_collisions(2.0)
-    t = coll["time_s"].to_numpy()
+def _strong_between_long_flights(t, amp, pa, pb):
+    """The true collisions between flights of at least 10 ms (not a chattering bounce) that
+    hit the plate at least at half its speed amplitude: a weaker impact changes the flight
+    by less than the impact law's tolerance, and its loss is rightly not seen; so does a
+    short flight after it (the merged flight takes off faster by about g tau / 2 only: one
+    of 7 ms after a strong impact can stay within the tolerance)."""
     gap = np.diff(t)
-    # take out 10 collisions between flights of at least 10 ms (not a chattering bounce) that
-    # hit the plate at least at half its speed amplitude: a weaker impact changes the flight
-    # by less than the impact law's tolerance, and its loss is rightly not seen; so does a
-    # short flight after it (the merged flight takes off faster by about g tau / 2 only: one
-    # of 7 ms after a strong impact can stay within the tolerance)
     omega = 2 * math.pi * 60.0
     landing = np.diff(amp * (pa * np.cos(omega * t) + pb * np.sin(omega * t))) / gap \
         - 0.5 * 9.81 * gap
     plate_v = amp * omega * (-pa * np.sin(omega * t) + pb * np.cos(omega * t))
     strong = np.abs(landing[:-1] - plate_v[1:-1]) > 0.5 * amp * omega
-    cand = np.flatnonzero((gap[:-1] > 1e-2) & (gap[1:] > 1e-2) & strong) + 1
+    return np.flatnonzero((gap[:-1] > 1e-2) & (gap[1:] > 1e-2) & strong) + 1
+
+
+def test_missed_collisions_are_found_and_put_back_where_they_were():
+    from bouncing_bead.experiment.energy import lost_impacts
+
+    coll, amp, pa, pb = _true_collisions(2.0)
+    t = coll["time_s"].to_numpy()
+    cand = _strong_between_long_flights(t, amp, pa, pb)
     out = cand[np.linspace(5, len(cand) - 5, 10).astype(int)]
     kept = np.delete(t, out)
     flagged, n_ins, new = lost_impacts(kept, 60.0, amp, pa, pb, 0.88)
@@ -103,6 +107,33 @@ def test_missed_collisions_are_found_and_put_back_where_they_were():
     # each missed collision is back to 1 us (the impact law is the generator's)
     np.testing.assert_allclose(np.sort(new), t, atol=1e-6)
     assert flagged.sum() == 10
+    # in flights where nothing may be put back (they held a spurious detection), the same
+    # flights are flagged, and nothing is inserted
+    flagged, n_ins, new = lost_impacts(kept, 60.0, amp, pa, pb, 0.88,
+                                       allowed=np.zeros(len(kept) - 1, bool))
+    assert flagged.sum() == 10 and n_ins == 0 and np.array_equal(new, kept)
+
+
+def test_a_collision_lost_after_the_last_one_is_found_by_the_recordings_end():
+    from bouncing_bead.experiment.energy import lost_impacts
+
+    coll, amp, pa, pb = _true_collisions(2.0)
+    t = coll["time_s"].to_numpy()
+    cand = _strong_between_long_flights(t, amp, pa, pb)
+    for j in cand[np.linspace(5, len(cand) - 5, 10).astype(int)]:
+        kept = t[:j]  # the true collisions up to t[j - 1]; the next, t[j], missed
+        # the recording ends before the next true landing: nothing is missing
+        flagged, n_ins, new = lost_impacts(kept, 60.0, amp, pa, pb, 0.88, end=t[j] - 1e-3)
+        assert len(flagged) == len(kept) and not flagged.any() and n_ins == 0
+        # it ends between the next two: that one is missing, and put back to 1 us
+        end = 0.5 * (t[j] + t[j + 1])
+        flagged, n_ins, new = lost_impacts(kept, 60.0, amp, pa, pb, 0.88, end=end)
+        assert flagged[-1] and flagged.sum() == 1 and n_ins == 1
+        np.testing.assert_allclose(new, t[:j + 1], atol=1e-6)
+        # where nothing may be put back, it is flagged only
+        flagged, n_ins, new = lost_impacts(kept, 60.0, amp, pa, pb, 0.88, end=end,
+                                           end_allowed=False)
+        assert flagged[-1] and n_ins == 0 and np.array_equal(new, kept)
 
 
 def test_a_locked_mode_flight_of_two_periods_is_split():

@@ -11,12 +11,14 @@ with those put back (``energy``); then say how far the result can be trusted: ``
 (``screen``: every candidate passes the shape test and the impact law before its flights are
 used; the rejected stay in the events table, flagged).
 
-The lost fraction is the larger of two estimates: the collisions put back in the flights
-(``energy.lost_impacts``: the impact law, the locked mode), and 1 - n / sum_i 1 / eff(A_i)
-over the detected amplitudes A_i with the measured efficiency curve eff. Collisions far below
-the threshold that change no flight measurably (the last bounces of a chattering bead, inside
-the dead time or too weak to alter the take-off) are in neither: they are also those that
-change <E> least.
+The lost fraction is the larger of two estimates: the collisions the impact law says are
+missing (``energy.lost_impacts``: those put back in the flights and in the tail after the last
+detected collision, with one for each flight that hides one but held a spurious detection, where
+nothing is put back; the locked mode), and 1 - n / sum_i 1 / eff(A_i) over the detected
+amplitudes A_i with the measured efficiency curve eff. A bead that chatters to a stop after its
+last detected collision is seen by the tail: the law's next landing falls inside the
+recording. Collisions that change no flight measurably (bounces inside the dead time of a
+detected one, or too weak to alter the take-off) are in neither estimate.
 
 Reads no ground truth: the comparison with it is ``score``, which takes these tables.
 """
@@ -197,18 +199,25 @@ def analyse_recording(row, step, params, eps, g=G, *, chunk_rows=CHUNK_ROWS, cal
     e4 = flight_energies(dtau, mass, g)
     _, ep = plate_corrected_energies(times, z, mass, g) if len(times) > 1 else (dtau, dtau)
     k, frac, locked = locked_mode(dtau, nu, params["lock_tolerance"], params["lock_fraction"])
-    # lost impacts: flights that hide a collision, put back (energy.lost_impacts), with the
-    # recording's own restitution, never in a flight that held a spurious detection
+    # lost impacts: flights that hide a collision, and the tail after the last one until a
+    # pulse could still be detected (a dead time and a ringing before the end), put back
+    # (energy.lost_impacts), with the recording's own restitution; never put back in a flight
+    # that held a spurious detection, only counted there
+    det = info["detector"]
     if r1 > 0 and len(times) > 1:
-        allowed = ~flights_holding(times, all_times[~accepted])
+        held = flights_holding(np.append(times, np.inf), all_times[~accepted])
+        end = rec.duration - (det.dead + det.length) / fs
         flagged, n_ins, new_times = lost_impacts(
             times - info["t0"], nu, amp_m, *phase, eps_law, g, locked_k=k,
-            lock_tolerance=params["lock_tolerance"], allowed=allowed)
+            lock_tolerance=params["lock_tolerance"], allowed=~held[:-1], end=end,
+            end_allowed=not held[-1])
+        n_unrepaired = int(np.sum(flagged & held))
+        flagged, tail = flagged[:-1], bool(flagged[-1])
     else:
         flagged, n_ins, new_times = np.zeros(len(dtau), bool), 0, times
+        n_unrepaired, tail = 0, False
     # inject and recover (efficiency), with the unclipped pulses' amplitudes: a clipped
     # pulse's amplitude is biased low
-    det = info["detector"]
     a_thr = threshold_amplitude(det, info["threshold"])
     amps_all = ev["amplitude"].to_numpy()
     amps = amps_all[accepted & ~clip]
@@ -227,7 +236,8 @@ def analyse_recording(row, step, params, eps, g=G, *, chunk_rows=CHUNK_ROWS, cal
         lost_eff = max(0.0, 1.0 - (len(amps) + n_clip) / n_est)
     else:
         lost_eff = np.nan if not len(inj["amplitude"]) else 0.0
-    lost_flights = n_ins / (len(times) + n_ins) if len(times) else 0.0
+    n_lost = n_ins + n_unrepaired
+    lost_flights = n_lost / (len(times) + n_lost) if len(times) else 0.0
     lost = float(np.nanmax([lost_eff, lost_flights]))
     if injections is not None:
         injections.append(pd.DataFrame({"step": step, "file": str(row["file"]), **inj,
@@ -293,7 +303,8 @@ def analyse_recording(row, step, params, eps, g=G, *, chunk_rows=CHUNK_ROWS, cal
         "clip_timing_shift_max_s": float(shifts.max()) if len(shifts) else np.nan,
         "lost_fraction": lost, "lost_fraction_efficiency": lost_eff,
         "lost_fraction_flights": lost_flights, "n_flights_hiding": int(flagged.sum()),
-        "n_collisions_put_back": int(n_ins),
+        "lost_after_last": tail, "n_collisions_put_back": int(n_ins),
+        "n_hiding_not_put_back": n_unrepaired,
         "mean_E_eq5_corrected": e5c, "mean_E_eq5_corrected_u": e5c / unit,
         "quality": quality_verdict(
             eff_median, false_rate, lost, n_spurious=n_spur, n_candidates=len(all_times),

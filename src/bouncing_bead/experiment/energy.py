@@ -133,7 +133,8 @@ def _plate(nu, amplitude_m, phase_a, phase_b):
 
 
 def lost_impacts(times, nu, amplitude_m, phase_a, phase_b, eps, g=G, *, locked_k=0,
-                 lock_tolerance=0.02, rel_tol=0.1, abs_tol=0.02, allowed=None):
+                 lock_tolerance=0.02, rel_tol=0.1, abs_tol=0.02, allowed=None, end=None,
+                 end_allowed=True):
     """Flights that hide missed collisions, and the flights with those collisions put back.
 
     ``times`` (s, the detected collisions, on the clock of the plate z(t) = A (phase_a
@@ -153,14 +154,25 @@ def lost_impacts(times, nu, amplitude_m, phase_a, phase_b, eps, g=G, *, locked_k
       meets the plate before tau_{n+1}).
 
     ``allowed`` (bool per flight, default all): the flights in which a collision may be put
-    back (``analyse`` forbids those that held a spurious detection, issue 17).
+    back (``analyse`` forbids those that held a spurious detection, issue 17). A flight that
+    is not allowed is still tested, and flagged if it hides a collision: nothing is put back
+    in it, but it counts (at least one collision lost in it).
+
+    ``end`` (s, the recording's last instant at which a collision would still be detected):
+    the bead leaves the last collision too, with the velocity the impact law gives it. If
+    even the fastest take-off the law's tolerance allows lands again before ``end``, a
+    collision after the last one was lost (a bead does not stop in mid-air): the landings the
+    law predicts up to ``end`` are put back, as in a flight (if ``end_allowed``; else it counts
+    as one). A bead that chatters to a stop after its last detected collision is one.
 
     Returns (flagged, inserted, new_times): the flights (bool per flight) found to hide a
-    collision, the number of collisions put back, and the collision times with them.
+    collision, the number of collisions put back, and the collision times with them; with
+    ``end``, the tail (the times after the last collision) is flagged too, as an extra
+    last entry of ``flagged``.
     """
     times = np.asarray(times, dtype=float)
     nf = max(len(times) - 1, 0)
-    flagged = np.zeros(nf, bool)
+    flagged = np.zeros(nf + (end is not None), bool)
     if nf == 0:
         return flagged, 0, times
     z, u = _plate(nu, amplitude_m, phase_a, phase_b)
@@ -178,28 +190,64 @@ def lost_impacts(times, nu, amplitude_m, phase_a, phase_b, eps, g=G, *, locked_k
             extra[i] = list(times[i] + dtau[i] * np.arange(1, m[i]) / m[i])
     aw = amplitude_m * 2.0 * math.pi * nu
     for i in range(1, nf):
-        if flagged[i] or not ok[i]:
+        if flagged[i]:
             continue
         v_pred = (1.0 + eps) * ut[i] - eps * w[i - 1]
         scale = (1.0 + eps) * abs(w[i - 1] - ut[i])
         if v[i] - v_pred <= rel_tol * scale + abs_tol * aw or v_pred <= ut[i]:
             continue
         flagged[i] = True
-        ins, t_now, v_now = [], times[i], v_pred
-        for _ in range(MAX_INSERTED):
-            t_hit = _first_landing(t_now, z(t_now), v_now, times[i + 1], z, g, nu)
-            if t_hit is None:
-                break
-            ins.append(t_hit)
-            w_hit = v_now - g * (t_hit - t_now)
-            v_now = (1.0 + eps) * u(t_hit) - eps * w_hit
-            t_now = t_hit
-            if v_now <= u(t_hit):
-                break
-        if ins:
-            extra[i] = ins
+        if ok[i]:
+            ins = _landings(times[i], v_pred, times[i + 1], z, u, eps, g, nu)
+            if ins:
+                extra[i] = ins
+    if end is not None and times[-1] < end:
+        # the tail: the fastest take-off the law allows must still land before the end
+        v_pred = (1.0 + eps) * ut[-1] - eps * w[-1]
+        v_high = v_pred + rel_tol * (1.0 + eps) * abs(w[-1] - ut[-1]) + abs_tol * aw
+        if v_pred > ut[-1] and _lands_by(times[-1], z(times[-1]), v_high, end, z, g,
+                                         amplitude_m):
+            flagged[nf] = True
+            if end_allowed:
+                extra[nf] = _landings(times[-1], v_pred, end, z, u, eps, g, nu, amplitude_m)
     new = np.sort(np.concatenate([times] + [np.asarray(e, float) for e in extra.values()]))
     return flagged, len(new) - len(times), new
+
+
+def _landings(t_now, v_now, t_end, z, u, eps, g, nu, amplitude_m=None):
+    """The collisions of a bead leaving the plate at ``t_now`` with ``v_now``, by the impact
+    law (restitution ``eps``), before ``t_end``: at most ``MAX_INSERTED``, none after a
+    take-off no faster than the plate (the bead sticks). With ``amplitude_m``, each landing is
+    looked for up to the time the bead falls below the plate's lowest point (``_fall_time``),
+    not to ``t_end``: the tail after the last collision, where that is much sooner."""
+    ins = []
+    for _ in range(MAX_INSERTED):
+        stop = t_end if amplitude_m is None else \
+            min(t_end, t_now + 1.05 * _fall_time(z(t_now), v_now, g, amplitude_m))
+        t_hit = _first_landing(t_now, z(t_now), v_now, stop, z, g, nu)
+        if t_hit is None:
+            break
+        ins.append(t_hit)
+        w_hit = v_now - g * (t_hit - t_now)
+        v_now = (1.0 + eps) * u(t_hit) - eps * w_hit
+        t_now = t_hit
+        if v_now <= u(t_hit):
+            break
+    return ins
+
+
+def _fall_time(z0, v0, g, amplitude_m):
+    """The time a bead thrown from z0 with v0 takes to fall below the plate's lowest point,
+    -amplitude_m: it has met the plate by then."""
+    return (v0 + math.sqrt(max(v0 * v0 + 2.0 * g * (z0 + amplitude_m), 0.0))) / g
+
+
+def _lands_by(t0, z0, v0, t_end, z, g, amplitude_m):
+    """Whether a bead thrown from z0 at t0 with v0 meets the plate z(t) before t_end."""
+    if t0 + _fall_time(z0, v0, g, amplitude_m) < t_end:
+        return True
+    s = np.linspace(0.0, t_end - t0, 2001)[1:]
+    return bool(np.any(z0 + v0 * s - 0.5 * g * s**2 < z(t0 + s)))
 
 
 def _first_landing(t0, z0, v0, t_end, z, g, nu, step_fraction=0.005):
