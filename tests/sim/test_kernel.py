@@ -34,9 +34,18 @@ def plate_at(theta, s, exact_sum):
 
 def state_error(found, theta):
     """What the plate's state at a root may be off by: 2e-16 computed at its phase (at the
-    phase theta + root as rounded); rotated, against the exact sum, 1.5 ulp of 1
-    (``test_a_turn_is_the_rotation_to_an_ulp``) and 2e-16 more."""
-    return 2e-16 if found.turns == 0 else 5.3e-16
+    phase theta + root as rounded); rotated, against the exact sum, 1.5 ulp of 1 per rotation
+    (``test_a_turn_is_the_rotation_to_an_ulp``), 2e-16 more, and the rounding of the phase
+    that the first state of the chain was computed at (at most an ulp of theta + root)."""
+    if found.turns == 0:
+        return 2e-16
+    return 2e-16 + 1.7e-16 * found.turns + float(np.spacing(theta + found.s))
+
+
+def rotations_possible(found, known):
+    """A search rotates a state it has: its previous evaluation's (``found.steps`` of them
+    before the root), or the caller's where that is known."""
+    return found.turns <= found.steps + (1 if known else 0)
 
 
 def search(gamma, h, v, theta, s, s_max, known):
@@ -63,7 +72,7 @@ def random_flights(n, seed):
 
 @pytest.mark.parametrize("known", [False, True])
 def test_first_contact_matches_brute_force_on_random_flights(known):
-    checked = 0
+    checked = rotated = 0
     for gamma, h, v, theta in random_flights(150, seed=1):
         s_max = 30.0
         found = search(gamma, h, v, theta, flight_start(gamma, h, v, theta), s_max, known)
@@ -76,12 +85,14 @@ def test_first_contact_matches_brute_force_on_random_flights(known):
             assert root == pytest.approx(ref, abs=1e-7), (gamma, h, v, theta)
             # the plate's position and velocity handed to the impact are those at the root: at
             # the phase theta + root as rounded (cos_sin's argument), or, rotated, at the exact
-            # sum (long double), within the rotation's ulp of 1
-            assert (found.turns > 0) == (known and root <= sinusoid.TURN_MAX)
+            # sum (long double), within the rotations' ulps of 1
+            assert rotations_possible(found, known)
             assert (z, vp) == pytest.approx(plate_at(theta, root, found.turns > 0),
                                             abs=state_error(found, theta))
             checked += 1
+            rotated += found.turns > 0
     assert checked > 100
+    assert rotated > checked // 2  # the steps that close on a root rotate
 
 
 def test_each_step_of_the_search_keeps_the_gap_positive():
@@ -220,12 +231,16 @@ def test_short_flights_after_an_impact_match_brute_force(known):
         slope = abs(v - found.s / gamma + math.sin(theta + found.s))
         rounding = 1e-15 / slope
         assert ref - 2e-12 / slope - rounding <= found.s <= ref + rounding, (gamma, theta, rel)
-        # the state at a root within TURN_MAX is the impact's rotated, where that is known
-        assert found.turns == (1 if known and found.s <= sinusoid.TURN_MAX else 0)
-        rotated += found.turns
+        # within TURN_MAX of a known take-off every evaluation is a rotation of the one before
+        # it, the first of the impact's; otherwise of the search's own evaluations
+        assert rotations_possible(found, known)
+        if known and found.s <= sinusoid.TURN_MAX:
+            assert found.turns == found.steps + 1
+        rotated += found.turns > 0
         assert (found.z, found.vp) == pytest.approx(plate_at(theta, found.s, found.turns > 0),
                                                     abs=state_error(found, theta))
-    assert (rotated > 200) == known
+    # known: every root within TURN_MAX; not: those found past the search's first evaluation
+    assert rotated > (200 if known else 100)
 
 
 def test_a_turn_is_the_rotation_to_an_ulp():

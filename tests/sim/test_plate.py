@@ -269,10 +269,11 @@ def test_sinusoid_kernels_agree_with_flight():
         start = sinusoid_start(gamma, h, v, theta)
         assert series_start(gamma, harm, n, h, v, theta) == pytest.approx(start, abs=1e-12)
         # the same steps; the sinusoid's cosine and sine are cos_sin's at every phase (no
-        # state known, NaN: none rotated), the series' libm's (both within 1 ulp), so the root
-        # and the plate's state there agree to rounding (NaN where there is no root)
+        # state known, NaN, and none rotated, NO_TURNS), the series' libm's (both within 1
+        # ulp), so the root and the plate's state there agree to rounding (NaN where there is
+        # no root)
         got = PL.contact(series_of(harm, n), gamma, h, v, theta, start, 30.0, NAN, NAN, 0)
-        ref = sinusoid.contact(S, gamma, h, v, theta, start, 30.0, NAN, NAN, 0)
+        ref = sinusoid.contact(S, gamma, h, v, theta, start, 30.0, NAN, NAN, records.NO_TURNS)
         assert got.found == ref.found and got.steps == ref.steps
         np.testing.assert_allclose(got.s, ref.s, rtol=1e-14, atol=1e-14)
         np.testing.assert_allclose([got.z, got.vp], [ref.z, ref.vp], rtol=0, atol=1e-15)

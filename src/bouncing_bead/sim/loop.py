@@ -38,6 +38,7 @@ from .records import (
     KIND_RELEASE,
     KIND_RENEWAL,
     KIND_STICK,
+    NO_TURNS,
     RELEASES,
     RENEWALS,
     SEARCH_BUDGET,
@@ -439,7 +440,7 @@ def events(p, plate, b, windows, tal, histories, cycles, releases, renewals, bat
     n_events = 0
     # the plate's state at the bead's phase, known after a bounce (the impact's, which the next
     # flight's contact search may rotate, ``plate.contact``): NaN where it is not
-    z0, vp0, turns = math.nan, math.nan, 0
+    z0, vp0, turns = math.nan, math.nan, NO_TURNS if p.no_turns else 0
     while n_events < p.max_events:
         n_events += 1
         if n_events % CHECK_EVERY == 0 and control[0] != 0:
@@ -456,9 +457,8 @@ def events(p, plate, b, windows, tal, histories, cycles, releases, renewals, bat
         kind = landed.kind
         # only a bounce leaves the bead on the plate at a known state; whatever else moves it
         # (a stick, a release, a bead-bead event, the window's end) comes with another kind
-        # (p.no_turns, tests: the state is never handed on, every one is computed)
-        z0 = step.z if kind == KIND_COLLISION and not p.no_turns else math.nan
-        vp0, turns = step.vp, step.turns
+        z0 = step.z if kind == KIND_COLLISION else math.nan
+        vp0, turns = step.vp, NO_TURNS if p.no_turns else step.turns
         if kind != KIND_NONE:  # an event of the bead and the plate
             hist.n_kind += 1
             t = elapsed(b)

@@ -135,8 +135,8 @@ PARAMS = np.dtype(
         ("eps_noise", np.float64),  # each impact uses eps + U[-eps_noise, eps_noise]
         ("extrapolate_cycles", np.bool_),  # an exact cycle may end the run early (see run_point)
         ("event_by_event", np.bool_),  # no run of renewals at once (loop.glide): tests only
-        ("no_turns", np.bool_),  # every plate state computed at its phase (none handed on
-                                 # from an impact, no sinusoid.turn): tests only
+        ("no_turns", np.bool_),  # every plate state computed at its phase (NO_TURNS, no
+                                 # sinusoid.turn): tests only
         ("record_stop", np.int64),  # > 0: stop after that many recorded collisions
         ("record_from", np.float64),  # events are recorded from this elapsed time on
         ("impact_stats", np.int64),  # the first that many collisions of the window enter the
@@ -219,6 +219,10 @@ Search = namedtuple("Search", ["found", "s", "steps", "z", "vp", "turns"])
 z and velocity vp there, from the evaluation that found it (NaN otherwise), and how many times
 that evaluation and the ones before it were carried from a known state rather than computed at
 their own phase (``turns``: 0 where it was computed, see ``sinusoid.contact``)."""
+
+NO_TURNS = -1
+"""``turns`` that makes a plate's contact search compute every state at its own phase, never
+rotate one (``sinusoid.contact``; ``PARAMS.no_turns``, tests)."""
 
 Step = namedtuple("Step", ["status", "s", "kind", "big_h", "bead", "z", "vp", "turns"])
 """One move of the loop (``loop.advance``): STATUS_OK or the status that ends the run, the time

@@ -41,6 +41,7 @@ from .records import (
     GAP_REL_TOL,
     GAP_TOL,
     MAX_ROOT_ITER,
+    NO_TURNS,
     RELEASE_TOL,
     SEARCH_BUDGET,
     SEARCH_FOUND,
@@ -76,20 +77,22 @@ def contact(plate, gamma, h, v, theta, s, s_max, z0, vp0, turns):
     rounding of f itself; a root is reported where f <= tol with tol = GAP_TOL plus GAP_REL_TOL
     times the size of the terms of f (a contact within ~GAP_TOL counts as a collision).
 
-    The plate's cosine and sine at theta + u: ``cos_sin`` (inlined), or, where the caller knows
-    the plate's state at theta, z0 = cos theta and vp0 = -sin theta (NaN: not known; after a
-    bounce, the impact's), the rotation of that state by u (``turn``) for u <= TURN_MAX: a
-    dozen multiplications where ``cos_sin`` reduces its argument and sums two series of degree
-    17, with an error of about an ulp of its own (tests). ``turns`` says how many rotations
-    made z0 and vp0: the error grows by about an ulp with each,
-    so the rotation is used while turns < TURNS_MAX (some 1e-14 at most, far below GAP_TOL)
-    and the state at the next root is computed at its phase after that. The flights of an
-    inelastic collapse, after the impact that gave the state, are the short ones it serves:
-    at Gamma 1.1-1.3, most of all collisions.
+    The plate's cosine and sine at theta + u: ``cos_sin`` (inlined), or the rotation (``turn``)
+    of the last state known, at theta + u_k, by u - u_k where that is at most TURN_MAX: a dozen
+    multiplications where ``cos_sin`` reduces its argument and sums two series of degree 17,
+    with an error of about an ulp of its own (tests). The last state known is the search's
+    previous evaluation or, at its first, the caller's: z0 = cos theta and vp0 = -sin theta
+    (NaN: not known; after a bounce, the impact's), made by ``turns`` rotations (NO_TURNS:
+    rotate none, tests). A rotated state's error grows by about an ulp with each rotation (and
+    by the rounding of u - u_k, an ulp of u), so the rotation is used while fewer than
+    TURNS_MAX made it (some 1e-13 at most, below GAP_TOL), and the state is computed at its own
+    phase after that. The steps that close on a root are short, and so are the flights of an
+    inelastic collapse: the rotation serves both.
 
     Returns a ``records.Search``: SEARCH_FOUND with the root in [s, s_max] and the plate's
     position cos(theta + root) and velocity -sin(theta + root) there, from the evaluation that
-    found it, with its ``turns`` (turns + 1 if it was a rotation, 0 if it was computed);
+    found it, with its ``turns`` (the rotations that made it, 0 where it was computed at its
+    phase);
     SEARCH_NONE (s = s_max) if f > 0 on all of [s, s_max]; SEARCH_BUDGET if the step
     bound MAX_ROOT_ITER was hit.
     """
@@ -103,23 +106,29 @@ def contact(plate, gamma, h, v, theta, s, s_max, z0, vp0, turns):
         r = math.sqrt(disc)
         s_lo = gamma * (v - r)
         s_hi = gamma * (v + r)
-    # the caller's state at theta may be rotated (z0 == z0: known, not NaN)
-    known = turns < TURNS_MAX and z0 == z0
+    # the last state known: (cos, sin) at theta + u_k, made by t_k rotations (z0 == z0: the
+    # caller's is known, not NaN)
+    rotate = turns != NO_TURNS
+    c_k, s_k, u_k, t_k = z0, -vp0, 0.0, turns
+    known = rotate and turns < TURNS_MAX and z0 == z0
     for it in range(MAX_ROOT_ITER):
         if s > s_lo and s < s_hi:
             s = s_hi
         if s > s_max:
             return Search(SEARCH_NONE, s_max, it, math.nan, math.nan, 0)
-        rotated = known and s <= TURN_MAX
-        if rotated:
-            c, sn = turn(z0, -vp0, s)
+        if known and s - u_k <= TURN_MAX:  # (s only grows: s - u_k >= 0)
+            c, sn = turn(c_k, s_k, s - u_k)
+            t_k += 1
         else:
             c, sn = cos_sin(theta + s)  # inlined; the impact takes both at the root
+            t_k = 0
+        c_k, s_k, u_k = c, sn, s
+        known = rotate and t_k < TURNS_MAX
         hb = h + v * s - 0.5 * s * s * inv_g
         f = hb - c
         tol = GAP_TOL + GAP_REL_TOL * (abs(h) + abs(v * s) + 0.5 * s * s * inv_g)
         if f <= tol:
-            return Search(SEARCH_FOUND, s, it, c, -sn, turns + 1 if rotated else 0)
+            return Search(SEARCH_FOUND, s, it, c, -sn, t_k)
         s += contact_step(f, v - s * inv_g + sn, inv_g - c, m, 1.0)
     return Search(SEARCH_BUDGET, s, MAX_ROOT_ITER, math.nan, math.nan, 0)
 
@@ -253,8 +262,9 @@ TURN_MAX = 0.25
 3e-18 there."""
 TURNS_MAX = 32
 """Rotations in a row after which the plate's state is computed at its own phase again: each
-adds about an ulp (and the rounding of the phase theta + u, which the loop keeps, another), so
-the state that ``contact`` starts from stays within some 1e-14 of cos and sin at theta."""
+adds about an ulp of 1, and the rounding of its offset u - u_k and of the phase theta + u that
+the loop keeps an ulp of the phase (below 8e-15 for the phases of a search, < 40), so a
+rotated state stays within some 2e-13 of cos and sin at its phase, below GAP_TOL."""
 
 
 @jit_step
