@@ -171,3 +171,34 @@ def test_the_runs_provenance_on_a_page_names_no_commit():
     prov = json.loads((readme_tables.COMMITTED / "provenance.json").read_text())
     shown = readme_tables.provenance(readme_tables.COMMITTED)
     assert prov["git_commit"][:7] not in shown and "tables/provenance.json" in shown
+
+
+def test_the_figures_the_pages_show_are_those_of_the_tables_run():
+    assert readme_tables.check_figures() == []
+
+
+def test_update_copies_the_runs_figures_and_check_names_one_changed_after(tmp_path):
+    root = _tree(tmp_path / "repo", 'b = <!--v constants.csv; constant == "b"; value; .3g-->?'
+                                    '<!--/v-->\n![f](docs/figures/f.png)\n')
+    shown = root / "docs" / "figures"
+    shown.mkdir()
+    (shown / "f.png").write_bytes(b"old figure")
+    (shown / "drawn_by_hand.png").write_bytes(b"not made by the workflow")
+    results = _results(tmp_path)
+    (results / "figures").mkdir()
+    (results / "figures" / "f.png").write_bytes(b"the run's figure")
+    (results / "figures" / "g.png").write_bytes(b"a figure no page shows")
+    readme_tables.update(results, root)
+    assert (shown / "f.png").read_bytes() == b"the run's figure"
+    assert sorted(p.name for p in shown.iterdir()) == ["drawn_by_hand.png", "f.png",
+                                                       "made_by.json"]
+    assert readme_tables.check_figures(root) == []
+    # a figure replaced after the update, or tables from another run, are named
+    (shown / "f.png").write_bytes(b"edited")
+    assert any("f.png" in p for p in readme_tables.check_figures(root))
+    readme_tables.update(results, root)
+    assert readme_tables.check_figures(root) == []
+    prov = json.loads((root / "docs" / "tables" / "provenance.json").read_text())
+    (root / "docs" / "tables" / "provenance.json").write_text(
+        json.dumps({**prov, "git_commit": "another"}))
+    assert any("another run" in p for p in readme_tables.check_figures(root))

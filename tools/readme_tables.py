@@ -10,9 +10,11 @@ to a row and column of one table. Both are made from the small tables committed 
 docs/tables/, copies of those a full run writes under results/tables/. ``--update`` copies them
 from a run and rewrites the pages; ``--check`` makes every page anew from the committed tables
 and reports each block or number that differs, and each decimal number or percentage of a
-sentence that no marker binds. The markers' syntax is at the head of the section "The pages"
-below, and in docs/development.md. A table that is absent stops it with an error that names
-the file (exit status 2).
+sentence that no marker binds. The figures the pages show (docs/figures/*.png) come from the
+same run: ``--update`` copies the run's own of each and records the run and their SHA-256
+(docs/figures/made_by.json), which ``--check`` holds them to. The markers' syntax is at the
+head of the section "The pages" below, and in docs/development.md. A table that is absent
+stops it with an error that names the file (exit status 2).
 """
 
 from __future__ import annotations
@@ -737,9 +739,10 @@ def derive(run_tables, out):
 
 
 def update(results, root=ROOT):
-    """Copy the tables the pages read from a run's ``results`` into docs/tables/ and rewrite
-    every page's blocks and bound numbers from them. Nothing is written unless every page can
-    be made (an error names the page and the marker)."""
+    """Copy the tables the pages read from a run's ``results`` into docs/tables/, and its copy
+    of each figure they show into docs/figures/ (``_stage_figures``), and rewrite every page's
+    blocks and bound numbers from them. Nothing is written unless every page can be made (an
+    error names the page and the marker)."""
     import shutil
     import tempfile
 
@@ -766,6 +769,8 @@ def update(results, root=ROOT):
         if big:
             raise PageError(f"the pages read tables too large to commit (limit "
                             f"{MAX_TABLE_BYTES:,} bytes): {', '.join(big)}; quote a summary")
+        figures = _stage_figures(Path(results) / "figures", Path(root) / "docs" / "figures",
+                                 staged / "figures", read(staged, "provenance.json"))
         dest = Path(root) / "docs" / "tables"
         dest.mkdir(exist_ok=True)
         for old in dest.iterdir():
@@ -773,6 +778,10 @@ def update(results, root=ROOT):
                 old.unlink()
         for name in sorted(_used):
             shutil.copy2(staged / name, dest / name)
+        for name in figures:
+            shutil.copy2(staged / "figures" / name, Path(root) / "docs" / "figures" / name)
+        if figures:
+            print(f"readme_tables: {len(figures) - 1} figures in docs/figures")
         for page, text in made.items():
             if text != page.read_text(encoding="utf-8"):
                 tmp = page.with_name(page.name + ".tmp")
@@ -782,6 +791,59 @@ def update(results, root=ROOT):
         print(f"readme_tables: {len(_used)} tables in {dest.relative_to(root)}")
     finally:
         shutil.rmtree(staged, ignore_errors=True)
+
+
+#: What docs/figures/FIGURES_MADE_BY says of the run its figures come from: the keys of the
+#: run's provenance.json that must be those of docs/tables/provenance.json.
+RUN_KEYS = ("date", "config_hash", "git_commit", "bouncing_bead_version")
+FIGURES_MADE_BY = "made_by.json"
+
+
+def _sha256(path):
+    import hashlib
+
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def _stage_figures(run_figures, shown, staged, provenance):
+    """Stage the run's copy of every figure the pages show (the .png files of docs/figures
+    that the run made too) and the record of the run they come from (``FIGURES_MADE_BY``:
+    the run's ``RUN_KEYS`` and each figure's SHA-256). Returns the names staged, the record
+    last; none where the pages show no figure of the run."""
+    import shutil
+
+    names = sorted(p.name for p in Path(shown).glob("*.png")
+                   if (Path(run_figures) / p.name).is_file()) if Path(shown).is_dir() else []
+    if not names:
+        return []
+    staged.mkdir()
+    for name in names:
+        shutil.copy2(Path(run_figures) / name, staged / name)
+    record = {"run": {k: provenance.get(k) for k in RUN_KEYS},
+              "figures": {name: _sha256(staged / name) for name in names}}
+    (staged / FIGURES_MADE_BY).write_text(json.dumps(record, indent=1) + "\n")
+    return names + [FIGURES_MADE_BY]
+
+
+def check_figures(root=ROOT, tables=None):
+    """The problems of docs/figures: a figure changed since ``--update`` copied it, or figures
+    of another run than the committed tables' (as messages; none: they hold)."""
+    tables = Path(tables) if tables else Path(root) / "docs" / "tables"
+    made_by = Path(root) / "docs" / "figures" / FIGURES_MADE_BY
+    if not made_by.exists():
+        return []
+    record = json.loads(made_by.read_text(encoding="utf-8"))
+    run = {k: read(tables, "provenance.json").get(k) for k in RUN_KEYS}
+    problems = []
+    if record["run"] != run:
+        problems.append(f"docs/figures come from another run ({record['run']}) than docs/tables "
+                        f"({run}): run --update with the tables' run")
+    for name, digest in record["figures"].items():
+        path = made_by.parent / name
+        if not path.exists() or _sha256(path) != digest:
+            problems.append(f"docs/figures/{name} is not the figure --update copied from the "
+                            f"run (changed or missing): run --update")
+    return problems
 
 
 def costs(tables):
@@ -949,7 +1011,7 @@ def main(argv=None):
         if args.block:
             print(block_of(args.results / "tables", args.block))
             return 0
-        problems = check()
+        problems = check() + check_figures()
     except (MissingTable, PageError) as e:
         print(f"readme_tables: error: {e}", file=sys.stderr)
         return 2
