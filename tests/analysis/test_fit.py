@@ -122,36 +122,74 @@ def test_the_verdict_compares_with_the_printed_values():
     assert fit.FitChoices().gamma_range == (1.0, 2.5)  # the paper's range of Eq. (3)
 
 
-def test_the_bootstrap_fits_the_same_points_in_every_resample_and_is_centred():
-    """Points whose runs are mostly excluded (NaN) are the case that skewed the bootstrap: a
-    draw among all replicates let them drop out of some resamples. Each resample must keep the
-    fitted point set (a point with fewer than 2 included runs is left out of every fit, the
-    estimate's included), and the estimate must sit near the middle of its distribution."""
+def test_a_resample_draws_among_all_runs_and_is_fitted_as_the_sample_is():
+    """A point's runs of an excluded attractor (NaN in mean_H, present) are drawn like the
+    others; each draw keeps only the included ones, and a point that draws fewer than 2 is
+    left out of that resample's fit, as the sample leaves out its thin points."""
     free, _ = synthetic(noise=0.02, n_rep=8, seed=3)
     rng = np.random.default_rng(0)
     h = free.mean_H.copy()
     # a third of the points keep 1 to 3 included runs, as chaotic runs among locked ones
     for p in rng.choice(len(h), size=len(h) // 3, replace=False):
         h[p, rng.permutation(8)[: 8 - rng.integers(1, 4)]] = np.nan
-    ens = fit.Ensemble(free.eps, free.nu_c, free.gamma, h)
+    ens = fit.Ensemble(free.eps, free.nu_c, free.gamma, h, present=np.ones(h.shape, bool))
     fitted = ens.fitted()
     n_in = np.sum(np.isfinite(h), axis=1)
     assert np.all(np.isnan(fitted.mean_H[n_in < 2]))
     np.testing.assert_array_equal(fitted.mean_H[n_in >= 2], h[n_in >= 2])
     draws = np.random.default_rng(5)
-    for _ in range(20):
+    counts = []
+    for _ in range(50):
         idx = fitted.resample(draws)
-        resampled = np.take_along_axis(fitted.mean_H, idx, axis=1)
-        # same included count per point, and only included runs drawn
-        np.testing.assert_array_equal(np.isfinite(resampled).sum(axis=1), fitted.included())
-        for p in np.flatnonzero(fitted.included() > 0):
-            assert set(resampled[p][np.isfinite(resampled[p])]) <= set(
-                fitted.mean_H[p][np.isfinite(fitted.mean_H[p])])
-    values, _ = fit.free_constants(ens, fit.FitChoices())
-    boot = fit.bootstrap(ens, None, fit.FitChoices(), 300, seed=1)
-    for k in fit.FREE_CONSTANTS:
-        pct = np.mean(boot[k] < values[k])
-        assert 0.3 < pct < 0.7, (k, pct)
+        stat = fitted.statistic("mean", idx)
+        drawn = np.take_along_axis(h, idx, axis=1)
+        k = np.isfinite(drawn).sum(axis=1)
+        counts.append(k)
+        # the mean of the included runs drawn, NaN where fewer than 2 are
+        with np.errstate(invalid="ignore"):
+            expect = np.where(k >= 2, np.nansum(drawn, axis=1) / np.maximum(k, 1), np.nan)
+        np.testing.assert_allclose(stat, expect, rtol=1e-12, equal_nan=True)
+    counts = np.array(counts)
+    partial = (n_in > 0) & (n_in < 8)
+    # the included count varies where the sample's is partial, and only there; a point with
+    # a single included run enters some resamples (drawn twice)
+    assert (counts[:, partial].std(axis=0) > 0).all()
+    assert (counts[:, ~partial].std(axis=0) == 0).all()
+    single = n_in == 1
+    assert single.any() and (counts[:, single] >= 2).any()
+
+
+def test_the_bootstrap_error_is_the_estimators_over_independent_samples():
+    """At coexistence points few runs end chaotic, and those sit far off Eq. (3) (transients
+    of lower height): which and how many enter the fit varies with the initial conditions, and
+    moves the constants. Against the spread of the estimate over independent samples (the
+    truth), the bootstrap's standard error must be neither much smaller nor much larger.
+    Drawing among the included runs only (holding each point's count) gives 5-9 times too
+    small an error here."""
+    gam = np.round(np.arange(1.0, 2.51, 0.1), 6)
+    e, n, g = (a.ravel() for a in np.meshgrid([0.7, 0.8, 0.88, 0.95], [0.0], gam,
+                                              indexing="ij"))
+    model = fit.eq3_height(g, e, TRUE["a0"], TRUE["b"], TRUE["Gamma_s0"])
+    low = g <= 1.15
+    rng = np.random.default_rng(1)
+
+    def sample():
+        chaotic = rng.random((len(g), 8)) < np.where(low, 0.3, 1.0)[:, None]
+        h = (model * np.where(low, 0.5, 1.0))[:, None] * (
+            1 + 0.02 * rng.standard_normal((len(g), 8)))
+        return fit.Ensemble(e, n, g, np.where(chaotic, h, np.nan),
+                            present=np.ones(h.shape, bool))
+
+    choices = fit.FitChoices()
+    spread = np.array([[fit.free_constants(sample(), choices)[0][k]
+                        for k in fit.FREE_CONSTANTS] for _ in range(120)]).std(axis=0)
+    # the bootstrap error of one sample varies with what that sample drew: its mean over
+    # a few samples is the one to hold to the spread
+    se = np.mean([[np.nanstd(b[k]) for k in fit.FREE_CONSTANTS]
+                  for b in (fit.bootstrap(sample(), None, choices, 150, s) for s in range(4))],
+                 axis=0)
+    ratio = se / spread
+    assert ((0.6 < ratio) & (ratio < 1.6)).all(), dict(zip(fit.FREE_CONSTANTS, ratio))
 
 
 def test_the_verdict_counts_the_systematic_range_only_when_the_statistics_fail():

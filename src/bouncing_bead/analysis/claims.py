@@ -104,7 +104,7 @@ def b_nu_c_table(runs, choices, n_boot, seed, confidence=0.95, b0=None, sweeps=C
     q = (1.0 - confidence) / 2.0
     rows = []
     for nu_c, (sweep, e) in ens.items():
-        e = e.fitted()  # the same points in every resample (fit.Ensemble.resample)
+        e = e.fitted()  # each resample fitted as the sample is (fit.Ensemble.resample)
         values, h = _fits(e, choices, b0)
         rng = np.random.default_rng(_boot_seed(seed, nu_c))
         boot = {k: [] for k in values}

@@ -66,15 +66,32 @@ class FitChoices:
         return replace(base, **kw)
 
 
+MIN_INCLUDED = 2
+"""Fewest included runs of a point that enters a fit (``Ensemble.fitted``)."""
+
+
 @dataclass(frozen=True)
 class Ensemble:
     """One sweep's runs as matrices: ``mean_H[p, r]`` for point p and replicate r (NaN where
-    a run is missing or excluded), with the point coordinates ``eps``, ``nu_c``, ``gamma``."""
+    a run is missing or excluded), with the point coordinates ``eps``, ``nu_c``, ``gamma``.
+
+    ``present[p, r]``: the run exists, excluded or not (default: where ``mean_H`` is finite);
+    ``runs_H``: the included runs' values before ``fitted`` left thin points out (default:
+    ``mean_H``). The bootstrap draws among the present runs and applies the exclusion and the
+    thin-point rule to each draw (``resample``, ``statistic``)."""
 
     eps: np.ndarray
     nu_c: np.ndarray
     gamma: np.ndarray
     mean_H: np.ndarray
+    present: np.ndarray | None = None
+    runs_H: np.ndarray | None = None
+
+    def _present(self):
+        return np.isfinite(self.mean_H) if self.present is None else self.present
+
+    def _runs(self):
+        return self.mean_H if self.runs_H is None else self.runs_H
 
     @classmethod
     def from_runs(cls, runs, exclude_attractors=(), short_cycle_events=0):
@@ -93,38 +110,42 @@ class Ensemble:
             short = (label == "sticking_cycle") & (runs["cycle_events"] < short_cycle_events)
             label = label.where(~short, "periodic")
         drop = label.isin(list(exclude_attractors)) & (runs["nu_c"] == 0)
-        runs.loc[drop, "mean_H"] = np.nan
+        runs["included_H"] = runs["mean_H"].where(~drop)
         wide = runs.pivot_table(index=["eps", "nu_c", "gamma"], columns="replicate",
-                                values="mean_H", aggfunc="first", dropna=False)
+                                values=["mean_H", "included_H"], aggfunc="first",
+                                dropna=False)
         idx = wide.index.to_frame(index=False)
         return cls(idx["eps"].to_numpy(float), idx["nu_c"].to_numpy(float),
-                   idx["gamma"].to_numpy(float), wide.to_numpy(float))
+                   idx["gamma"].to_numpy(float), wide["included_H"].to_numpy(float),
+                   present=np.isfinite(wide["mean_H"].to_numpy(float)))
 
     def included(self):
         """Per point, the number of runs that enter its statistic (finite mean_H)."""
         return np.sum(np.isfinite(self.mean_H), axis=1)
 
     def fitted(self):
-        """The ensemble the fits use: points with fewer than 2 included runs left out (all
-        NaN). Such a point has no scatter to resample, so it would enter some bootstrap
-        resamples and not others if it were kept (see ``resample``)."""
-        thin = self.included() < 2
+        """The ensemble the fits use: points with fewer than ``MIN_INCLUDED`` included runs
+        left out (all NaN), the runs kept for the bootstrap's draws (``runs_H``)."""
+        thin = self.included() < MIN_INCLUDED
         if not thin.any():
             return self
         h = self.mean_H.copy()
         h[thin] = np.nan
-        return replace(self, mean_H=h)
+        return replace(self, mean_H=h, present=self._present(), runs_H=self._runs())
 
     def resample(self, rng):
         """The index (point x replicate) of one bootstrap resample: each point draws as many
-        runs as it has included, with replacement, among its included runs only, so that
-        every resample fits the same set of points (a draw among all replicates would let a
-        point whose runs are mostly excluded drop out of some resamples and not others, and
-        skew the bootstrap distribution away from the estimate). Columns past a point's
-        included count keep its excluded (NaN) runs."""
-        finite = np.isfinite(self.mean_H)
-        n = finite.sum(axis=1)
-        order = np.argsort(~finite, axis=1, kind="stable")  # included runs first
+        runs as it has, with replacement, among all its runs, those of an excluded attractor
+        too. Which attractor a run ends on is as random as its mean, so ``statistic`` applies
+        the exclusion and the thin-point rule to each draw: a point's included count, and
+        whether it is fitted at all, vary from resample to resample as from one set of initial
+        conditions to another. (Drawing among the included runs only holds those counts at
+        the sample's, and misses that variance: at the coexistence points near Gamma_s it
+        made the errors of a0, b and Gamma_s0 some 6-18 times too small.) Columns past a
+        point's run count keep its missing runs."""
+        present = self._present()
+        n = present.sum(axis=1)
+        order = np.argsort(~present, axis=1, kind="stable")  # present runs first
         pick = np.minimum((rng.random(self.mean_H.shape) * n[:, None]).astype(np.int64),
                           np.maximum(n - 1, 0)[:, None])
         draw = np.take_along_axis(order, pick, axis=1)
@@ -132,8 +153,13 @@ class Ensemble:
         return np.where(column < n[:, None], draw, order)
 
     def statistic(self, how, index=None):
-        """Per-point mean or median over replicates (optionally resampled by ``index``)."""
-        h = self.mean_H if index is None else np.take_along_axis(self.mean_H, index, axis=1)
+        """Per-point mean or median over the included runs; with ``index`` (``resample``),
+        over the included runs it draws, NaN where it draws fewer than ``MIN_INCLUDED``."""
+        if index is None:
+            h = self.mean_H
+        else:
+            h = np.take_along_axis(self._runs(), index, axis=1)
+            h = np.where((np.isfinite(h).sum(axis=1) < MIN_INCLUDED)[:, None], np.nan, h)
         with warnings.catch_warnings():  # all-NaN points (every run excluded) stay NaN
             warnings.simplefilter("ignore", RuntimeWarning)
             return np.nanmedian(h, axis=1) if how == "median" else np.nanmean(h, axis=1)
@@ -326,8 +352,9 @@ def constants(free: Ensemble, coll: Ensemble, choices: FitChoices, index_free=No
 
 def bootstrap(free: Ensemble, coll: Ensemble | None, choices: FitChoices, n_boot, seed):
     """Constants refitted on ``n_boot`` resamples of the replicates: each point redraws its
-    included runs among themselves (``Ensemble.resample``), so the set of fitted points is the
-    same in every resample and the statistical error is that of the independent runs.
+    runs, whichever attractor they end on (``Ensemble.resample``), and each resample is fitted
+    as the sample is (the exclusion, the thin points left out), so the statistical error is
+    that of the whole estimator over independent initial conditions.
 
     The free sweep's draws come from their own stream, so that the free constants of a joint
     bootstrap (coll given) are the same numbers as those of the free-only one (coll None)."""
