@@ -189,7 +189,7 @@ def test_the_bootstrap_error_is_the_estimators_over_independent_samples():
                   for b in (fit.bootstrap(sample(), None, choices, 150, s) for s in range(4))],
                  axis=0)
     ratio = se / spread
-    assert ((0.6 < ratio) & (ratio < 1.6)).all(), dict(zip(fit.FREE_CONSTANTS, ratio))
+    assert ((0.6 < ratio) & (ratio < 1.6)).all(), dict(zip(fit.FREE_CONSTANTS, ratio, strict=True))
 
 
 def test_the_verdict_counts_the_systematic_range_only_when_the_statistics_fail():
