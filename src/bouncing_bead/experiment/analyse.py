@@ -13,12 +13,12 @@ used; the rejected stay in the events table, flagged).
 
 The lost fraction is the larger of two estimates: the collisions the impact law says are
 missing (``energy.lost_impacts``: those put back in the flights and in the tail after the last
-detected collision, with one for each flight that hides one but held a spurious detection, where
-nothing is put back; the locked mode), and 1 - n / sum_i 1 / eff(A_i) over the detected
-amplitudes A_i with the measured efficiency curve eff. A bead that chatters to a stop after its
-last detected collision is seen by the tail: the law's next landing falls inside the
-recording. Collisions that change no flight measurably (bounces inside the dead time of a
-detected one, or too weak to alter the take-off) are in neither estimate.
+detected collision, and one for each flight found to hide one where nothing is put back, as in
+a flight that held a spurious detection; the locked mode), and 1 - n / sum_i 1 / eff(A_i) over
+the detected amplitudes A_i with the measured efficiency curve eff. A bead that chatters to a
+stop after its last detected collision is seen by the tail: the law's next landing falls
+inside the recording. Collisions that change no flight measurably (bounces inside the dead
+time of a detected one, or too weak to alter the take-off) are in neither estimate.
 
 Reads no ground truth: the comparison with it is ``score``, which takes these tables.
 """
@@ -205,13 +205,17 @@ def analyse_recording(row, step, params, eps, g=G, *, chunk_rows=CHUNK_ROWS, cal
     # that held a spurious detection, only counted there
     det = info["detector"]
     if r1 > 0 and len(times) > 1:
+        local = times - info["t0"]
         held = flights_holding(np.append(times, np.inf), all_times[~accepted])
         end = rec.duration - (det.dead + det.length) / fs
         flagged, n_ins, new_times = lost_impacts(
-            times - info["t0"], nu, amp_m, *phase, eps_law, g, locked_k=k,
+            local, nu, amp_m, *phase, eps_law, g, locked_k=k,
             lock_tolerance=params["lock_tolerance"], allowed=~held[:-1], end=end,
             end_allowed=not held[-1])
-        n_unrepaired = int(np.sum(flagged & held))
+        # a flight found to hide a collision where none was put back (it held a spurious
+        # detection, or the predicted landing was not found) counts as one
+        put_back = np.diff(np.searchsorted(new_times, np.append(local, np.inf))) - 1
+        n_unrepaired = int(np.sum(flagged & (put_back == 0)))
         flagged, tail = flagged[:-1], bool(flagged[-1])
     else:
         flagged, n_ins, new_times = np.zeros(len(dtau), bool), 0, times
