@@ -28,6 +28,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from bouncing_bead.io import file_sha256
+
 
 class MissingTable(Exception):
     """A table this tool reads is not in the run's results."""
@@ -799,12 +801,6 @@ RUN_KEYS = ("date", "config_hash", "git_commit", "bouncing_bead_version")
 FIGURES_MADE_BY = "made_by.json"
 
 
-def _sha256(path):
-    import hashlib
-
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
-
-
 def _stage_figures(run_figures, shown, staged, provenance):
     """Stage the run's copy of every figure the pages show (the .png files of docs/figures
     that the run made too) and the record of the run they come from (``FIGURES_MADE_BY``:
@@ -820,7 +816,7 @@ def _stage_figures(run_figures, shown, staged, provenance):
     for name in names:
         shutil.copy2(Path(run_figures) / name, staged / name)
     record = {"run": {k: provenance.get(k) for k in RUN_KEYS},
-              "figures": {name: _sha256(staged / name) for name in names}}
+              "figures": {name: file_sha256(staged / name) for name in names}}
     (staged / FIGURES_MADE_BY).write_text(json.dumps(record, indent=1) + "\n")
     return names + [FIGURES_MADE_BY]
 
@@ -840,7 +836,7 @@ def check_figures(root=ROOT, tables=None):
                         f"({run}): run --update with the tables' run")
     for name, digest in record["figures"].items():
         path = made_by.parent / name
-        if not path.exists() or _sha256(path) != digest:
+        if not path.exists() or file_sha256(path) != digest:
             problems.append(f"docs/figures/{name} is not the figure --update copied from the "
                             f"run (changed or missing): run --update")
     return problems
