@@ -16,6 +16,7 @@ code, or whose constants compiled code reads, is on it). The directory is under 
 where the package is not writable).
 """
 
+import copy
 import functools
 import hashlib
 import os
@@ -86,6 +87,64 @@ numba.config.CACHE_DIR = str(kernel_cache_dir())
 # one warning of that one pass is silenced.
 warnings.filterwarnings("ignore", message=r"variable '.*' is not in scope",
                         category=numba.core.errors.NumbaIRAssumptionWarning)
+
+
+class _NoCopyOfFreshIR:
+    """The ``copy`` module as numba's inliner sees it, but for the callee's blocks while
+    ``InlineWorker.inline_function`` inlines a callee's IR that it has just made.
+
+    ``inline_ir`` deep-copies the callee's IR twice, block by block, to keep the caller's IR
+    from being mutated and to return an unmutated original; and as each block is copied on
+    its own, each copy copies the function's whole scope (all its variables) again. Inlining
+    the loop's nested steps (``jit_step``) spent about 40 % of each plate loop's compile there
+    (numba issues 8989 and 9204). The IR that ``inline_function`` passes was made for this one
+    call site (``run_untyped_passes``) and its only caller, the ``inline_inlinables`` pass,
+    discards the original, so neither copy is needed: while it runs, a block is its own copy.
+    Every other copy, the typed inlining of the plate's overloads (which inlines IR it keeps)
+    included, is numba's own. The machine code is the same: ``tests/sim/test_jit.py`` compiles
+    a nested step both ways and compares their LLVM IR."""
+
+    def __init__(self):
+        self._local = threading.local()
+
+    def __getattr__(self, name):
+        return getattr(copy, name)
+
+    def deepcopy(self, x, memo=None):
+        if getattr(self._local, "fresh", 0) and isinstance(x, numba.core.ir.Block):
+            return x
+        return copy.deepcopy(x, memo)
+
+    def inline_function(self, original):
+        """``InlineWorker.inline_function`` with the copies of its own fresh IR skipped."""
+
+        @functools.wraps(original)
+        def inline_function(worker, caller_ir, block, i, function, arg_typs=None):
+            callee_ir = worker.run_untyped_passes(function)
+            self._local.fresh = getattr(self._local, "fresh", 0) + 1
+            try:
+                return worker.inline_ir(caller_ir, block, i, callee_ir,
+                                        function.__code__.co_freevars, arg_typs=arg_typs)
+            finally:
+                self._local.fresh -= 1
+
+        inline_function.skips_fresh_copies = True
+        return inline_function
+
+
+def _skip_fresh_ir_copies():
+    """Install ``_NoCopyOfFreshIR`` in numba's inliner, once (a no-op if already there)."""
+    from numba.core import inline_closurecall as icc
+
+    worker = icc.InlineWorker
+    if getattr(worker.inline_function, "skips_fresh_copies", False):
+        return
+    shim = _NoCopyOfFreshIR()
+    icc.copy = shim
+    worker.inline_function = shim.inline_function(worker.inline_function)
+
+
+_skip_fresh_ir_copies()
 
 
 class _CompileClock(numba.core.event.Listener):
