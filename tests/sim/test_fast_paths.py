@@ -142,8 +142,8 @@ def _run_kernel(gamma, eps, nu_c, seed, event_by_event, n_periods=30, n_rec=100_
     params[0]["no_turns"] = no_turns
     out = np.zeros(1, dtype=records.OBSERVABLES)
     rec = np.zeros(n_rec, dtype=records.EVENT)
-    loop.run_recorded(params, out, rec, np.zeros(impact_stats.N_SLOTS), np.zeros(1, np.int64),
-                      api.plate_of(params))
+    loop.run_rows(params, out, np.zeros((1, impact_stats.N_SLOTS)), np.zeros(1, np.int64),
+                  np.zeros(1, np.uint8), api.plate_of(params), rec)
     assert out[0]["status"] == records.STATUS_OK and out[0]["n_recorded"] < n_rec
     return out[0], rec[: out[0]["n_recorded"]]
 

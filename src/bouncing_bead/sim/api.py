@@ -343,8 +343,7 @@ def simulate(
     n_rec = _count("record_events", record_events, 0)
     out = np.zeros(1, dtype=records.OBSERVABLES)
     events = np.zeros(n_rec + 1 if n_rec else 0, dtype=records.EVENT)
-    _call_kernel(lambda: loop.run_recorded(run.params, out, events, _no_impact_stats(), STOP,
-                                        plate_of(run.params)))
+    _call_kernel(lambda: _run_recorded(run.params, out, events, plate_of(run.params)))
     _raise_if_stopped(out)
     result = _result(run, out)
     if n_rec:
@@ -502,9 +501,16 @@ def _column_params(cols, options, n_batches, max_events_per_period, h0_range):
     return params, states, hows
 
 
-def _no_impact_stats():
-    """The impact statistics of a run that keeps none (PARAMS.impact_stats = 0)."""
-    return np.zeros(impact_stats.N_SLOTS)
+NO_EVENTS = np.empty(0, dtype=records.EVENT)
+"""The event record of runs that keep none (the kernel writes nothing into it)."""
+
+
+def _run_recorded(params, out, events, plate):
+    """One run (``params``, ``out``: arrays of one record) with its event record ``events``
+    through the kernel's entry point (``loop.run_rows``), keeping no impact statistics
+    (PARAMS.impact_stats = 0)."""
+    loop.run_rows(params, out, np.zeros((1, impact_stats.N_SLOTS)), STOP,
+                  np.zeros(1, dtype=np.uint8), plate, events)
 
 
 def plate_of(params):
@@ -544,7 +550,7 @@ def _run_params(params, out, imp, done, threads):
     plate = plate_of(params)
     workers = min(n, threads or default_threads())
     if workers == 1:
-        loop.run_rows(params, out, imp, STOP, done, plate)
+        loop.run_rows(params, out, imp, STOP, done, plate, NO_EVENTS)
         return
     order = itertools.count()  # its next() is atomic: each run is taken by one thread
 
@@ -554,7 +560,7 @@ def _run_params(params, out, imp, done, threads):
             if i >= n:
                 return
             loop.run_rows(params[i:i + 1], out[i:i + 1], imp[i:i + 1], STOP, done[i:i + 1],
-                          plate)
+                          plate, NO_EVENTS)
 
     with ThreadPoolExecutor(workers, thread_name_prefix="bouncing_bead") as pool:
         for running in [pool.submit(worker) for _ in range(workers)]:
@@ -662,8 +668,7 @@ def trajectory(gamma, eps, *, h0, v0, phase0, n_collisions, cutoff=SIM["cutoff"]
     rows = 2 * n_collisions + 2 if nu_c == 0 else max_rows + 1
     events = np.zeros(rows, dtype=records.EVENT)
     out = np.zeros(1, dtype=records.OBSERVABLES)
-    _call_kernel(lambda: loop.run_recorded(rec, out, events, _no_impact_stats(), STOP,
-                                           plate_of(rec)))
+    _call_kernel(lambda: _run_recorded(rec, out, events, plate_of(rec)))
     _raise_if_stopped(out)
     n_rec = int(out[0]["n_recorded"])
     if nu_c > 0 and n_rec > max_rows:  # the cause, also where the event budget ran out
@@ -716,8 +721,7 @@ def impacts(gamma, eps, *, nu_c=0.0, n_periods=defaults.N_PERIODS,
     run.params[0]["record_from"] = run.params[0]["t_window"]
     out = np.zeros(1, dtype=records.OBSERVABLES)
     events = np.zeros(max_rows + 1, dtype=records.EVENT)
-    _call_kernel(lambda: loop.run_recorded(run.params, out, events, _no_impact_stats(), STOP,
-                                        plate_of(run.params)))
+    _call_kernel(lambda: _run_recorded(run.params, out, events, plate_of(run.params)))
     _raise_if_stopped(out)
     status = STATUSES[int(out[0]["status"])]
     if status != "ok":

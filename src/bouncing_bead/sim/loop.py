@@ -31,7 +31,6 @@ from .records import (
     ATTRACTOR_STUCK,
     CHECK_EVERY,
     CYCLE,
-    EVENT,
     HISTORY,
     KIND_COLLISION,
     KIND_NONE,
@@ -607,36 +606,24 @@ def run_point(p, plate, out, rec, imp, control):
 # Entry points
 # --------------------------------------------------------------------------------------------
 @jit
-def run_recorded(params, out, rec, imp, control, plate):
-    """Serial entry point: one run (``params``, ``out``: arrays of one record) with an event
-    record ``rec`` (EVENT records; empty for none) and its impact statistics ``imp`` (a float64
-    array of impact_stats.N_SLOTS). ``control``: int64 array, [0] the stop flag (see
-    ``run_point``). ``plate``: the run's plate (``plate.Sinusoid``, ``plate.Series``)."""
-    run_point(params[0], plate, out[0], rec, imp, control)
+def run_rows(params, out, imp, control, done, plate, rec):
+    """The kernel's entry point: every run of ``params`` (PARAMS records) in turn, into
+    ``out`` (OBSERVABLES records), the impact statistics of run i into imp[i] (runs x
+    impact_stats.N_SLOTS, zeros), and ``done[i]`` set when run i has finished (progress).
+    ``control``: int64 array, [0] the stop flag (see ``run_point``): a stop requested before a
+    run starts marks it interrupted without running it. ``plate``: the plate that every run of
+    ``params`` shares (``plate.Sinusoid``, ``plate.Series``). ``rec``: the event record (EVENT
+    records) of a call with one run; empty for none (every run of a call with several).
 
-
-@jit
-def _run_unrecorded(params, out, imp, i, control, done, plate):
-    """Run i of a batch without an event record, its impact statistics into imp[i]; set
-    done[i] if it ran to its end. A stop requested before it starts marks it interrupted
-    without running it."""
-    if control[0] != 0:
-        out[i].status = STATUS_INTERRUPTED
-        return
-    run_point(params[i], plate, out[i], np.empty(0, dtype=EVENT), imp[i], control)
-    if out[i].status != STATUS_INTERRUPTED:
-        done[i] = 1
-
-
-@jit
-def run_rows(params, out, imp, control, done, plate):
-    """The entry point of runs without an event record: every run of ``params`` (PARAMS
-    records) in turn, into ``out`` (OBSERVABLES records). Each run seeds its own generator from
-    its seed, so its numbers do not depend on the other rows of the call: ``api`` runs several
-    threads, each calling this on one row at a time (the kernel releases the GIL), for the
-    same numbers as one call. ``imp``: the runs' impact statistics (runs x
-    impact_stats.N_SLOTS, zeros). ``done[i]`` is set when run i has
-    finished (progress); the loop stops early when control[0] is set. ``plate``: the plate
-    that every run of ``params`` shares."""
+    Each run seeds its own generator from its seed, so its numbers do not depend on the other
+    rows of the call: ``api`` runs several threads, each calling this on one row at a time (the
+    kernel releases the GIL), for the same numbers as one call. One entry point, not one per
+    use: numba optimises and generates the machine code of the whole loop again for each
+    compiled function that calls it (about 1.5 s each, per plate)."""
     for i in range(params.shape[0]):
-        _run_unrecorded(params, out, imp, i, control, done, plate)
+        if control[0] != 0:
+            out[i].status = STATUS_INTERRUPTED
+            continue
+        run_point(params[i], plate, out[i], rec, imp[i], control)
+        if out[i].status != STATUS_INTERRUPTED:
+            done[i] = 1
