@@ -46,6 +46,7 @@ KERNEL_MODULES = (
     "sim/impact_stats.py",
     "sim/attractors.py",
     "sim/loop.py",
+    "analysis/flux_map.py",
 )
 """The package's modules that the kernels are compiled from (paths under the package): those
 with jitted code, and those whose constants, records or plain functions jitted code reads

@@ -119,6 +119,35 @@ def test_the_flux_maps_rho1_is_its_closed_form(eps):
     assert 2.2 < (1 - impacts.flux_map_rho1(eps)) / (1 - eps) < 2.4
 
 
+def _flux_map_numpy(eps, chains, steps, burn, seed):
+    """``impacts.flux_map`` written in numpy, a step of all chains at a time: the rejection
+    draws round by round (the phases of the chains not yet accepted, then their tests)."""
+    rng = np.random.default_rng([seed, round(eps * 1e6)])
+    v = np.full(chains, math.sqrt((1 + eps) / (2 * (1 - eps))))
+    kept = np.empty((steps, chains))
+    for t in range(steps + burn):
+        u = np.empty(chains)
+        todo = np.arange(chains)
+        while len(todo):
+            th = rng.uniform(0.0, 2 * math.pi, len(todo))
+            ok = rng.uniform(0.0, 1.0, len(todo)) * (v[todo] + 1.0) < v[todo] - np.sin(th)
+            u[todo[ok]] = -np.sin(th[ok])
+            todo = todo[~ok]
+        v = eps * v + (1 + eps) * u
+        if t >= burn:
+            kept[t - burn] = v
+    x = kept - kept.mean()
+    return np.array([(x[:-k] * x[k:]).mean() for k in range(1, N_LAGS + 1)]) / (x**2).mean()
+
+
+@pytest.mark.parametrize("eps", [0.3, 0.88])
+def test_the_flux_maps_compiled_chains_are_the_numpy_ones(eps):
+    """The compiled chains draw what the numpy version draws, in its order: the same rho_k,
+    bit for bit (at eps 0.3 the slow beads are rejected many times in a row)."""
+    args = dict(chains=300, steps=400, burn=50, seed=7)
+    assert np.array_equal(impacts.flux_map(eps, **args), _flux_map_numpy(eps, **args))
+
+
 def _points(resultant, c1, rho_rate, limit_c1=-0.1, c1_at_large=None):
     rows = []
     for g in (1.0, 1.5, 2.0, 2.5):

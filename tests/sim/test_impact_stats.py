@@ -130,7 +130,7 @@ def test_the_fast_bead_limit():
     fastest) and <U> = |<e^{i theta}>|, up to the parabola's curvature.
 
     The correlation of v^+ is then that of the map v' = eps v + (1 + eps) U' with the flux-
-    weighted U' (``analysis.impacts.flux_map``, numpy), not eps^k: E[U' | v] = 1/(2 v), which
+    weighted U' (``analysis.flux_map``), not eps^k: E[U' | v] = 1/(2 v), which
     gives rho_1 in closed form (``flux_map_rho1``: 0.884 at eps = 0.95, against eps^1)."""
     n = 6
     cols = {"gamma": np.full(n, 20.0), "eps": np.full(n, 0.95),

@@ -1,7 +1,7 @@
 """The distributions and correlations at impact, per point of the sweeps, from the kernel's
 impact statistics of each run (``sim.impact_stats``), and the two references they are set
 against: the nu_c -> infinity limit (``renewal_limit.impact_law``) and the fast-bead,
-random-phase map of the velocity after impact (``flux_map``).
+random-phase map of the velocity after impact (``analysis.flux_map``).
 
 A point is (sweep, eps, nu_c, Gamma); its runs are independent (seeds from the point), so
 each statistic is the mean of the runs' values and its standard error their standard
@@ -20,12 +20,6 @@ within the errors; the lags' errors are correlated, which makes the test conserv
 |log rho_k - fit|. ``decay_ratio`` = decay_rate / (-ln eps), the rate that
 v' = eps v + (1 + eps) U' with U' independent of v gives (rho_k = eps^k).
 
-The flux map. A bead arriving fast (speed w >> 1 in units of A omega) at a time independent
-of the plate's phase meets the plate at a phase theta with a density proportional to the
-approach speed w + U(theta), U = -sin theta; Eq. (2) with the flat-plate return then gives
-the map v' = eps v + (1 + eps) U' with E[U' | v] = 1 / (2 v) (not 0): its rho_k, computed here
-by Monte Carlo (``flux_map``), decays about twice as fast as eps^k near eps = 1 (its rho_1 in
-the diffusion approximation of its stationary law: ``flux_map_rho1``).
 """
 
 from __future__ import annotations
@@ -37,7 +31,7 @@ import numpy as np
 import pandas as pd
 from scipy.stats import chi2
 
-from ..sim import impact_stats
+from .flux_map import flux_map, flux_map_rho1
 
 KEYS = ["sweep", "eps", "nu_c", "gamma"]
 SCALARS = ("resultant", "mean_cos", "mean_sin", "mean_velocity", "sd_velocity", "mean_speed",
@@ -46,12 +40,6 @@ SCALARS = ("resultant", "mean_cos", "mean_sin", "mean_velocity", "sd_velocity", 
 DECAY_FLOOR = 0.05
 """rho_k at or below this end the lags of the decay fit (their relative noise grows as 1/rho)."""
 MIN_DECAY_LAGS = 3
-FLUX_MAP_CHAINS = 2000
-FLUX_MAP_STEPS = 3000
-FLUX_MAP_BURN = 500
-FLUX_MAP_SEED = 20030915
-"""The Monte Carlo of ``flux_map``: chains, steps kept per chain, steps discarded first, seed
-(the map's rho_k to ~5e-4)."""
 
 
 def decay_fit(rho, floor=DECAY_FLOOR):
@@ -167,56 +155,6 @@ def point_table(runs):
             row[h] = list(_stack(g[f"impact_{h}"]).sum(axis=0).astype(np.int64))
         rows.append(row)
     return pd.DataFrame(rows)
-
-
-def flux_map(eps, chains=FLUX_MAP_CHAINS, steps=FLUX_MAP_STEPS, burn=FLUX_MAP_BURN,
-             seed=FLUX_MAP_SEED):
-    """rho_k, k = 1..N_LAGS, of the fast-bead map v' = eps v + (1 + eps) U', U' = -sin theta'
-    with theta' of density proportional to v + U(theta') (rejection sampling: a draw is
-    accepted with probability (v + U) / (v + 1), the retries bounded), by Monte Carlo over
-    independent chains started at the map's mean (rho_k to ~5e-4)."""
-    rng = np.random.default_rng([seed, round(eps * 1e6)])
-    v = np.full(chains, math.sqrt((1 + eps) / (2 * (1 - eps))))
-    kept = np.empty((steps, chains))
-    for t in range(steps + burn):
-        u = np.empty(chains)
-        todo = np.arange(chains)
-        for _ in range(1000):
-            th = rng.uniform(0.0, 2 * math.pi, len(todo))
-            ok = rng.uniform(0.0, 1.0, len(todo)) * (v[todo] + 1.0) < v[todo] - np.sin(th)
-            u[todo[ok]] = -np.sin(th[ok])
-            todo = todo[~ok]
-            if not len(todo):
-                break
-        if len(todo):
-            raise RuntimeError(f"flux_map: eps={eps}: a bead too slow to meet the plate")
-        v = eps * v + (1 + eps) * u
-        if t >= burn:
-            kept[t - burn] = v
-    x = kept - kept.mean()
-    lags = np.arange(1, impact_stats.N_LAGS + 1)
-    return np.array([(x[:-k] * x[k:]).mean() for k in lags]) / (x**2).mean()
-
-
-def flux_map_rho1(eps):
-    """rho_1 of the flux map in the diffusion approximation. Its stationary law over impacts
-    is, in the diffusion limit (``renewal_limit``'s random-phase estimate), p(v) ~
-    v^a exp(-c v^2) with
-    a = 2 / (1 + eps), c = 2 (1 - eps) / (1 + eps)^2, whose moments are
-    E[v^n] = Gamma((a + n + 1) / 2) / Gamma((a + 1) / 2) c^(-n / 2). With E[v' | v] =
-    eps v + (1 + eps) / (2 v), Cov(v, v') = eps Var v + (1 + eps) (1 - E[v] E[1/v]) / 2, so
-        rho_1 = eps + (1 + eps) (1 - E[v] E[1/v]) / (2 Var v),
-    and (1 - rho_1) / (1 - eps) -> 2.33 as eps -> 1 (2 linearised about the mean)."""
-    from scipy.special import gammaln
-
-    a = 2.0 / (1.0 + eps)
-    c = 2.0 * (1.0 - eps) / (1.0 + eps) ** 2
-
-    def moment(n):
-        return math.exp(gammaln((a + n + 1) / 2) - gammaln((a + 1) / 2)) * c ** (-n / 2)
-
-    var = moment(2) - moment(1) ** 2
-    return eps + (1.0 + eps) * (1.0 - moment(1) * moment(-1)) / (2.0 * var)
 
 
 def with_references(points, limit):
