@@ -68,6 +68,7 @@ report: "workflow/report/workflow.rst"
 # the figures take 10 to 90 s each on the full config (CHANGELOG.md, Unreleased).
 localrules:
     all,
+    source_stamp,
     aggregate_sweep,
     aggregate,
     fit_free,

@@ -1,8 +1,10 @@
 """The workflow end to end on the CI config, through Snakemake's real local executor, in a
 temporary copy of the project; plus dry runs of partial targets and config checks."""
 
+import os
 import shutil
 import struct
+import time
 from pathlib import Path
 
 import numpy as np
@@ -127,6 +129,38 @@ def test_second_run_has_nothing_to_do_and_its_planning_imports_no_kernel(ci_run)
                            "bouncing_bead._jit"}
 
 
+def _planned_after_edit(run, module):
+    """The jobs a dry run on the up-to-date ``run`` plans once the package module ``module``
+    (a path under src/bouncing_bead) is edited (a comment added, the file newer than every
+    output; Snakemake reruns nothing for a newer file whose content it has seen). The file,
+    and its time, are put back after."""
+    path = run / "src" / "bouncing_bead" / module
+    text, before = path.read_text(), path.stat()
+    path.write_text(text + "\n# an edit\n")
+    ahead = time.time() + 60.0
+    os.utime(path, (ahead, ahead))
+    try:
+        return jobs_of_dry_run(run)
+    finally:
+        path.write_text(text)
+        os.utime(path, ns=(before.st_atime_ns, before.st_mtime_ns))
+
+
+@pytest.mark.slow
+def test_an_edit_of_a_stages_sources_reruns_its_jobs_and_no_other(ci_run):
+    """The rules take their package sources through one stamp each (rule source_stamp): a
+    changed plotting module reruns the stamps that hold it and the jobs that read them (the
+    figures, the model variants' and the experiment's figures), never a simulation; a changed
+    kernel module reruns the simulations."""
+    jobs = _planned_after_edit(ci_run, "plots/_common.py")
+    assert "figure" in jobs and "source_stamp" in jobs
+    assert not {"kernels", "simulate", "fit", "fit_free", "experiment_analyse"} & set(jobs)
+    jobs = _planned_after_edit(ci_run, "sim/sinusoid.py")
+    assert jobs["simulate"] == len(pipeline.sweep_jobs(CI_CONFIG)) and "kernels" in jobs
+    res = snakemake(ci_run, "-n", "--configfile", "config/ci.yaml")
+    assert "Nothing to be done" in res.stdout + res.stderr
+
+
 def test_another_directory_and_one_core_give_identical_rows(ci_run, tmp_path):
     other = copy_project(tmp_path)
     snakemake(other, "-j1", "results/tables/simulations.parquet", "--configfile",
@@ -136,8 +170,11 @@ def test_another_directory_and_one_core_give_identical_rows(ci_run, tmp_path):
     pd.testing.assert_frame_equal(a, b, check_exact=True)
 
 
-def jobs_of_dry_run(cwd, target):
-    out = snakemake(cwd, "-n", "-F", target, "--configfile", "config/ci.yaml").stdout
+def jobs_of_dry_run(cwd, target=None):
+    """The jobs, by rule, of a dry run: of ``target`` with every job forced (-F), or (None)
+    of the default target, as the outputs stand."""
+    args = ("-F", target) if target else ()
+    out = snakemake(cwd, "-n", *args, "--configfile", "config/ci.yaml").stdout
     counts = {}
     in_stats = False
     for line in out.splitlines():
@@ -160,9 +197,10 @@ def project(tmp_path_factory):
 def test_fig1_needs_only_the_free_sweep(project):
     jobs = jobs_of_dry_run(project, "results/figures/fig1.png")
     n_free = len(CI_CONFIG["sweeps"]["free"]["eps"]) * len(CI_CONFIG["sweeps"]["free"]["nu_c"])
-    # and the kernels' compile, which every simulation job waits for
-    assert jobs == {"kernels": 1, "simulate": n_free, "aggregate_sweep": 1, "fit_free": 1,
-                    "figure": 1}
+    # and the kernels' compile, which every simulation job waits for, and the stamps of the
+    # package sources of the three stages (simulation, fit, figure)
+    assert jobs == {"source_stamp": 3, "kernels": 1, "simulate": n_free, "aggregate_sweep": 1,
+                    "fit_free": 1, "figure": 1}
 
 
 @pytest.mark.parametrize("target", ["fig4", "constants"])

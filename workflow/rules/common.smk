@@ -5,6 +5,7 @@
 # checks of results/ and of a report) is in startup.smk.
 import glob
 import os
+import re
 
 from snakemake.logging import logger
 
@@ -57,15 +58,22 @@ except ValueError as err:
 # Snakemake tracks scripts, not the package they import: the package files each stage runs
 # are inputs of its rules, so a changed kernel reruns the simulations. A stage is a subpackage
 # of src/bouncing_bead (all its modules, its subpackages' too, by recursive glob) or one
-# top-level module.
+# top-level module. A rule takes them through one file, their stamp (the files' SHA-256, made
+# by the source_stamp rule), which an edit of one of them rewrites, and so reruns the rule's
+# jobs as the files themselves would: Snakemake checks every input of every ready job at each
+# of its job selections, about once a second, and the 30-40 sources of each job were most of
+# that work.
 SRC = bead_path("src", "bouncing_bead")
 # Used only with --sdm conda; the default is the uv environment (see the env file).
 CONDA_ENV = "../envs/bouncing_bead.yaml"
 # Top-level modules every stage imports.
 CORE_SOURCES = [f"{SRC}/{f}" for f in ("__init__.py", "_jit.py", "seeds.py", "io.py")]
+# The stamps and the files of each, by the stamp's name (filled as the rules are read).
+SOURCE_STAMPS = "results/.sources"
+SOURCE_SETS = {}
 
 
-def sources(*stages):
+def source_files(*stages):
     """The package files of the given stages: subpackages ('sim') or modules ('paper.py')."""
     files = list(CORE_SOURCES)
     for stage in stages:
@@ -74,6 +82,25 @@ def sources(*stages):
         else:
             files += sorted(glob.glob(f"{SRC}/{stage}/**/*.py", recursive=True))
     return list(dict.fromkeys(files))
+
+
+def sources(*stages):
+    """The stamp of the package files of the given stages (``source_files``), the input that
+    stands for them."""
+    name = "+".join(re.sub(r"[^\w.]", ".", stage) for stage in stages) or "core"
+    SOURCE_SETS[name] = source_files(*stages)
+    return f"{SOURCE_STAMPS}/{name}.sha256"
+
+
+def stamped_files(wildcards):
+    """The files of the stamp ``wildcards.name`` (the source_stamp rule)."""
+    try:
+        return SOURCE_SETS[wildcards.name]
+    except KeyError:
+        raise WorkflowError(
+            f"{SOURCE_STAMPS}/{wildcards.name}.sha256: no rule reads the sources of "
+            f"'{wildcards.name}'; the stamps are {', '.join(sorted(SOURCE_SETS))}"
+        ) from None
 
 
 SIM_SOURCES = sources("sim", "pipeline")

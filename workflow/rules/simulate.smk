@@ -2,6 +2,21 @@
 # sweep, and the table of all runs.
 
 
+rule source_stamp:
+    # The SHA-256 of the package files a rule runs, the one input that stands for them
+    # (workflow/rules/common.smk, sources()).
+    input:
+        stamped_files,
+    output:
+        f"{SOURCE_STAMPS}/{{name}}.sha256",
+    log:
+        "results/logs/source_stamp/{name}.log",
+    wildcard_constraints:
+        name=r"[^/]+",
+    run:
+        pipeline.write_source_stamp(input, output[0], log[0])
+
+
 rule kernels:
     # The kernels compiled once, first, in Snakemake's process (a thread, as rule simulate),
     # for the jobs that call them: in a fresh checkout each process that needed them before

@@ -13,7 +13,21 @@ __all__ = [
     "run_sweep_job",
     "aggregate",
     "run_convergence_job",
+    "write_source_stamp",
 ]
+
+
+def write_source_stamp(files, output, log=None):
+    """Write ``output``: one line ``<SHA-256>  <path>`` per file of ``files``, in their order
+    (the format of ``sha256sum``); and, given ``log``, a line saying how many files. The
+    workflow's rules take such a stamp of their package sources as one input, not the sources
+    themselves (workflow/rules/common.smk)."""
+    from ..io import file_sha256, write_text
+
+    write_text("".join(f"{file_sha256(f)}  {f}\n" for f in files), output)
+    if log is not None:
+        write_text(f"{output}: the SHA-256 of {len(files)} files\n", log)
+
 
 def run_sweep_job(job, output, threads=1, log=print, reuse=None):
     """Simulate one line of points and write it to ``output`` (parquet, atomically).
