@@ -22,7 +22,9 @@ from __future__ import annotations
 import argparse
 import json
 import re
+import shutil
 import sys
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -745,8 +747,6 @@ def update(results, root=ROOT):
     of each figure they show into docs/figures/ (``_stage_figures``), and rewrite every page's
     blocks and bound numbers from them. Nothing is written unless every page can be made (an
     error names the page and the marker)."""
-    import shutil
-    import tempfile
 
     run_tables = Path(results) / "tables"
     if not (run_tables / "provenance.json").exists():
@@ -806,8 +806,6 @@ def _stage_figures(run_figures, shown, staged, provenance):
     that the run made too) and the record of the run they come from (``FIGURES_MADE_BY``:
     the run's ``RUN_KEYS`` and each figure's SHA-256). Returns the names staged, the record
     last; none where the pages show no figure of the run."""
-    import shutil
-
     names = sorted(p.name for p in Path(shown).glob("*.png")
                    if (Path(run_figures) / p.name).is_file()) if Path(shown).is_dir() else []
     if not names:
