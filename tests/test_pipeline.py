@@ -2,6 +2,9 @@
 config checks, the job parameters, the copy of runs shared by two sweeps, the aggregation."""
 
 import math
+import os
+import subprocess
+import sys
 
 import numpy as np
 import pyarrow as pa
@@ -277,3 +280,39 @@ def test_validate_config_fills_and_checks_as_snakemakes_validate(trim):
         validate(copy.deepcopy(bad), str(schemas / "config.schema.yaml"))
     with pytest.raises(ValueError, match="small"):
         pipeline.validate_config(bad, schemas)
+
+
+BLAS_THREADS = """
+import os
+import numpy as np
+a = np.random.default_rng(0).random((600, 600))
+for _ in range(3):
+    a = a @ a / 600.0
+print(len(os.listdir("/proc/self/task")))
+"""
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc/self/task"), reason="counts threads in /proc")
+def test_a_job_of_the_workflow_runs_its_blas_in_one_thread():
+    """A process with the environment the workflow gives its jobs (``one_blas_thread``) does a
+    matrix product in its own thread: no other thread is started. Without it, on more than one
+    core, OpenBLAS starts one per core: the variable set is the one this BLAS reads."""
+    bare = {k: v for k, v in os.environ.items()
+            if k not in pipeline.JOB_ENVIRONMENT and k not in ("OMP_NUM_THREADS",
+                                                               "MKL_NUM_THREADS")}
+
+    def threads(env):
+        out = subprocess.run([sys.executable, "-c", BLAS_THREADS], env=env, check=True,
+                             capture_output=True, text=True, timeout=120).stdout
+        return int(out.split()[-1])
+
+    saved = dict(os.environ)
+    try:
+        pipeline.one_blas_thread()
+        job_env = dict(os.environ)
+    finally:
+        os.environ.clear()
+        os.environ.update(saved)
+    assert threads(job_env) == 1
+    if (os.cpu_count() or 1) > 1:
+        assert threads(bare) > 1

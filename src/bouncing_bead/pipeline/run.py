@@ -3,6 +3,7 @@ the jobs' tables (each written atomically, with its provenance)."""
 
 from __future__ import annotations
 
+import os
 import time
 
 import numpy as np
@@ -14,7 +15,22 @@ __all__ = [
     "aggregate",
     "run_convergence_job",
     "write_source_stamp",
+    "one_blas_thread",
+    "JOB_ENVIRONMENT",
 ]
+
+JOB_ENVIRONMENT = {"OPENBLAS_NUM_THREADS": "1"}
+"""What the workflow sets in its own environment, which every job it starts inherits (numpy
+reads it as it loads, so a job's process takes it, not the Snakemake process that sets it)."""
+
+
+def one_blas_thread():
+    """One BLAS thread in every job the workflow starts (``JOB_ENVIRONMENT``). OpenBLAS would
+    start one per core in each script job, each spinning between the calls: on 2 cores the
+    synthetic experiment's analyses burnt a second core beside their own, taken from the
+    simulation job beside them. A threaded BLAS also sums in an order set by the number of
+    cores; with one thread the tables do not depend on it."""
+    os.environ.update(JOB_ENVIRONMENT)
 
 
 def write_source_stamp(files, output, log=None):
