@@ -43,8 +43,8 @@ except ValueError:  # not the main thread of the interpreter: nothing to install
     pass
 
 
-# One BLAS thread in each job (pipeline.one_blas_thread): every job inherits this process's
-# environment, SLURM's too.
+# One BLAS thread in each job (pipeline.one_blas_thread: a threaded BLAS sums in an order set
+# by the machine's core count): every job inherits this process's environment, SLURM's too.
 pipeline.one_blas_thread()
 
 

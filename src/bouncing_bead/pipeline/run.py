@@ -25,11 +25,13 @@ reads it as it loads, so a job's process takes it, not the Snakemake process tha
 
 
 def one_blas_thread():
-    """One BLAS thread in every job the workflow starts (``JOB_ENVIRONMENT``). OpenBLAS would
-    start one per core in each script job, each spinning between the calls: on 2 cores the
-    synthetic experiment's analyses burnt a second core beside their own, taken from the
-    simulation job beside them. A threaded BLAS also sums in an order set by the number of
-    cores; with one thread the tables do not depend on it."""
+    """One BLAS thread in every job the workflow starts (``JOB_ENVIRONMENT``). A threaded
+    OpenBLAS splits its sums by the number of cores: the synthetic experiment's analysis of the
+    full config's recordings gave events whose SNR and shape statistics differ in their last
+    digits (1e-11 relative) between one thread and two, so that its files depended on the
+    machine. Run alone on an idle core, that analysis also burnt a second core (55 core-s for
+    29 s) with OpenBLAS's thread spinning between calls; inside the workflow, where both cores
+    are busy, the thread yields and the time is the same."""
     os.environ.update(JOB_ENVIRONMENT)
 
 
