@@ -175,6 +175,49 @@ COMPILE_CLOCK = _CompileClock()
 numba.core.event.register("numba:compile", COMPILE_CLOCK)
 
 
+KERNEL_OPT = 2
+"""LLVM's optimisation level for the package's kernels; numba's default, for every other
+function, is 3. At 2 the kernels compile in two thirds of the time (both plates' loops, fresh
+caches: 30 -> 20 CPU s for the sinusoid's) and run as fast (``benchmarks/bench_simulate.py``
+points, three rounds alternating: within the rounds' scatter); fastmath being off, LLVM keeps
+every floating-point operation at either level, so the results are the same bits (the CI
+config's 36 tables, ``tools/compare_results.py``). A ``NUMBA_OPT`` set in the environment
+is the user's choice and is left to apply to the kernels too."""
+
+
+class _KernelOptLevel(numba.core.event.Listener):
+    """Sets numba's ``config.OPT`` to KERNEL_OPT while it compiles a function of this package
+    (and what that compile compiles with it), and back after it. numba compiles one function
+    at a time, under its global compiler lock, and reads ``config.OPT`` as it builds LLVM's
+    passes for each library: a user's own function, compiled outside, keeps its level."""
+
+    def __init__(self, level):
+        self.level = type(numba.core.config.OPT)(level)
+        self._depth = 0
+        self._saved = None
+
+    def on_start(self, event):
+        if self._depth == 0:
+            py_func = getattr(event.data["dispatcher"], "py_func", None)
+            module = getattr(py_func, "__module__", None) or ""
+            if not (module == __package__ or module.startswith(__package__ + ".")):
+                return
+            self._saved = numba.core.config.OPT
+            numba.core.config.OPT = self.level
+        self._depth += 1
+
+    def on_end(self, event):
+        if self._depth == 0:
+            return
+        self._depth -= 1
+        if self._depth == 0:
+            numba.core.config.OPT = self._saved
+
+
+if "NUMBA_OPT" not in os.environ:
+    numba.core.event.register("numba:compile", _KernelOptLevel(KERNEL_OPT))
+
+
 def compile_seconds(thread=None):
     """CPU seconds this process has spent compiling kernels: in the thread ``thread``
     (``threading.get_ident()``), or in all of them."""

@@ -101,3 +101,54 @@ def test_the_skip_is_installed_once():
     before = icc.InlineWorker.inline_function
     _jit._skip_fresh_ir_copies()
     assert icc.InlineWorker.inline_function is before
+
+
+OPT_LEVELS = '''
+import json
+import numba
+from numba.core import codegen, config
+import bouncing_bead._jit as jit_options
+from bouncing_bead.sim import plate
+
+seen = []
+final = codegen.CPUCodeLibrary._optimize_final_module
+
+def record(self):
+    seen.append((self.name, int(config.OPT)))
+    return final(self)
+
+codegen.CPUCodeLibrary._optimize_final_module = record
+
+@numba.njit
+def users_own(x):
+    return x * 0.5 + 1.0
+
+users_own(1.0)
+plate.wrap_phase(7.0)  # a kernel of the package, compiled standalone from Python
+users_own(1)           # the user's again, after it
+print(json.dumps({"seen": seen, "after": int(config.OPT), "kernel_opt": jit_options.KERNEL_OPT}))
+'''
+
+
+def test_the_kernels_compile_at_their_own_level_and_the_users_code_at_numbas():
+    """In a fresh process and cache: LLVM optimises the library of a kernel of the package at
+    ``_jit.KERNEL_OPT`` and a user's own function, compiled before and after it, at numba's
+    level (3, NUMBA_OPT unset), which is numba's setting again once the kernel is compiled."""
+    import json
+    import os
+    import tempfile
+
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_OPT"}
+    with tempfile.TemporaryDirectory() as cache:
+        env["NUMBA_CACHE_DIR"] = cache
+        out = subprocess.run([sys.executable, "-c", OPT_LEVELS], env=env, check=True,
+                             capture_output=True, text=True, timeout=300).stdout
+    res = json.loads(out.splitlines()[-1])
+    levels = {}
+    for name, level in res["seen"]:
+        kind = "kernel" if "wrap_phase" in name else ("user" if "users_own" in name else None)
+        if kind:
+            levels.setdefault(kind, set()).add(level)
+    assert levels == {"user": {3}, "kernel": {res["kernel_opt"]}}
+    assert res["kernel_opt"] != 3
+    assert res["after"] == 3
