@@ -177,12 +177,10 @@ numba.core.event.register("numba:compile", COMPILE_CLOCK)
 
 KERNEL_OPT = 2
 """LLVM's optimisation level for the package's kernels; numba's default, for every other
-function, is 3. At 2 the kernels compile in two thirds of the time (both plates' loops, fresh
-caches: 30 -> 20 CPU s for the sinusoid's) and run as fast (``benchmarks/bench_simulate.py``
-points, three rounds alternating: within the rounds' scatter); fastmath being off, LLVM keeps
-every floating-point operation at either level, so the results are the same bits (the CI
-config's 36 tables, ``tools/compare_results.py``). A ``NUMBA_OPT`` set in the environment
-is the user's choice and is left to apply to the kernels too."""
+function, is 3. At 2 the kernels compile in less time and run as fast (CHANGELOG.md, 0.10.2,
+has the measurements); fastmath being off, LLVM keeps every floating-point operation at
+either level, so the results are the same bits. A ``NUMBA_OPT`` set in the environment is the
+user's choice and is left to apply to the kernels too."""
 
 
 class _KernelOptLevel(numba.core.event.Listener):
