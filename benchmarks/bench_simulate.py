@@ -43,9 +43,10 @@ import kernel_parts  # noqa: E402
 POINTS = [(2.0, 0.88), (1.5, 0.8), (2.5, 0.95), (1.2, 0.7), (1.1, 0.8), (1.25, 0.9)]
 """(gamma, eps) of the one-core collision figures; the last three chatter."""
 
-STICKING_POINTS = [(1.1, 0.9, 1), (1.3, 0.8, 1), (1.26, 0.9, 3)]
+STICKING_POINTS = [(1.1, 0.9, 3), (1.3, 0.8, 1), (1.26, 0.9, 3)]
 """(gamma, eps, seed) that end on a sticking cycle, each cycle an inelastic collapse of 14-81
-bounces (with the seed 1 of POINTS, (1.1, 0.8) and (1.2, 0.7) settle on period-1 orbits)."""
+bounces (with the seed 1 of POINTS, (1.1, 0.8) and (1.2, 0.7) settle on period-1 orbits, and so
+does (1.1, 0.9) with seeds 1, 2 and 4: one collision per period)."""
 
 STEP_POINTS = [(1.05, 0.7), (1.1, 0.8), (1.2, 0.7), (1.25, 0.9), (1.5, 0.88), (2.0, 0.88),
                (2.5, 0.95), (3.0, 0.9)]
