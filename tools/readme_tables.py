@@ -747,7 +747,6 @@ def update(results, root=ROOT):
     of each figure they show into docs/figures/ (``_stage_figures``), and rewrite every page's
     blocks and bound numbers from them. Nothing is written unless every page can be made (an
     error names the page and the marker)."""
-
     run_tables = Path(results) / "tables"
     if not (run_tables / "provenance.json").exists():
         raise MissingTable(f"{run_tables / 'provenance.json'}: no such table (is this a "
