@@ -13,6 +13,7 @@ import pytest
 
 import bouncing_bead as bb
 from bouncing_bead import pipeline
+from tests import support
 
 
 def test_gamma_grid_is_inclusive_and_free_of_arange_drift():
@@ -316,3 +317,58 @@ def test_a_job_of_the_workflow_runs_its_blas_in_one_thread():
     assert threads(job_env) == 1
     if (os.cpu_count() or 1) > 1:
         assert threads(bare) > 1
+
+
+REPLACED_METHOD = """
+import inspect
+from snakemake.scheduling.job_scheduler import JobScheduler
+from bouncing_bead import pipeline
+original = JobScheduler._schedule_reevalutation
+print(inspect.getsource(original))
+print("CALLERS", inspect.getsource(JobScheduler.schedule).count("self._schedule_reevalutation("))
+pipeline.one_pending_reevaluation()
+first = JobScheduler._schedule_reevalutation
+pipeline.one_pending_reevaluation()
+print("REPLACED", first is not original and JobScheduler._schedule_reevalutation is first)
+"""
+
+
+def test_the_scheduler_method_replaced_is_the_rate_limiters_wake_up():
+    """``one_pending_reevaluation`` replaces, once, the method of the pinned Snakemake that
+    starts a timer thread releasing the scheduler's semaphore, called by its scheduling loop
+    (for the rate limiter and for queue input): if Snakemake changes it, this fails and the
+    replacement must be reviewed (in a fresh process, where the class is Snakemake's own)."""
+    out = subprocess.run([sys.executable, "-c", REPLACED_METHOD], check=True,
+                         capture_output=True, text=True, timeout=120,
+                         env=support.LOCAL_ENV).stdout
+    body, rest = out.split("CALLERS")
+    assert "threading.Timer(" in body and "self._open_jobs.release()" in body
+    assert body.count("\n") <= 8  # the whole method: a timer that releases, nothing more
+    assert rest.split()[0] == "2"
+    assert rest.split()[-1] == "True"
+
+
+def test_one_pending_reevaluation_per_delay():
+    """Fifty requests for the same wake-up while it is pending start one timer and release the
+    semaphore once; a request after it fired, or for another delay, starts its own."""
+    import threading
+
+    from bouncing_bead.pipeline import run
+
+    class Scheduler:
+        def __init__(self):
+            self._open_jobs = threading.Semaphore(0)
+
+    s = Scheduler()
+    before = threading.active_count()
+    for _ in range(50):
+        run._reevaluate_once(s, 0.3)
+    assert threading.active_count() - before == 1
+    assert s._open_jobs.acquire(timeout=10)
+    assert not s._open_jobs.acquire(timeout=0.6)  # one release for the fifty
+    run._reevaluate_once(s, 0.05)
+    run._reevaluate_once(s, 0.1)  # another delay: a wake-up of its own
+    assert s._open_jobs.acquire(timeout=10) and s._open_jobs.acquire(timeout=10)
+    assert not s._open_jobs.acquire(timeout=0.3)
+    run._reevaluate_once(s, 0.05)  # fired: the next request starts a new one
+    assert s._open_jobs.acquire(timeout=10)

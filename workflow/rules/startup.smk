@@ -1,9 +1,9 @@
 # What the workflow does while Snakemake parses it, before the DAG is built and before any
-# job: install the Ctrl-C handler, set the jobs' BLAS to one thread, set aside the tables
-# changed behind its back (so that the DAG sees them missing and this run rebuilds them), check
-# that results/ can be written, and refuse a report of another config's tables. Included
-# last: every rule is known, so a dry run can name the rule that writes a table. On a dry run
-# (-n) nothing here writes a file.
+# job: install the Ctrl-C handler, set the jobs' BLAS to one thread, keep the scheduler to one
+# pending wake-up, set aside the tables changed behind its back (so that the DAG sees them
+# missing and this run rebuilds them), check that results/ can be written, and refuse a report
+# of another config's tables. Included last: every rule is known, so a dry run can name the
+# rule that writes a table. On a dry run (-n) nothing here writes a file.
 import signal
 import sys
 
@@ -46,6 +46,9 @@ except ValueError:  # not the main thread of the interpreter: nothing to install
 # One BLAS thread in each job (pipeline.one_blas_thread: a threaded BLAS sums in an order set
 # by the machine's core count): every job inherits this process's environment, SLURM's too.
 pipeline.one_blas_thread()
+# One pending wake-up of Snakemake's job-rate limiter, not one more per finished job
+# (pipeline.one_pending_reevaluation).
+pipeline.one_pending_reevaluation()
 
 
 def rules_writing(path):

@@ -4,6 +4,7 @@ the jobs' tables (each written atomically, with its provenance)."""
 from __future__ import annotations
 
 import os
+import threading
 import time
 
 import numpy as np
@@ -17,6 +18,7 @@ __all__ = [
     "write_source_stamp",
     "one_blas_thread",
     "JOB_ENVIRONMENT",
+    "one_pending_reevaluation",
 ]
 
 JOB_ENVIRONMENT = {"OPENBLAS_NUM_THREADS": "1"}
@@ -33,6 +35,50 @@ def one_blas_thread():
     29 s) with OpenBLAS's thread spinning between calls; inside the workflow, where both cores
     are busy, the thread yields and the time is the same."""
     os.environ.update(JOB_ENVIRONMENT)
+
+
+_REEVALUATIONS = threading.Lock()
+
+
+def _reevaluate_once(scheduler, delay):
+    """``JobScheduler._schedule_reevalutation`` with at most one wait pending per delay: a
+    scheduling round that ends while a wake-up of the same delay is pending asks for none."""
+    with _REEVALUATIONS:
+        pending = scheduler.__dict__.setdefault("_pending_reevaluations", set())
+        if delay in pending:
+            return
+        pending.add(delay)
+
+    def wake():
+        with _REEVALUATIONS:
+            pending.discard(delay)
+        scheduler._open_jobs.release()
+
+    timer = threading.Timer(delay, wake)
+    timer.daemon = True  # it only wakes the scheduler: the process need not wait for it
+    timer.start()
+
+
+_reevaluate_once.once_per_delay = True
+
+
+def one_pending_reevaluation():
+    """Keep Snakemake's scheduler to one pending wake-up of its job-rate limiter.
+
+    Snakemake (9.27, ``scheduling.job_scheduler``) ends every scheduling round by starting a
+    thread that, after the rate limiter's timespan (1 s), wakes the scheduler for another
+    round, and every job that finishes wakes it too. Each wake-up thus starts one more chain of
+    rounds, one a second: after n jobs have finished, n rounds a second, each checking the
+    inputs of every job waiting for a core. With this, a round that ends while a wake-up of the
+    same delay is pending starts none: the rounds of the finished jobs come at once as before,
+    and one wake-up a second remains for the limiter. The jobs and their tables are the same
+    (the limiter, 100 jobs a second, never binds here); CHANGELOG.md (0.10.3) has what it
+    saves. ``tests/test_pipeline.py`` checks the method replaced against the pinned
+    Snakemake."""
+    from snakemake.scheduling.job_scheduler import JobScheduler
+
+    if not getattr(JobScheduler._schedule_reevalutation, "once_per_delay", False):
+        JobScheduler._schedule_reevalutation = _reevaluate_once
 
 
 def write_source_stamp(files, output, log=None):
