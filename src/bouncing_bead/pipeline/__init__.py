@@ -3,7 +3,7 @@ call these), by what they serve:
 
 * ``config``: the config read and checked (parse time);
 * ``jobs``: the jobs a config asks for, and the parameters of each;
-* ``run``: running a job, aggregating the jobs' tables;
+* ``run``: running a job, aggregating the jobs' tables, the jobs' environment and scheduling;
 * ``scripts``: what the rules call, each step with its log file.
 
 Every public name of the four is also a name of this package (``pipeline.check_config``).

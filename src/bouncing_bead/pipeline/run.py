@@ -1,5 +1,6 @@
 """The jobs run: a sweep's line of points, the convergence study's runs, and the aggregation of
-the jobs' tables (each written atomically, with its provenance)."""
+the jobs' tables (each written atomically, with its provenance); and what the Snakemake process
+sets for its jobs as the Snakefile is parsed (their BLAS threads, the scheduler's wake-ups)."""
 
 from __future__ import annotations
 
@@ -59,9 +60,6 @@ def _reevaluate_once(scheduler, delay):
     timer.start()
 
 
-_reevaluate_once.once_per_delay = True
-
-
 def one_pending_reevaluation():
     """Keep Snakemake's scheduler to one pending wake-up of its job-rate limiter.
 
@@ -77,7 +75,7 @@ def one_pending_reevaluation():
     Snakemake."""
     from snakemake.scheduling.job_scheduler import JobScheduler
 
-    if not getattr(JobScheduler._schedule_reevalutation, "once_per_delay", False):
+    if JobScheduler._schedule_reevalutation is not _reevaluate_once:
         JobScheduler._schedule_reevalutation = _reevaluate_once
 
 
