@@ -3,6 +3,7 @@ collisions simulated and the precision reached.
 
     uv run python benchmarks/bench_workflow.py                       # full config, ~5-10 min
     uv run python benchmarks/bench_workflow.py --configfile config/ci.yaml
+    uv run python benchmarks/bench_workflow.py --runs 3 --baseline ../old-checkout   # 3 pairs
 
 Runs `snakemake -j CORES` from an empty results/ in a temporary copy of the project (its own
 package, compiled anew as in a fresh clone), then
@@ -29,7 +30,6 @@ Asserts nothing.
 import argparse
 import json
 import os
-import resource
 import shutil
 import subprocess
 import sys
@@ -56,13 +56,6 @@ RULE_KINDS = {
 """Rule kind of a job by the first part of its log's path under results/logs/ (that of its
 benchmark file under results/benchmarks/ before 0.9.0; ``experiment/figures`` before
 ``experiment``; ``figure`` in versions before 0.7.4); every other rule is analysis."""
-
-
-def _children_cpu():
-    """User + system CPU seconds of this process's finished children (Snakemake and all it
-    started)."""
-    r = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return r.ru_utime + r.ru_stime
 
 
 def rule_kind(rel):
@@ -249,11 +242,16 @@ def main():
     ap.add_argument("--cores", type=int, default=2)
     ap.add_argument("--keep", action="store_true", help="keep the temporary directory")
     ap.add_argument("--costs", type=Path, metavar="CSV",
-                    help="also write what the run cost (wall, core-seconds, peak memory, disk, "
-                         "the kernels' compile) as one row of CSV: the README quotes "
-                         "docs/tables/run_costs.csv")
+                    help="also write what each run of --source cost (wall, core-seconds, peak "
+                         "memory, disk, the kernels' compile) as a row of CSV: the README "
+                         "quotes docs/tables/run_costs.csv")
     ap.add_argument("--source", type=Path, default=ROOT, metavar="DIR",
                     help="the checkout whose workflow and package run (default: this one)")
+    ap.add_argument("--baseline", type=Path, metavar="DIR",
+                    help="another checkout run the same way before each run of --source, "
+                         "in turn, with the ratio of each pair's wall times")
+    ap.add_argument("--runs", type=int, default=1, metavar="N",
+                    help=f"runs of --source (with --baseline: pairs), 1 to {MAX_RUNS}")
     ap.add_argument("--from", dest="kept", type=Path, metavar="DIR",
                     help="print the figures of a run kept with --keep (its bench.json) again")
     args = ap.parse_args()
@@ -262,38 +260,94 @@ def main():
         args.source = done.get("source", "unknown (a run before 0.7.4)")
         report(args.kept, args, done["wall"], done["cpu"], done.get("delivered_cores"))
         return
+    if not 1 <= args.runs <= MAX_RUNS:
+        ap.error(f"--runs must be 1 to {MAX_RUNS}, not {args.runs}")
+    for name, checkout in (("--source", args.source), ("--baseline", args.baseline)):
+        if checkout is not None and not (checkout / "Snakefile").is_file():
+            ap.error(f"{name} {checkout}: no Snakefile there (a checkout of this repository "
+                     "is expected)")
+    compile_s = compile_seconds(_env(args.source), args.source) if args.costs else None
+    rows, pairs = [], []
+    for i in range(args.runs):
+        base = None
+        if args.baseline is not None:
+            print(f"=== baseline run {i + 1} of {args.runs}: {args.baseline}", flush=True)
+            base = measure(args.baseline, args, keep=False)
+        print(f"=== run {i + 1} of {args.runs}: {args.source}", flush=True)
+        wall, row = measure(args.source, args, keep=args.keep, costs=compile_s)
+        rows.append(row)
+        if base is not None:
+            pairs.append((base[0], wall))
+    if pairs:
+        print_pairs(pairs, args.baseline, args.source)
+    if args.costs:
+        pd.DataFrame(rows).to_csv(args.costs, index=False)
+        print(f"wrote {args.costs} ({len(rows)} row{'s' if len(rows) > 1 else ''})")
+
+
+MAX_RUNS = 10
+"""The most runs (or pairs) one call makes."""
+
+
+def _env(source):
+    """The environment of a run of ``source``: its package, not the one the environment was
+    installed from; and no SLURM probe (the SLURM plugin asks scontrol at import, which waits
+    ~9 s where SLURM is installed but not running, as on the CI machine between its runs)."""
+    return {**os.environ, "SLURM_CONF": "/dev/null", "PYTHONPATH": str(source / "src")}
+
+
+RUN = ("import resource, subprocess, sys\n"
+       "subprocess.run(sys.argv[1:], check=True, stdout=subprocess.DEVNULL)\n"
+       "r = resource.getrusage(resource.RUSAGE_CHILDREN)\n"
+       "print(r.ru_utime + r.ru_stime, r.ru_maxrss)")
+"""A run's own CPU seconds and peak memory: Snakemake run as the child of a process of its own,
+so that the figures of one run are not those of all the runs of this call."""
+
+
+def measure(source, args, keep, costs=None):
+    """One run of ``source``'s workflow from an empty results/ in a fresh copy (kernels compiled
+    anew), its figures printed. Returns (wall seconds, its row of --costs: None unless ``costs``,
+    the compile seconds, is given)."""
     work = Path(tempfile.mkdtemp(prefix="bench_workflow_"))
     for name in ("Snakefile", "workflow", "config", "profiles", "src"):
-        src = args.source / name
+        src = source / name
         if src.is_dir():  # without compiled caches: the kernels compile as in a fresh clone
             shutil.copytree(src, work / name, ignore=shutil.ignore_patterns("__pycache__"))
         else:
             shutil.copy2(src, work / name)
-    # the copy's package, not the one the environment was installed from; and no SLURM probe
-    # (the SLURM plugin asks scontrol at import, which waits ~9 s where SLURM is installed but
-    # not running, as on the CI machine between its runs)
-    env = {**os.environ, "SLURM_CONF": "/dev/null", "PYTHONPATH": str(work / "src")}
-    compile_s = compile_seconds(env, args.source) if args.costs else None
     given = delivered_cores(args.cores)
-    cpu0 = _children_cpu()
+    started = time.time()
     t0 = time.perf_counter()
-    subprocess.run([sys.executable, "-m", "snakemake", "-j", str(args.cores), "-q",
-                    "--configfile", args.configfile], cwd=work, env=env, check=True,
-                   stdout=subprocess.DEVNULL)
+    done = subprocess.run([sys.executable, "-c", RUN, sys.executable, "-m", "snakemake", "-j",
+                           str(args.cores), "-q", "--configfile", args.configfile], cwd=work,
+                          env=_env(work), check=True, stdout=subprocess.PIPE, text=True)
     wall = time.perf_counter() - t0
-    cpu = _children_cpu() - cpu0
+    cpu, peak_kib = (float(x) for x in done.stdout.split()[-2:])
     given = [given, delivered_cores(args.cores)]
     (work / "bench.json").write_text(json.dumps({"wall": wall, "cpu": cpu, "cores": args.cores,
                                                  "configfile": args.configfile,
                                                  "delivered_cores": given,
-                                                 "source": str(args.source)}))
-    report(work, args, wall, cpu, given)
-    if args.costs:
-        write_costs(args.costs, work, args, wall, cpu, compile_s)
-    if args.keep:
+                                                 "source": str(source)}))
+    report(work, argparse.Namespace(**{**vars(args), "source": source}), wall, cpu, given)
+    row = None if costs is None else cost_row(work, args, wall, cpu, peak_kib, costs, started)
+    if keep:
         print(f"kept {work}")
     else:
         shutil.rmtree(work)
+    return wall, row
+
+
+def print_pairs(pairs, baseline, source):
+    """The wall times of each pair (baseline, then this code) and their ratios."""
+    print(f"\npairs, each run one after the other: baseline {baseline}, this {source}")
+    print(f"  {'pair':>4} {'baseline s':>11} {'this s':>8} {'speed-up':>9}")
+    for i, (b, n) in enumerate(pairs, 1):
+        print(f"  {i:4d} {b:11.1f} {n:8.1f} {b / n:8.2f}x")
+    mb = sum(b for b, _ in pairs) / len(pairs)
+    mn = sum(n for _, n in pairs) / len(pairs)
+    ratios = [b / n for b, n in pairs]
+    print(f"  {'mean':>4} {mb:11.1f} {mn:8.1f} {mb / mn:8.2f}x  (pairs' ratios "
+          f"{min(ratios):.2f}-{max(ratios):.2f}x)")
 
 
 def compile_seconds(env, source):
@@ -317,17 +371,16 @@ def compile_seconds(env, source):
         shutil.rmtree(fresh, ignore_errors=True)
 
 
-def write_costs(path, work, args, wall, cpu, compile_s):
-    """One row: what the run in ``work`` cost (see --costs)."""
+def cost_row(work, args, wall, cpu, peak_kib, compile_s, started):
+    """One row of --costs: what the run in ``work`` cost."""
     disk = sum(f.stat().st_size for f in (work / "results").rglob("*") if f.is_file())
-    peak_kib = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
-    pd.DataFrame([{
+    return {
         "configfile": args.configfile, "cores": args.cores, "machine_cpus": os.cpu_count(),
+        "started_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime(started)),
         "wall_s": round(wall, 1), "core_s": round(cpu, 1),
         "kernel_core_s": round(sum(kernel_seconds(work).values()), 1),
         "peak_rss_mb": round(peak_kib / 1024), "results_disk_mb": round(disk / 1e6),
-        "compile_core_s": round(compile_s, 1)}]).to_csv(path, index=False)
-    print(f"wrote {path}")
+        "compile_core_s": round(compile_s, 1)}
 
 
 def report(work, args, wall, cpu, given=None):

@@ -202,3 +202,32 @@ def test_update_copies_the_runs_figures_and_check_names_one_changed_after(tmp_pa
     (root / "docs" / "tables" / "provenance.json").write_text(
         json.dumps({**prov, "git_commit": "another"}))
     assert any("another run" in p for p in readme_tables.check_figures(root))
+
+
+def _runs(**columns):
+    """run_costs.csv of three runs of one configuration (bench_workflow.py --runs 3 --costs)."""
+    frame = pd.DataFrame({"configfile": "config/config.yaml", "cores": 2, "machine_cpus": 2,
+                          "started_utc": ["2026-12-25T02:00:00Z", "2026-12-25T02:05:00Z",
+                                          "2026-12-25T02:10:00Z"],
+                          "wall_s": [214.0, 262.6, 256.2], "core_s": [416.4, 500.2, 480.0],
+                          "kernel_core_s": [233.0, 270.0, 259.0], "peak_rss_mb": [707, 750, 720],
+                          "results_disk_mb": [171, 171, 171],
+                          "compile_core_s": [25.1, 25.1, 25.1]})
+    return frame.assign(**columns)
+
+
+def test_the_costs_of_several_runs_are_their_medians_and_ranges(tmp_path):
+    (tmp_path / "run_costs.csv").write_text(_runs().to_csv(index=False))
+    text = readme_tables.costs(tmp_path)
+    # medians by hand: wall 256.2 s (4.27 min), CPU 480.0, kernels 259; the peak is the largest
+    assert "the median of 3 runs, 4.3 min (256 s) on 2 cores, 214-263 s over 3 runs" in text
+    assert "480 core-s (0.13 core-hours), of which 259 in the simulation kernels, " \
+           "416-500 core-s over 3 runs" in text
+    assert "| peak memory | 750 MB" in text
+
+
+def test_the_costs_refuse_runs_of_different_configurations(tmp_path):
+    runs = _runs(configfile=["config/config.yaml", "config/ci.yaml", "config/config.yaml"])
+    (tmp_path / "run_costs.csv").write_text(runs.to_csv(index=False))
+    with pytest.raises(readme_tables.PageError, match="configfile"):
+        readme_tables.costs(tmp_path)

@@ -840,17 +840,34 @@ def check_figures(root=ROOT, tables=None):
 
 
 def costs(tables):
-    """What a full run cost on the reference machine (run_costs.csv, measured)."""
-    c = read(tables, "run_costs.csv").iloc[0]
+    """What a full run cost on the reference machine (run_costs.csv, measured: a row per run,
+    ``benchmarks/bench_workflow.py --runs N --costs``). With several runs, the median of each
+    figure and the range of the wall time and CPU (the machine's speed drifts from run to run);
+    the peak memory is the largest of them."""
+    c = read(tables, "run_costs.csv")
+    for key in ("cores", "configfile"):
+        if c[key].nunique() != 1:
+            raise PageError(f"run_costs.csv: its runs differ in {key} ({sorted(set(c[key]))}); "
+                            "one set of runs of one configuration is expected")
+    first = c.iloc[0]
+    n = len(c)
+
+    def spread(column, unit):
+        lo, hi = c[column].min(), c[column].max()
+        return "" if n == 1 else f", {lo:.0f}-{hi:.0f} {unit} over {n} runs"
+
+    med = c[["wall_s", "core_s", "kernel_core_s", "results_disk_mb", "compile_core_s"]].median()
+    what = "" if n == 1 else f"the median of {n} runs, "
     return "\n".join([
-        "| full run (`" + f"snakemake -j{c.cores}" + "`, from an empty `results/`) | measured |",
+        f"| full run (`snakemake -j{first.cores}`, from an empty `results/`) | measured |",
         "|---|---|",
-        f"| wall time | {c.wall_s / 60:.1f} min ({c.wall_s:.0f} s) on {c.cores} cores |",
-        f"| CPU | {c.core_s:.0f} core-s ({c.core_s / 3600:.2f} core-hours), of which "
-        f"{c.kernel_core_s:.0f} in the simulation kernels |",
-        f"| peak memory | {c.peak_rss_mb:.0f} MB (the largest process) |",
-        f"| disk | {c.results_disk_mb:.0f} MB under `results/` |",
-        f"| the kernels' compile, first use in a fresh environment | {c.compile_core_s:.0f} "
+        f"| wall time | {what}{med.wall_s / 60:.1f} min ({med.wall_s:.0f} s) on {first.cores} "
+        f"cores{spread('wall_s', 's')} |",
+        f"| CPU | {med.core_s:.0f} core-s ({med.core_s / 3600:.2f} core-hours), of which "
+        f"{med.kernel_core_s:.0f} in the simulation kernels{spread('core_s', 'core-s')} |",
+        f"| peak memory | {c.peak_rss_mb.max():.0f} MB (the largest process) |",
+        f"| disk | {med.results_disk_mb:.0f} MB under `results/` |",
+        f"| the kernels' compile, first use in a fresh environment | {med.compile_core_s:.0f} "
         f"core-s in each process that compiles first (in the workflow: rule `kernels`, and the "
         f"model variants' own plates) |"])
 
