@@ -220,9 +220,9 @@ def test_the_costs_of_several_runs_are_their_medians_and_ranges(tmp_path):
     (tmp_path / "run_costs.csv").write_text(_runs().to_csv(index=False))
     text = readme_tables.costs(tmp_path)
     # medians by hand: wall 256.2 s (4.27 min), CPU 480.0, kernels 259; the peak is the largest
-    assert "the median of 3 runs, 4.3 min (256 s) on 2 cores, 214-263 s over 3 runs" in text
-    assert "480 core-s (0.13 core-hours), of which 259 in the simulation kernels, " \
-           "416-500 core-s over 3 runs" in text
+    assert "4.3 min (256 s) on 2 cores: the median of 3 runs, which took 214-263 s" in text
+    assert "480 core-s (0.13 core-hours), of which 259 in the simulation kernels: the median " \
+           "of 3 runs, which took 416-500 core-s" in text
     assert "| peak memory | 750 MB" in text
 
 

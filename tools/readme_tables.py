@@ -552,7 +552,7 @@ IMPACT_COLUMNS = ("sweep", "eps", "nu_c", "gamma", "n_runs", "n_impacts", "resul
                   "decay_ratio", "limit_resultant", "limit_mean_cos", "limit_mean_velocity",
                   "limit_velocity_corr1", "flux_map_rho1", "flux_map_decay_rate")
 #: Tables that no workflow run writes: measured by a benchmark (``benchmarks/bench_workflow.py
-#: --costs docs/tables/run_costs.csv``, ``benchmarks/bench_tests.py --costs
+#: --runs 3 --costs docs/tables/run_costs.csv``, ``benchmarks/bench_tests.py --costs
 #: docs/tables/test_costs.csv``) and kept by --update as they are.
 MEASURED = ("run_costs.csv", "test_costs.csv")
 
@@ -854,14 +854,13 @@ def costs(tables):
 
     def spread(column, unit):
         lo, hi = c[column].min(), c[column].max()
-        return "" if n == 1 else f", {lo:.0f}-{hi:.0f} {unit} over {n} runs"
+        return "" if n == 1 else f": the median of {n} runs, which took {lo:.0f}-{hi:.0f} {unit}"
 
     med = c[["wall_s", "core_s", "kernel_core_s", "results_disk_mb", "compile_core_s"]].median()
-    what = "" if n == 1 else f"the median of {n} runs, "
     return "\n".join([
         f"| full run (`snakemake -j{first.cores}`, from an empty `results/`) | measured |",
         "|---|---|",
-        f"| wall time | {what}{med.wall_s / 60:.1f} min ({med.wall_s:.0f} s) on {first.cores} "
+        f"| wall time | {med.wall_s / 60:.1f} min ({med.wall_s:.0f} s) on {first.cores} "
         f"cores{spread('wall_s', 's')} |",
         f"| CPU | {med.core_s:.0f} core-s ({med.core_s / 3600:.2f} core-hours), of which "
         f"{med.kernel_core_s:.0f} in the simulation kernels{spread('core_s', 'core-s')} |",
