@@ -108,6 +108,50 @@ def test_truth_labels_k1_only_inside_its_existence_and_stability_bounds(gamma):
     _, truth, _ = gen.simulate_setting(gamma, eps, nu, 8.0, state, 0.004, seed=3)
     inside = gamma_k(1, eps) < gamma < stability_bound(1, eps)
     assert (truth["orbit_k"] == 1) == inside
-    assert (truth["attractor"] == "periodic") == inside or truth["attractor_window"] == \
-        "periodic"
+    if inside:
+        assert (truth["attractor"], truth["period"]) == ("periodic", 1)
+    elif truth["attractor"] == "periodic" and truth["attractor_window"] != "periodic":
+        # another orbit, found in the recording's second half: beyond the stability bound, the
+        # period-doubled one (1.05: flights of 0.88 and 1.12 periods)
+        assert truth["period"] > 1
     assert math.isfinite(truth["true_mean_E"])
+
+
+def _late_repeat(coll, n_periods, lag, tol):
+    """Whether every collision of the recording's second half repeats the one ``lag`` collisions
+    before it: the same plate phase to ``tol`` (rad), the same whole number of periods later
+    (a brute-force reading of the recorded collisions, apart from the simulator's classifier)."""
+    t = coll["time_s"].to_numpy() * NU * 2.0 * math.pi
+    late = t >= math.pi * n_periods
+    phase, t = coll["plate_phase"].to_numpy()[late], t[late]
+    if len(t) <= 2 * lag:
+        return False
+    d = phase[lag:] - phase[:-lag]
+    d -= 2.0 * math.pi * np.round(d / (2.0 * math.pi))
+    span = t[lag:] - t[:-lag]
+    q = np.round(span / (2.0 * math.pi))
+    return (bool(np.all(np.abs(d) < tol)) and bool(np.all(np.abs(span - 2.0 * math.pi * q) < tol))
+            and len(set(q)) == 1)
+
+
+def test_the_truth_is_the_orbit_of_the_second_half_when_a_transient_hides_it():
+    """A bead dropped at Gamma = 1.1 settles on an orbit of two bounces in two periods (flights
+    of about 0.8 and 1.2 periods) within the recording: its second half repeats with a lag of
+    two collisions, not one, as the recorded collisions show by brute force. The simulator's
+    label over the whole recording, whose transient does not repeat, is chaotic; the truth is
+    that orbit, of 2 periods. At Gamma = 2 the bead is chaotic and stays labelled so."""
+    from bouncing_bead.sim import State
+
+    n_periods = 480
+    coll, truth, _ = gen.simulate_setting(1.1, EPS, NU, n_periods / NU,
+                                          State(phase=1.0, h=5.0, v=0.0), 0.004, seed=3,
+                                          release_noise=1e-3)
+    assert _late_repeat(coll, n_periods, 2, 1e-3) and not _late_repeat(coll, n_periods, 1, 1e-3)
+    assert truth["attractor_window"] == "chaotic"  # the case: the transient hides the orbit
+    assert (truth["attractor"], truth["period"], truth["orbit_k"]) == ("periodic", 2, 0)
+
+    coll, truth, _ = gen.simulate_setting(2.0, EPS, NU, n_periods / NU,
+                                          State(phase=0.0, h=2.0, v=0.0), 0.004, seed=3,
+                                          release_noise=1e-3)
+    assert not any(_late_repeat(coll, n_periods, lag, 1e-3) for lag in range(1, 60))
+    assert (truth["attractor"], truth["period"]) == ("chaotic", 0)

@@ -64,7 +64,7 @@ properties:
       wait: {type: number, minimum: 0, default: 0.5, description: "unrecorded time after each change of amplitude (s)"}
       settle: {type: number, minimum: 0, default: 2.0, description: "unrecorded time at the first Gamma after the drop (s)"}
       h0: {type: number, exclusiveMinimum: 0, default: 0.005, description: "drop height above the plate's mean position (m), from rest"}
-      orbit_tolerance: {type: number, exclusiveMinimum: 0, default: 1.0e-3, description: "ground truth: a setting is labelled periodic (orbit_k = 1) when every collision of the second half of its recording is at the k = 1 fixed point of the exact map to this tolerance (plate phase in rad, take-off velocity relative)"}
+      orbit_tolerance: {type: number, exclusiveMinimum: 0, default: 1.0e-3, description: "ground truth: a setting is labelled periodic (orbit_k = 1) when every collision of the second half of its recording is at the k = 1 fixed point of the exact map to this tolerance (plate phase in rad, take-off velocity relative); and on another orbit when the events of that half repeat to it where the simulator found no repeat over the whole recording"}
       kick_velocity: {type: number, minimum: 0, default: 0.1, description: "upward velocity (m/s, relative to the plate) given to a stuck bead at each new setting; 0 = the pure model"}
   sensor:
     type: object

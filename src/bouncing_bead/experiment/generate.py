@@ -162,10 +162,14 @@ def simulate_setting(gamma, eps, nu, duration, state, mass, g=G, cutoff=CUTOFF, 
     """Simulate one setting of ``duration`` s from ``state``; return (collisions, truth, final).
 
     ``collisions``: DataFrame of the true collisions (time_s from the start of the setting,
-    ... see below). ``truth['attractor']`` is the simulator's label over the recording
-    (``attractor_window``: a period search of the recording's length), except where the
+    ... see below). ``truth['attractor']`` is what the bead settles on in the recording: the
+    simulator's label over the recording (kept as ``attractor_window``: a period search of its
+    last events, the transient after the change of amplitude included), except where that
+    finds no repeat and the events of the recording's second half repeat to
+    ``orbit_tolerance`` (``sim.api.repeat_since``): the orbit they repeat on. And where the
     collisions have converged to the k = 1 orbit (``converged_to_k1`` to ``orbit_tolerance``):
-    'periodic', with ``orbit_k`` = 1 (0 otherwise).
+    'periodic', with ``orbit_k`` = 1 (0 otherwise). ``truth['period']``: the orbit's plate
+    periods (0 if chaotic).
 
     ``collisions``: DataFrame of the true collisions (time_s from the start of the setting,
     impulse_Ns = m (v_after - v_before), v_before and v_after in m/s, event 'collision' or
@@ -175,6 +179,8 @@ def simulate_setting(gamma, eps, nu, duration, state, mass, g=G, cutoff=CUTOFF, 
     (``simulate(..., record_events=...)``); ``release_noise`` and ``seed`` are its regularised
     release (see ``bouncing_bead.simulate``).
     """
+    from ..sim.api import repeat_since
+
     omega = 2.0 * math.pi * nu
     n_periods = int(round(duration * nu))
     if n_periods < 1 or abs(n_periods - duration * nu) > 1e-6:
@@ -198,14 +204,18 @@ def simulate_setting(gamma, eps, nu, duration, state, mass, g=G, cutoff=CUTOFF, 
         "event": ev["event"].astype(str).to_numpy(),
     })
     k1 = converged_to_k1(collisions, gamma, eps, amp_m, omega, orbit_tolerance)
+    attractor, period = res.attractor, res.period
+    if attractor == "chaotic":  # or a repeat that the transient hides: the second half's
+        attractor, period = repeat_since(res.events, math.pi * n_periods, orbit_tolerance,
+                                         release_noise)
     truth = {
         "mean_H": res.mean_H,
         "true_mean_E": mass * g * amp_m * res.mean_H,
         "stuck_fraction": res.stuck_fraction,
-        "attractor": "periodic" if k1 else res.attractor,
+        "attractor": "periodic" if k1 else attractor,
         "attractor_window": res.attractor,
         "orbit_k": 1 if k1 else 0,
-        "period": res.period,
+        "period": 1 if k1 else period,
         "n_true_collisions": len(collisions),
     }
     return collisions, truth, res.final_state

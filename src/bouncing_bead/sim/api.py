@@ -29,7 +29,7 @@ from .checks import (
 )
 from .plate import SINUSOID, Series, wrap_phase
 from .plate_motion import PlateMotion
-from .results import EVENTS, STATUSES, SimulationResult, State, decode
+from .results import ATTRACTORS, EVENTS, STATUSES, SimulationResult, State, decode
 from .runner import STOP, SimulationInterrupted, _call_kernel, _raise_if_stopped
 
 TWO_PI = records.TWO_PI
@@ -746,6 +746,30 @@ def impacts(gamma, eps, *, nu_c=0.0, n_periods=defaults.N_PERIODS,
         "v_before": ev["v_before"][hit], "v_after": ev["v_after"][hit], "renewed": renewed,
         "stuck": kinds[hit] == records.KIND_STICK,
     })
+
+
+def repeat_since(events, since, tolerance=records.PERIOD_TOL, release_noise=0.0):
+    """The simulator's label of the end of a run (``attractors.classify``: a periodic orbit, a
+    sticking cycle, or chaotic where no repeat is found), taken over the events that a run
+    recorded from elapsed time ``since`` (1/omega) on: the last ``records.HIST_LEN`` of its
+    collisions, sticks and releases there, each repeat to ``tolerance`` (rad; the run's own,
+    ``records.PERIOD_TOL``, by default). A run's own label looks at its last events whatever
+    came before them; this one leaves out a transient that the run's window holds.
+    ``events``: the table of ``simulate(..., record_events=...)``; ``release_noise``: the run's
+    (a noisy release widens the tolerance of a repeat as in the run).
+
+    Returns (attractor, period): the label and the orbit's plate periods (0 if chaotic)."""
+    from .attractors import classify
+
+    codes = {name: code for code, name in EVENTS.items()}
+    late = events[(events["time"] >= since) & (events["event"] != "renewal")]
+    late = late.iloc[-records.HIST_LEN:]
+    kind = np.array([codes[str(e)] for e in late["event"]], dtype=np.int64)
+    theta = np.ascontiguousarray(late["phase"].to_numpy(np.float64))
+    t = np.ascontiguousarray(late["time"].to_numpy(np.float64))
+    attractor, period, _, _ = classify(False, theta, t, kind, len(kind), float(release_noise),
+                                       0.0, float(tolerance))
+    return ATTRACTORS[int(attractor)], int(period)
 
 
 def _events_frame(ev):

@@ -80,10 +80,11 @@ def detect_period(hist_theta, hist_t, hist_kind, count, tol=PERIOD_TOL):
 
 
 @jit
-def classify(stuck_for_good, hist_theta, hist_t, hist_kind, n_hist, release_noise, eps_noise):
+def classify(stuck_for_good, hist_theta, hist_t, hist_kind, n_hist, release_noise, eps_noise,
+             tol=PERIOD_TOL):
     """(attractor, period, bounces, events) of the end of a run from its recorded events: stuck
     for good (``stuck_for_good``: stuck where the plate never lets go, Gamma <= 1 on the
-    sinusoid), a sticking cycle or a periodic orbit (the events repeat, see
+    sinusoid), a sticking cycle or a periodic orbit (the events repeat to ``tol``, see
     ``detect_period``; a cycle that holds a stick is a sticking cycle), or chaotic.
 
     A regularisation that acts on the recorded events (``eps_noise`` always, ``release_noise``
@@ -91,7 +92,6 @@ def classify(stuck_for_good, hist_theta, hist_t, hist_kind, n_hist, release_nois
     size: a stable orbit perturbed by the noise repeats to within it."""
     if stuck_for_good:
         return ATTRACTOR_STUCK, 0, 0, 0
-    tol = PERIOD_TOL
     noisy = eps_noise > 0.0  # impact noise acts at every event, release noise at releases
     if release_noise > 0.0:
         for j in range(min(n_hist, hist_theta.shape[0])):
@@ -99,7 +99,7 @@ def classify(stuck_for_good, hist_theta, hist_t, hist_kind, n_hist, release_nois
                 noisy = True
                 break
     if noisy:
-        tol = max(PERIOD_TOL, NOISE_TOL_FACTOR * (release_noise + eps_noise))
+        tol = max(tol, NOISE_TOL_FACTOR * (release_noise + eps_noise))
     p, q, bounces = detect_period(hist_theta, hist_t, hist_kind, n_hist, tol)
     if p == 0:
         return ATTRACTOR_CHAOTIC, 0, 0, 0
