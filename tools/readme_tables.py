@@ -387,7 +387,7 @@ def readme_claims(tables):
 #: A bias of Eq. (5) beyond which it is said to fail on a setting of the synthetic experiment.
 EQ5_FAILS = 0.05
 ATTRACTOR_WORDS = {"chaotic": "chaotic", "sticking_cycle": "sticking cycles",
-                   "periodic": "periodic"}
+                   "k1": "the k = 1 orbits", "other_periodic": "other periodic orbits"}
 
 
 def eq5_summary(energy, fails=EQ5_FAILS):
@@ -413,12 +413,19 @@ def eq5_summary(energy, fails=EQ5_FAILS):
                  for g, r in each.iterrows()]
         parts.append("chaotic below it: " + ", ".join(cells))
         verdict += "; fails below it, where the bead is still chaotic"
-    for kind in ("sticking_cycle", "periodic"):
-        g = e[e["true_attractor"] == kind]
+    periodic = e["true_attractor"] == "periodic"
+    groups = {"sticking_cycle": e["true_attractor"] == "sticking_cycle",
+              "k1": periodic & (e["true_orbit_k"] == 1),
+              "other_periodic": periodic & (e["true_orbit_k"] != 1)}
+    for kind, sel in groups.items():
+        g = e[sel]
         if len(g):
+            periods = "" if kind != "other_periodic" else (
+                f", {g['true_period'].min()}-{g['true_period'].max()} periods"
+                if g["true_period"].nunique() > 1 else f", {g['true_period'].iloc[0]} periods")
             parts.append(f"{ATTRACTOR_WORDS[kind]} (Gamma {g['gamma'].min():g}-"
-                         f"{g['gamma'].max():g}): {100 * g['bias_eq5'].min():+.1f} % to "
-                         f"{100 * g['bias_eq5'].max():+.1f} %")
+                         f"{g['gamma'].max():g}{periods}): {100 * g['bias_eq5'].min():+.1f} % "
+                         f"to {100 * g['bias_eq5'].max():+.1f} %")
             verdict += f"; fails on {ATTRACTOR_WORDS[kind]}"
     periodic = e[e["true_attractor"] == "periodic"]
     if len(periodic):
@@ -945,6 +952,13 @@ def eq5_bias(tables, far=0.05):
         out += "; below, chaotic too: " + ", ".join(
             f"{_minus(f'{100 * r.bias_eq5:+.1f}')} % at Γ = {r.gamma:g} ({r.direction})"
             for r in below.sort_values("gamma", ascending=False).itertuples())
+    other = e[(e["true_attractor"] == "periodic") & (e["true_orbit_k"] != 1)]
+    if len(other):
+        out += ("; on the periodic orbits other than k = 1: " + ", ".join(
+            f"{_minus(f'{100 * r.bias_eq5:+.1f}')} % at Γ = {r.gamma:g} ({r.direction}, "
+            f"{r.true_period} periods)"
+            for r in other.sort_values(["direction", "gamma"],
+                                       ascending=[True, False]).itertuples()))
     return out + (f". The estimator with the plate position is within "
                   f"±{100 * ch['bias_plate'].abs().max():.1f} % at every chaotic setting.")
 
