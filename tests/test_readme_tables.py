@@ -231,3 +231,19 @@ def test_the_costs_refuse_runs_of_different_configurations(tmp_path):
     (tmp_path / "run_costs.csv").write_text(runs.to_csv(index=False))
     with pytest.raises(readme_tables.PageError, match="configfile"):
         readme_tables.costs(tmp_path)
+
+
+def test_eq5_summary_gives_the_k1_and_the_other_periodic_orbits_apart():
+    energy = pd.DataFrame({
+        "gamma": [2.0, 1.5, 1.2, 1.1, 1.0, 0.5, 0.1],
+        "true_attractor": ["chaotic", "chaotic", "periodic", "periodic", "periodic", "periodic",
+                           "stuck"],
+        "true_orbit_k": [0, 0, 0, 0, 1, 1, 0], "true_period": [0, 0, 4, 2, 1, 1, 0],
+        "bias_eq5": [0.01, -0.012, -0.105, -0.136, -0.043, -0.166, -1.0],
+        "bias_plate": [0.001, 0.002, -0.0008, -0.0006, 0.0, 0.0001, 0.0]})
+    found, verdict = readme_tables.eq5_summary(energy)
+    assert "chaotic, Gamma >= 1.5 (2 settings): within 1.2 %" in found
+    assert "the k = 1 orbits (Gamma 0.5-1): -16.6 % to -4.3 %" in found
+    assert "other periodic orbits (Gamma 1.1-1.2, 2-4 periods): -13.6 % to -10.5 %" in found
+    assert verdict == ("holds within 1.2 % for Gamma >= 1.5; fails on the k = 1 orbits; "
+                       "fails on other periodic orbits")

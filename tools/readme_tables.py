@@ -394,8 +394,8 @@ def eq5_summary(energy, fails=EQ5_FAILS):
     """What Eq. (5) gives on the synthetic experiment (both ramps), and a verdict that says
     where it holds and where not: the chaotic settings above the last one where its bias
     passes ``fails`` and their largest bias, then each failing setting with its bias, then
-    the other attractors (settings where the bead is stuck, with no collision to time, are
-    left out)."""
+    the sticking cycles, the k = 1 orbits and the other periodic orbits, apart (settings where
+    the bead is stuck, with no collision to time, are left out)."""
     e = energy[energy["true_attractor"] != "stuck"]
     chaotic = e[e["true_attractor"] == "chaotic"]
     bad = chaotic[chaotic["bias_eq5"].abs() > fails]
@@ -413,10 +413,10 @@ def eq5_summary(energy, fails=EQ5_FAILS):
                  for g, r in each.iterrows()]
         parts.append("chaotic below it: " + ", ".join(cells))
         verdict += "; fails below it, where the bead is still chaotic"
-    periodic = e["true_attractor"] == "periodic"
+    on_orbit = e["true_attractor"] == "periodic"
     groups = {"sticking_cycle": e["true_attractor"] == "sticking_cycle",
-              "k1": periodic & (e["true_orbit_k"] == 1),
-              "other_periodic": periodic & (e["true_orbit_k"] != 1)}
+              "k1": on_orbit & (e["true_orbit_k"] == 1),
+              "other_periodic": on_orbit & (e["true_orbit_k"] != 1)}
     for kind, sel in groups.items():
         g = e[sel]
         if len(g):
@@ -937,7 +937,8 @@ def nu_c_star_units(tables):
 
 def eq5_bias(tables, far=0.05):
     """Detection, and the bias of Eq. (5) at the chaotic settings of the synthetic ramp: the
-    settings above the highest one off by more than ``far``, and each chaotic one below."""
+    settings above the highest one off by more than ``far``, each chaotic one below, and each
+    setting on a periodic orbit other than k = 1."""
     e = read(tables, "experiment_energy.parquet")
     out = (f"{int(e['n_matched'].sum()):,} of {int(e['n_true'].sum()):,} true collisions "
            f"detected, {int(e['n_false'].sum())} false. ")
