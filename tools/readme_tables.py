@@ -390,6 +390,15 @@ ATTRACTOR_WORDS = {"chaotic": "chaotic", "sticking_cycle": "sticking cycles",
                    "k1": "the k = 1 orbits", "other_periodic": "other periodic orbits"}
 
 
+def orbit_groups(energy):
+    """Masks of the settings of the experiment's energy table by what the bead settles on
+    apart from chaos: a sticking cycle, the k = 1 orbit, another periodic orbit."""
+    on_orbit = energy["true_attractor"] == "periodic"
+    return {"sticking_cycle": energy["true_attractor"] == "sticking_cycle",
+            "k1": on_orbit & (energy["true_orbit_k"] == 1),
+            "other_periodic": on_orbit & (energy["true_orbit_k"] != 1)}
+
+
 def eq5_summary(energy, fails=EQ5_FAILS):
     """What Eq. (5) gives on the synthetic experiment (both ramps), and a verdict that says
     where it holds and where not: the chaotic settings above the last one where its bias
@@ -413,10 +422,7 @@ def eq5_summary(energy, fails=EQ5_FAILS):
                  for g, r in each.iterrows()]
         parts.append("chaotic below it: " + ", ".join(cells))
         verdict += "; fails below it, where the bead is still chaotic"
-    on_orbit = e["true_attractor"] == "periodic"
-    groups = {"sticking_cycle": e["true_attractor"] == "sticking_cycle",
-              "k1": on_orbit & (e["true_orbit_k"] == 1),
-              "other_periodic": on_orbit & (e["true_orbit_k"] != 1)}
+    groups = orbit_groups(e)
     for kind, sel in groups.items():
         g = e[sel]
         if len(g):
@@ -427,7 +433,7 @@ def eq5_summary(energy, fails=EQ5_FAILS):
                          f"{g['gamma'].max():g}{periods}): {100 * g['bias_eq5'].min():+.1f} % "
                          f"to {100 * g['bias_eq5'].max():+.1f} %")
             verdict += f"; fails on {ATTRACTOR_WORDS[kind]}"
-    periodic = e[e["true_attractor"] == "periodic"]
+    periodic = e[groups["k1"] | groups["other_periodic"]]
     if len(periodic):
         parts.append(f"on the periodic orbits the estimator that keeps the plate position is "
                      f"within {100 * periodic['bias_plate'].abs().max():.2f} %")
@@ -953,7 +959,7 @@ def eq5_bias(tables, far=0.05):
         out += "; below, chaotic too: " + ", ".join(
             f"{_minus(f'{100 * r.bias_eq5:+.1f}')} % at Γ = {r.gamma:g} ({r.direction})"
             for r in below.sort_values("gamma", ascending=False).itertuples())
-    other = e[(e["true_attractor"] == "periodic") & (e["true_orbit_k"] != 1)]
+    other = e[orbit_groups(e)["other_periodic"]]
     if len(other):
         out += ("; on the periodic orbits other than k = 1: " + ", ".join(
             f"{_minus(f'{100 * r.bias_eq5:+.1f}')} % at Γ = {r.gamma:g} ({r.direction}, "
