@@ -64,6 +64,7 @@ fit:
 sensitivity:
   - {name: "all attractors", exclude_attractors: []}
   - {name: "median over seeds", ensemble: median}
+  - {name: "each point alike", point_weights: points}
   # the paper's deterministic release, its runs counted as the first version did: short
   # sticking cycles (<= 512 events) as periodic orbits, long ones as "complicated motion"
   - {name: "deterministic release (the paper's model)", free_sweep: deterministic,

@@ -93,7 +93,9 @@ fit:
                             # orbit, a (stable) sticking cycle, or stuck are left out; the
                             # variant "all attractors" below keeps them (see docs/choices.md)
   ensemble: mean            # statistic over the seeds at one point: mean or median
-  weights: relative         # residuals of Eq. (3): relative (each point counts alike) or absolute
+  weights: relative         # residuals of Eq. (3): relative (to the point's height) or absolute
+  point_weights: runs       # each included run counts alike: a point weighs as many runs as enter
+                            # it, from one on ("points": each point alike, from two runs on)
   n_bootstrap: 400          # bootstrap resamples of the seeds for the confidence intervals
   confidence: 0.95          # level of the reported interval [ci_low, ci_high]
   agreement_sigmas: 2.0     # verdict: agrees if |ours - paper| <= k * sqrt(se_ours^2 + err_paper^2)
@@ -108,6 +110,7 @@ sensitivity:
   - {name: "all attractors, Gamma in [1.2, 2.5]", exclude_attractors: [], gamma_range: [1.2, 2.5]}
   - {name: "median over seeds", ensemble: median}
   - {name: "absolute residuals", weights: absolute}
+  - {name: "each point alike", point_weights: points}
   # the paper's deterministic release, its runs counted as the first version did: short
   # sticking cycles (<= 512 events) as periodic orbits, long ones as "complicated motion"
   - {name: "deterministic release (the paper's model)", free_sweep: deterministic,

@@ -30,6 +30,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from bouncing_bead.analysis.fit import MIN_INCLUDED
 from bouncing_bead.io import file_sha256
 
 
@@ -76,9 +77,10 @@ def constants(tables):
                      f"{r.n_sigma:.1f} | {r.verdict} |")
     left = sorted(set(c["points_left_out"]))
     notes = sorted({n for n in c["notes"].astype(object).fillna("") if n}) or "none"
+    least = MIN_INCLUDED[read(tables, "provenance.json")["config"]["fit"]["point_weights"]]
+    why = "no included run" if least == 1 else f"fewer than {least} included runs"
     lines.append("")
-    lines.append(f"Points in the fit range left out (fewer than 2 included runs): {left}; "
-                 f"notes: {notes}")
+    lines.append(f"Points in the fit range left out ({why}): {left}; notes: {notes}")
     return "\n".join(lines)
 
 

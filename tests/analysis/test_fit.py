@@ -133,7 +133,7 @@ def test_a_resample_draws_among_all_runs_and_is_fitted_as_the_sample_is():
     for p in rng.choice(len(h), size=len(h) // 3, replace=False):
         h[p, rng.permutation(8)[: 8 - rng.integers(1, 4)]] = np.nan
     ens = fit.Ensemble(free.eps, free.nu_c, free.gamma, h, present=np.ones(h.shape, bool))
-    fitted = ens.fitted()
+    fitted = ens.fitted(2)
     n_in = np.sum(np.isfinite(h), axis=1)
     assert np.all(np.isnan(fitted.mean_H[n_in < 2]))
     np.testing.assert_array_equal(fitted.mean_H[n_in >= 2], h[n_in >= 2])
@@ -205,3 +205,127 @@ def test_the_verdict_counts_the_systematic_range_only_when_the_statistics_fail()
     assert fit.verdict_table({"b": 4.9}, boot, sigmas=2.0)[0]["verdict"] == "disagrees"
     close = fit.verdict_table({"b": pv + 0.01}, {"b": boot["b"] - 4.9 + pv}, syst=syst_out)[0]
     assert close["verdict"] == "agrees"
+
+
+# ------------------------------------------------------------------------------------------
+# How the points count: each included run alike (point_weights 'runs') or each point alike
+# ------------------------------------------------------------------------------------------
+def _scattered(seed=4):
+    """Points of Eq. (3) at 4 eps with 3 % scatter, and an included-run count per point from
+    1 to 8."""
+    rng = np.random.default_rng(seed)
+    gam = np.round(np.arange(1.0, 2.51, 0.1), 6)
+    e, g = (a.ravel() for a in np.meshgrid([0.7, 0.8, 0.88, 0.95], gam, indexing="ij"))
+    h = fit.eq3_height(g, e, TRUE["a0"], TRUE["b"], TRUE["Gamma_s0"])
+    h = h * (1 + 0.03 * rng.standard_normal(h.size))
+    return e, g, h, rng.integers(1, 9, size=h.size)
+
+
+def test_a_point_weighted_by_its_runs_counts_as_that_many_copies_of_it():
+    """Brute force: the fits weighted by the counts are the unweighted fits of the points
+    repeated as many times, for Eq. (3) and for each line."""
+    e, g, h, n = _scattered()
+    w = n / n.max()
+    rep = np.repeat(np.arange(h.size), n)
+    weighted = fit.fit_eq3(e, g, h, (1.0, 2.5), "relative", w)
+    copies = fit.fit_eq3(e[rep], g[rep], h[rep], (1.0, 2.5), "relative")
+    np.testing.assert_allclose(weighted, copies, rtol=1e-7)
+    zeros = np.zeros(h.size)
+    lw = fit.line_fits(e, zeros, g, h, (1.0, 2.5), w)
+    lc = fit.line_fits(e[rep], zeros[rep], g[rep], h[rep], (1.0, 2.5))
+    for key in ("alpha", "beta", "gamma_s"):
+        np.testing.assert_allclose(lw[key], lc[key], rtol=1e-10)
+
+
+def test_the_weighted_line_errors_are_weighted_least_squares():
+    """se_beta against a second method: the covariance s^2 (X^T W X)^-1 of the weighted least
+    squares with an unknown scale, s^2 the weighted residuals' sum of squares over n - 2."""
+    e, g, h, n = _scattered(seed=7)
+    w = n / n.max()
+    out = fit.line_fits(e, np.zeros(h.size), g, h, (1.0, 2.5), w)
+    for j, eps in enumerate(out["eps"]):
+        sel = e == eps
+        x = np.stack([np.ones(sel.sum()), g[sel]], axis=1)
+        ww = w[sel]
+        xtwx = x.T @ (ww[:, None] * x)
+        coef = np.linalg.solve(xtwx, x.T @ (ww * h[sel]))
+        s2 = np.sum(ww * (h[sel] - x @ coef) ** 2) / (sel.sum() - 2)
+        cov = s2 * np.linalg.inv(xtwx)
+        assert out["beta"][j] == pytest.approx(coef[1], rel=1e-10)
+        assert out["se_beta"][j] == pytest.approx(np.sqrt(cov[1, 1]), rel=1e-8)
+
+
+def test_equal_weights_give_the_unweighted_fits_bit_for_bit():
+    """Where every point has as many included runs (every point of a sweep with bead-bead
+    collisions), 'runs' computes what 'points' does, to the last bit."""
+    free, coll = synthetic(noise=0.02, n_rep=8, seed=6)
+    ens = coll.fitted(1)
+    w = ens.weights(fit.FitChoices(point_weights="runs"))
+    assert np.array_equal(w, np.ones(len(w)))
+    h = ens.statistic("mean")
+    a = fit.line_fits(coll.eps, coll.nu_c, coll.gamma, h, (1.0, 2.5), w)
+    b = fit.line_fits(coll.eps, coll.nu_c, coll.gamma, h, (1.0, 2.5))
+    for key in a:
+        np.testing.assert_array_equal(a[key], b[key])
+    hf = free.fitted(1).statistic("mean")
+    assert (fit.fit_eq3(free.eps, free.gamma, hf, (1.0, 2.5), "relative", np.ones(len(hf)))
+            == fit.fit_eq3(free.eps, free.gamma, hf, (1.0, 2.5), "relative"))
+
+
+def test_a_point_of_one_included_run_enters_with_runs_and_not_with_points():
+    free, _ = synthetic(noise=0.02, n_rep=8, seed=3)
+    h = free.mean_H.copy()
+    h[5, 1:] = np.nan  # one included run left at point 5
+    ens = fit.Ensemble(free.eps, free.nu_c, free.gamma, h, present=np.ones(h.shape, bool))
+    runs, points = fit.FitChoices(point_weights="runs"), fit.FitChoices(point_weights="points")
+    assert (runs.min_included, points.min_included) == (1, 2)
+    assert np.isfinite(ens.fitted(runs.min_included).statistic("mean")[5])
+    assert np.isnan(ens.fitted(points.min_included).statistic("mean")[5])
+    w = ens.fitted(1).weights(runs)
+    assert w[5] == pytest.approx(1 / 8) and w[4] == 1.0
+    assert ens.fitted(2).weights(points) is None
+
+
+def test_the_default_counts_runs_and_bad_point_weights_name_the_key():
+    assert fit.FitChoices().point_weights == "runs"  # the schema's default
+    with pytest.raises(ValueError, match="point_weights"):
+        fit.FitChoices.from_config({"point_weights": "seeds"})
+
+
+def test_weighting_by_runs_makes_the_estimate_smooth_at_a_switch_point():
+    """A point of high leverage (the lowest Gamma of the smallest eps) where few runs end
+    chaotic, and those sit off Eq. (3) (a transient of lower height), as at the coexistence
+    points near Gamma_s. Each point alike, the point enters the fit whole once it has two
+    included runs and is out below: the constants jump between two values from one sample
+    of initial conditions to the next. Each run alike, its weight follows its count. Over
+    independent samples the spread of the estimate must then be at least twice smaller (2.4x
+    here; 4.4-5.4x for a0, b and Gamma_s0 over four seeds of the full config), and
+    the bootstrap's error must still match it."""
+    gam = np.round(np.arange(1.0, 2.51, 0.1), 6)
+    e, g = (a.ravel() for a in np.meshgrid([0.7, 0.8, 0.88, 0.95], gam, indexing="ij"))
+    n = np.zeros_like(g)
+    model = fit.eq3_height(g, e, TRUE["a0"], TRUE["b"], TRUE["Gamma_s0"])
+    switch = (e == 0.7) & (g == 1.0)
+    rng = np.random.default_rng(11)
+
+    def sample():
+        chaotic = rng.random((len(g), 8)) < np.where(switch, 0.2, 1.0)[:, None]
+        h = (model * np.where(switch, 0.4, 1.0))[:, None] * (
+            1 + 0.02 * rng.standard_normal((len(g), 8)))
+        return fit.Ensemble(e, n, g, np.where(chaotic, h, np.nan),
+                            present=np.ones(h.shape, bool))
+
+    samples = [sample() for _ in range(150)]
+    spread = {}
+    for how in fit.POINT_WEIGHTS:
+        ch = fit.FitChoices(point_weights=how)
+        spread[how] = np.array([[fit.free_constants(s, ch)[0][k] for k in fit.FREE_CONSTANTS]
+                                for s in samples]).std(axis=0)
+    assert (spread["runs"] < spread["points"] / 2).all(), spread
+    ch = fit.FitChoices(point_weights="runs")
+    se = np.mean([[np.nanstd(b[k]) for k in fit.FREE_CONSTANTS]
+                  for b in (fit.bootstrap(sample(), None, ch, 150, s) for s in range(4))],
+                 axis=0)
+    ratio = se / spread["runs"]
+    assert ((0.6 < ratio) & (ratio < 1.6)).all(), dict(zip(fit.FREE_CONSTANTS, ratio,
+                                                           strict=True))

@@ -110,6 +110,12 @@ definitions:
           sticking cycles of fewer events count as periodic orbits (513: the first version's
           rule, whose period search found cycles of up to 512 events); default 0
       weights: {enum: [relative, absolute], description: residuals of the fit of Eq. (3)}
+      point_weights:
+        enum: [runs, points]
+        description: >
+          how the points of a fit count: runs (each included run alike, a point weighted by
+          its included runs, from one on) or points (each point alike, from two included
+          runs on: the earlier estimator)
       n_bootstrap: {type: integer, minimum: 2, description: bootstrap resamples of the seeds}
       confidence:
         type: number
@@ -303,6 +309,7 @@ properties:
       free_sweep: {$ref: "#/definitions/fit_choices/properties/free_sweep"}
       short_cycle_events: {$ref: "#/definitions/fit_choices/properties/short_cycle_events"}
       weights: {$ref: "#/definitions/fit_choices/properties/weights", default: relative}
+      point_weights: {$ref: "#/definitions/fit_choices/properties/point_weights", default: runs}
       n_bootstrap: {$ref: "#/definitions/fit_choices/properties/n_bootstrap", default: 400}
       confidence: {$ref: "#/definitions/fit_choices/properties/confidence", default: 0.95}
       agreement_sigmas: {$ref: "#/definitions/fit_choices/properties/agreement_sigmas", default: 2.0}

@@ -46,11 +46,15 @@ def _ensembles(runs, choices, sweeps=CLAIM_SWEEPS):
     return dict(sorted(out.items()))
 
 
-def fit_eq3_b_fixed(eps, gamma, height, gamma_range, b, weights="relative"):
-    """Eq. (3) with b held fixed: returns (a, gamma_s)."""
+def fit_eq3_b_fixed(eps, gamma, height, gamma_range, b, weights="relative", point_weight=None):
+    """Eq. (3) with b held fixed: returns (a, gamma_s). ``weights`` and ``point_weight`` as
+    in ``fit.fit_eq3``."""
     lo, hi = gamma_range
     sel = (gamma >= lo - 1e-9) & (gamma <= hi + 1e-9) & np.isfinite(height) & (height > 0)
+    if point_weight is not None:
+        sel &= np.asarray(point_weight) > 0
     e, g, h = eps[sel], gamma[sel], height[sel]
+    root_w = None if point_weight is None else np.sqrt(np.asarray(point_weight, float)[sel])
     if len(h) < 3:
         raise ValueError(f"Eq. (3) with fixed b needs >= 3 points in {gamma_range}")
     # linear start: h D = a Gamma - a Gamma_s
@@ -58,32 +62,36 @@ def fit_eq3_b_fixed(eps, gamma, height, gamma_range, b, weights="relative"):
 
     def resid(p):
         m = fit.eq3_height(g, e, p[0], b, p[1])
-        return (m - h) / h if weights == "relative" else m - h
+        r = (m - h) / h if weights == "relative" else m - h
+        return r if root_w is None else r * root_w
 
     sol = optimize.least_squares(resid, [slope, -icpt / slope], method="lm")
     return float(sol.x[0]), float(sol.x[1])
 
 
-def _eq3_or_nan(eps, gamma, height, choices):
+def _eq3_or_nan(eps, gamma, height, choices, point_weight=None):
     """fit.fit_eq3, or NaNs where the points cannot determine it (fewer than 2 eps, ...)."""
     try:
-        return fit.fit_eq3(eps, gamma, height, choices.gamma_range, choices.weights)
+        return fit.fit_eq3(eps, gamma, height, choices.gamma_range, choices.weights,
+                           point_weight)
     except ValueError as err:
         print(f"Eq. (3) not fitted: {err}")
         return (math.nan,) * 3
 
 
-def _b_fixed_or_nan(eps, gamma, height, b0, choices):
+def _b_fixed_or_nan(eps, gamma, height, b0, choices, point_weight=None):
     try:
-        return fit_eq3_b_fixed(eps, gamma, height, choices.gamma_range, b0, choices.weights)
+        return fit_eq3_b_fixed(eps, gamma, height, choices.gamma_range, b0, choices.weights,
+                               point_weight)
     except ValueError:
         return math.nan, math.nan
 
 
 def _fits(ens, choices, b0, index=None):
     h = ens.statistic(choices.ensemble, index)
-    a, b, gs = _eq3_or_nan(ens.eps, ens.gamma, h, choices)
-    a_b0, gs_b0 = (_b_fixed_or_nan(ens.eps, ens.gamma, h, b0, choices)
+    w = ens.weights(choices, index)
+    a, b, gs = _eq3_or_nan(ens.eps, ens.gamma, h, choices, w)
+    a_b0, gs_b0 = (_b_fixed_or_nan(ens.eps, ens.gamma, h, b0, choices, w)
                    if b0 is not None and math.isfinite(b0) else (math.nan,) * 2)
     return {"a": a, "b": b, "gamma_s": gs, "a_b0": a_b0, "gamma_s_b0": gs_b0}, h
 
@@ -100,11 +108,13 @@ def b_nu_c_table(runs, choices, n_boot, seed, confidence=0.95, b0=None, sweeps=C
     errors (the replicates at different nu_c are independent; NaN without nu_c = 0 runs)."""
     ens = _ensembles(runs, choices, sweeps)
     if b0 is None:
-        b0 = _fits(ens[0.0][1].fitted(), choices, None)[0]["b"] if 0.0 in ens else math.nan
+        b0 = (_fits(ens[0.0][1].fitted(choices.min_included), choices, None)[0]["b"]
+              if 0.0 in ens else math.nan)
     q = (1.0 - confidence) / 2.0
     rows = []
     for nu_c, (sweep, e) in ens.items():
-        e = e.fitted()  # each resample fitted as the sample is (fit.Ensemble.resample)
+        e = e.fitted(choices.min_included)  # each resample fitted as the sample is
+        # (fit.Ensemble.resample)
         values, h = _fits(e, choices, b0)
         rng = np.random.default_rng(_boot_seed(seed, nu_c))
         boot = {k: [] for k in values}

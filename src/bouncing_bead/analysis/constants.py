@@ -40,11 +40,12 @@ def points_table(runs, sweep, choices):
     return pts.merge(share, on=["eps", "nu_c", "gamma"], how="left")
 
 
-ANALYSIS_KEYS = ("gamma_range", "ensemble", "weights", "exclude_eps")
+ANALYSIS_KEYS = ("gamma_range", "ensemble", "weights", "point_weights", "exclude_eps")
 """Keys of ``fit`` that are choices of the analysis (the fit range, the statistic over seeds,
-the weights, the eps set): a sensitivity variant that changes only these enters the systematic
-range of the constants. A variant that changes anything else (the attractors counted, the
-sweep fitted, i.e. what is measured or the model) is an alternative, shown but not in it."""
+the residuals' form and the points' weights, the eps set): a sensitivity variant that changes
+only these enters the systematic range of the constants. A variant that changes anything else
+(the attractors counted, the sweep fitted, i.e. what is measured or the model) is an
+alternative, shown but not in it."""
 
 DETERMINISTIC_NOTE = ("sweeps.{sweep} runs with the deterministic release (release_noise = 0, "
                       "eps_noise = 0): its replicates are not independent (a run that sticks "
@@ -91,10 +92,11 @@ def release_notes(runs, choices, names):
 
 
 def points_left_out(ens, choices):
-    """Points inside the fit range with fewer than 2 included runs (left out of the fit)."""
+    """Points inside the fit range with fewer than ``choices.min_included`` included runs
+    (left out of the fit; with the default, those where no run enters it)."""
     lo, hi = choices.gamma_range
     inside = (ens.gamma >= lo - 1e-9) & (ens.gamma <= hi + 1e-9)
-    return int(np.sum(inside & (ens.included() < 2)))
+    return int(np.sum(inside & (ens.included() < choices.min_included)))
 
 
 def systematics(sens, names):

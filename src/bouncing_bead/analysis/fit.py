@@ -15,12 +15,12 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy import optimize
 
-from .. import paper
+from .. import defaults, paper
 
 # (value, error) of each fitted constant as printed in the paper, in the table's order.
 PAPER = {k: (c.value, c.error) for k, c in paper.CONSTANTS.items()}
@@ -39,6 +39,13 @@ class FitChoices:
     free_sweep: str = "free"  # the nu_c = 0 sweep of Eq. (3) (e.g. 'deterministic')
     # sticking cycles of fewer events count as periodic orbits (see Ensemble.from_runs)
     short_cycle_events: int = 0
+    # how the points of one fit count (POINT_WEIGHTS); its default is the schema's
+    point_weights: str = field(default_factory=lambda: defaults.block("fit")["point_weights"])
+
+    @property
+    def min_included(self):
+        """Fewest included runs of a point that enters a fit (``MIN_INCLUDED``)."""
+        return MIN_INCLUDED[self.point_weights]
 
     @classmethod
     def from_config(cls, cfg):
@@ -53,7 +60,7 @@ class FitChoices:
         for key in ("exclude_attractors", "exclude_eps"):
             if key in cfg:
                 kw[key] = tuple(cfg[key])
-        for key in ("ensemble", "weights", "free_sweep"):
+        for key in ("ensemble", "weights", "free_sweep", "point_weights"):
             if key in cfg:
                 kw[key] = cfg[key]
         if "short_cycle_events" in cfg:
@@ -63,11 +70,27 @@ class FitChoices:
         if kw.get("weights", base.weights) not in ("relative", "absolute"):
             raise ValueError(f"fit.weights must be 'relative' or 'absolute', got "
                              f"{kw['weights']!r}")
+        if kw.get("point_weights", base.point_weights) not in POINT_WEIGHTS:
+            raise ValueError(f"fit.point_weights must be one of {list(POINT_WEIGHTS)}, got "
+                             f"{kw['point_weights']!r}")
         return replace(base, **kw)
 
 
-MIN_INCLUDED = 2
-"""Fewest included runs of a point that enters a fit (``Ensemble.fitted``)."""
+POINT_WEIGHTS = ("runs", "points")
+"""How the points of a fit count (``fit.point_weights``):
+
+- ``runs``: each included run alike. A point enters with a weight proportional to its included
+  runs (the inverse variance of their mean, the runs' scatter being alike), from one run on.
+  A point where few runs end chaotic then counts little, and as its count changes from one
+  set of initial conditions to another, its weight changes by as little.
+- ``points``: each point alike, from two included runs on (the earlier estimator). A point
+  of one or two chaotic runs weighs as much as one of eight, and it enters or leaves the fit
+  whole as its count crosses two: at such a point of high leverage the constants jump between
+  two values from one set of initial conditions to another."""
+
+MIN_INCLUDED = {"runs": 1, "points": 2}
+"""Fewest included runs of a point that enters a fit (``Ensemble.fitted``), by
+``point_weights``."""
 
 
 @dataclass(frozen=True)
@@ -77,7 +100,8 @@ class Ensemble:
 
     ``present[p, r]``: the run exists, excluded or not (default: where ``mean_H`` is finite);
     ``runs_H``: the included runs' values before ``fitted`` left thin points out (default:
-    ``mean_H``). The bootstrap draws among the present runs and applies the exclusion and the
+    ``mean_H``); ``min_included``: the fewest included runs of a point that enters a fit (set
+    by ``fitted``). The bootstrap draws among the present runs and applies the exclusion and the
     thin-point rule to each draw (``resample``, ``statistic``)."""
 
     eps: np.ndarray
@@ -86,6 +110,7 @@ class Ensemble:
     mean_H: np.ndarray
     present: np.ndarray | None = None
     runs_H: np.ndarray | None = None
+    min_included: int = MIN_INCLUDED["points"]
 
     def _present(self):
         return np.isfinite(self.mean_H) if self.present is None else self.present
@@ -123,15 +148,17 @@ class Ensemble:
         """Per point, the number of runs that enter its statistic (finite mean_H)."""
         return np.sum(np.isfinite(self.mean_H), axis=1)
 
-    def fitted(self):
-        """The ensemble the fits use: points with fewer than ``MIN_INCLUDED`` included runs
-        left out (all NaN), the runs kept for the bootstrap's draws (``runs_H``)."""
-        thin = self.included() < MIN_INCLUDED
+    def fitted(self, min_included):
+        """The ensemble the fits use: points with fewer than ``min_included`` included runs
+        left out (all NaN), the runs kept for the bootstrap's draws (``runs_H``), and each
+        resample held to the same rule (``statistic``)."""
+        thin = self.included() < min_included
         if not thin.any():
-            return self
+            return replace(self, min_included=min_included)
         h = self.mean_H.copy()
         h[thin] = np.nan
-        return replace(self, mean_H=h, present=self._present(), runs_H=self._runs())
+        return replace(self, mean_H=h, present=self._present(), runs_H=self._runs(),
+                       min_included=min_included)
 
     def resample(self, rng):
         """The index (point x replicate) of one bootstrap resample: each point draws as many
@@ -152,17 +179,35 @@ class Ensemble:
         column = np.arange(self.mean_H.shape[1])[None, :]
         return np.where(column < n[:, None], draw, order)
 
+    def _drawn(self, index):
+        if index is None:
+            return self.mean_H
+        h = np.take_along_axis(self._runs(), index, axis=1)
+        return np.where((np.isfinite(h).sum(axis=1) < self.min_included)[:, None], np.nan, h)
+
     def statistic(self, how, index=None):
         """Per-point mean or median over the included runs; with ``index`` (``resample``),
-        over the included runs it draws, NaN where it draws fewer than ``MIN_INCLUDED``."""
-        if index is None:
-            h = self.mean_H
-        else:
-            h = np.take_along_axis(self._runs(), index, axis=1)
-            h = np.where((np.isfinite(h).sum(axis=1) < MIN_INCLUDED)[:, None], np.nan, h)
+        over the included runs it draws, NaN where it draws fewer than ``min_included``."""
+        h = self._drawn(index)
         with warnings.catch_warnings():  # all-NaN points (every run excluded) stay NaN
             warnings.simplefilter("ignore", RuntimeWarning)
             return np.nanmedian(h, axis=1) if how == "median" else np.nanmean(h, axis=1)
+
+    def counts(self, index=None):
+        """Per point, the included runs that ``statistic`` takes (with ``index``, the ones it
+        draws), 0 where it takes none."""
+        return np.isfinite(self._drawn(index)).sum(axis=1)
+
+    def weights(self, choices, index=None):
+        """The weight of each point in a fit under ``choices.point_weights`` (with ``index``,
+        in that resample): its included runs over the most that any point has ('runs'), or
+        None, every point alike ('points'). Where every point has as many, each weight is 1.0
+        exactly, and a weighted fit is the unweighted one to the bit."""
+        if choices.point_weights == "points":
+            return None
+        n = self.counts(index).astype(float)
+        top = n.max() if n.size else 0.0
+        return n / top if top > 0 else n
 
     def spread(self):
         """Per-point standard error of the mean over replicates, and the replicate count."""
@@ -202,36 +247,40 @@ def eq8_a(nu_c, a0, a_star, nu_c_star):
 # ------------------------------------------------------------------------------------------
 # Line fits, one per (eps, nu_c)
 # ------------------------------------------------------------------------------------------
-def line_fits(eps, nu_c, gamma, height, gamma_range):
-    """Least-squares line <H_b> = -alpha + beta Gamma per (eps, nu_c) inside gamma_range.
+def line_fits(eps, nu_c, gamma, height, gamma_range, weight=None):
+    """Least-squares line <H_b> = -alpha + beta Gamma per (eps, nu_c) inside gamma_range,
+    each point weighted by ``weight`` (``Ensemble.weights``; None: alike).
 
     Returns a dict of arrays (one entry per line): eps, nu_c, n, alpha, beta, gamma_s and the
-    standard errors se_beta, se_gamma_s (from the residual scatter; NaN with fewer than 3
-    points)."""
+    standard errors se_beta, se_gamma_s (from the residual scatter, the weights taken as
+    inverse variances up to one scale; NaN with fewer than 3 points)."""
     lo, hi = gamma_range
     keep = (gamma >= lo - 1e-9) & (gamma <= hi + 1e-9) & np.isfinite(height)
+    w_all = np.ones(len(gamma)) if weight is None else np.asarray(weight, dtype=float)
+    keep &= w_all > 0
     keys = np.unique(np.stack([eps, nu_c], axis=1), axis=0)
     out = {k: np.full(len(keys), np.nan) for k in ("n", "alpha", "beta", "gamma_s", "se_beta",
                                                    "se_gamma_s")}
     out["eps"], out["nu_c"] = keys[:, 0], keys[:, 1]
     for j, (e, nu) in enumerate(keys):
         sel = keep & (eps == e) & (nu_c == nu)
-        x, y = gamma[sel], height[sel]
+        x, y, w = gamma[sel], height[sel], w_all[sel]
         out["n"][j] = len(x)
         if len(x) < 2:
             continue
-        xm, ym = x.mean(), y.mean()
-        sxx = np.sum((x - xm) ** 2)
+        sw = np.sum(w)
+        xm, ym = np.sum(w * x) / sw, np.sum(w * y) / sw
+        sxx = np.sum(w * (x - xm) ** 2)
         if sxx <= 0:
             continue
-        beta = np.sum((x - xm) * (y - ym)) / sxx
+        beta = np.sum(w * (x - xm) * (y - ym)) / sxx
         intercept = ym - beta * xm
         out["alpha"][j], out["beta"][j] = -intercept, beta
         out["gamma_s"][j] = -intercept / beta
         if len(x) > 2:
-            s2 = np.sum((y - intercept - beta * x) ** 2) / (len(x) - 2)
+            s2 = np.sum(w * (y - intercept - beta * x) ** 2) / (len(x) - 2)
             var_b = s2 / sxx
-            var_i = s2 * (1 / len(x) + xm * xm / sxx)
+            var_i = s2 * (1 / sw + xm * xm / sxx)
             cov = -xm * s2 / sxx
             g = -intercept / beta  # gradient of -i/b: (-1/b, i/b^2)
             var_g = (var_i + g * g * var_b + 2 * g * cov) / beta**2
@@ -243,18 +292,24 @@ def line_fits(eps, nu_c, gamma, height, gamma_range):
 # ------------------------------------------------------------------------------------------
 # Eq. (3), Eq. (7), Eq. (8)
 # ------------------------------------------------------------------------------------------
-def fit_eq3(eps, gamma, height, gamma_range, weights="relative"):
-    """Global fit of Eq. (3) to the nu_c = 0 points: returns (a, b, gamma_s).
+def fit_eq3(eps, gamma, height, gamma_range, weights="relative", point_weight=None):
+    """Global fit of Eq. (3) to the nu_c = 0 points: returns (a, b, gamma_s). ``weights``:
+    the residuals' form (relative or absolute); ``point_weight``: each point's weight in the
+    sum of squares (``Ensemble.weights``; None: alike).
 
     The start is taken from the data, not from the paper: Gamma_s from the median of the per-eps
     lines, and a, b from the linear regression 1/beta = (1-eps)/a + (b/a)(1-eps)^2."""
     lo, hi = gamma_range
     sel = (gamma >= lo - 1e-9) & (gamma <= hi + 1e-9) & np.isfinite(height) & (height > 0)
+    if point_weight is not None:
+        sel &= np.asarray(point_weight) > 0
     e, g, h = eps[sel], gamma[sel], height[sel]
+    root_w = None if point_weight is None else np.sqrt(np.asarray(point_weight, float)[sel])
     if len(np.unique(e)) < 2 or len(h) < 4:
         raise ValueError(f"Eq. (3) needs points at >= 2 eps values inside gamma_range "
                          f"{gamma_range}; got {len(h)} points at eps {sorted(set(e))}")
-    lines = line_fits(e, np.zeros_like(e), g, h, gamma_range)
+    lines = line_fits(e, np.zeros_like(e), g, h, gamma_range,
+                      None if root_w is None else root_w**2)
     ok = np.isfinite(lines["beta"]) & (lines["beta"] > 0)
     x = 1.0 - lines["eps"][ok]
     coef, *_ = np.linalg.lstsq(np.stack([x, x * x], axis=1), 1.0 / lines["beta"][ok], rcond=None)
@@ -264,7 +319,8 @@ def fit_eq3(eps, gamma, height, gamma_range, weights="relative"):
 
     def resid(p):
         m = eq3_height(g, e, *p)
-        return (m - h) / h if weights == "relative" else m - h
+        r = (m - h) / h if weights == "relative" else m - h
+        return r if root_w is None else r * root_w
 
     sol = optimize.least_squares(resid, [a0, b0, gs0], method="lm", x_scale="jac")
     return tuple(float(v) for v in sol.x)
@@ -320,9 +376,12 @@ FREE_CONSTANTS = ["a0", "b", "Gamma_s0"]
 def free_constants(free: Ensemble, choices: FitChoices, index=None):
     """a0, b, Gamma_s0 of Eq. (3) from the nu_c = 0 sweep, and its per-eps lines (points
     with fewer than 2 included runs left out, see ``Ensemble.fitted``)."""
-    h_free = free.fitted().statistic(choices.ensemble, index)
-    a0, b, gs0 = fit_eq3(free.eps, free.gamma, h_free, choices.gamma_range, choices.weights)
-    lines_free = line_fits(free.eps, free.nu_c, free.gamma, h_free, choices.gamma_range)
+    free = free.fitted(choices.min_included)
+    h_free = free.statistic(choices.ensemble, index)
+    w_free = free.weights(choices, index)
+    a0, b, gs0 = fit_eq3(free.eps, free.gamma, h_free, choices.gamma_range, choices.weights,
+                         w_free)
+    lines_free = line_fits(free.eps, free.nu_c, free.gamma, h_free, choices.gamma_range, w_free)
     return {"a0": a0, "b": b, "Gamma_s0": gs0}, lines_free
 
 
@@ -333,8 +392,10 @@ def constants(free: Ensemble, coll: Ensemble, choices: FitChoices, index_free=No
     index_free / index_coll resample the replicates (bootstrap); None uses them as they are.
     """
     values, lines_free = free_constants(free, choices, index_free)
-    h_coll = coll.fitted().statistic(choices.ensemble, index_coll)
-    lines = line_fits(coll.eps, coll.nu_c, coll.gamma, h_coll, choices.gamma_range)
+    coll = coll.fitted(choices.min_included)
+    h_coll = coll.statistic(choices.ensemble, index_coll)
+    lines = line_fits(coll.eps, coll.nu_c, coll.gamma, h_coll, choices.gamma_range,
+                      coll.weights(choices, index_coll))
     lines["a"] = lines["beta"] * denominator(lines["eps"], values["b"])
     per_eps = {"eps": np.unique(lines["eps"])}
     per_eps["gamma_s0"] = np.full(len(per_eps["eps"]), np.nan)
@@ -362,8 +423,8 @@ def bootstrap(free: Ensemble, coll: Ensemble | None, choices: FitChoices, n_boot
     rng_c = np.random.default_rng(np.random.SeedSequence([int(seed), 4]))
     names = FREE_CONSTANTS if coll is None else CONSTANTS
     out = {k: np.full(n_boot, np.nan) for k in names}
-    free = free.fitted()
-    coll = None if coll is None else coll.fitted()
+    free = free.fitted(choices.min_included)
+    coll = None if coll is None else coll.fitted(choices.min_included)
     for i in range(n_boot):
         idx_f = free.resample(rng_f)
         try:
