@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
+from bouncing_bead import defaults
 from bouncing_bead.analysis import fit
 
 TRUE = dict(a0=3.1, b=5.0, Gamma_s0=0.7, nu_c_star_prefactor=2.0, nu_c_star_exponent=1.3,
@@ -288,6 +289,9 @@ def test_a_point_of_one_included_run_enters_with_runs_and_not_with_points():
 
 def test_the_default_counts_runs_and_bad_point_weights_name_the_key():
     assert fit.FitChoices().point_weights == "runs"  # the schema's default
+    # the API's choices left open are the workflow's: the schema's defaults, one home
+    assert fit.FitChoices() == fit.FitChoices.from_config(defaults.block("fit"))
+    assert fit.FitChoices().exclude_attractors == ("periodic", "stuck", "sticking_cycle")
     with pytest.raises(ValueError, match="point_weights"):
         fit.FitChoices.from_config({"point_weights": "seeds"})
 

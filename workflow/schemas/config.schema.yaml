@@ -115,7 +115,7 @@ definitions:
         description: >
           how the points of a fit count: runs (each included run alike, a point weighted by
           its included runs, from one on) or points (each point alike, from two included
-          runs on: the earlier estimator)
+          runs on)
       n_bootstrap: {type: integer, minimum: 2, description: bootstrap resamples of the seeds}
       confidence:
         type: number

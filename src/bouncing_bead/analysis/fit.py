@@ -27,20 +27,34 @@ PAPER = {k: (c.value, c.error) for k, c in paper.CONSTANTS.items()}
 CONSTANTS = list(PAPER)
 
 
+def _schema_default(key, convert=None, fallback=None):
+    """A field whose default is the config schema's default of ``fit.<key>`` (converted by
+    ``convert``), or ``fallback`` where the schema gives none: the one home of each default,
+    which the workflow, the API and the CLI read alike (``bouncing_bead.defaults``)."""
+
+    def make():
+        value = defaults.block("fit").get(key, fallback)
+        return convert(value) if convert is not None and value is not None else value
+
+    return field(default_factory=make)
+
+
 @dataclass(frozen=True)
 class FitChoices:
-    """The open choices of the fits (see config ``fit``)."""
+    """The open choices of the fits (see config ``fit``); a choice left out takes the config
+    schema's default."""
 
-    gamma_range: tuple = paper.EQ3_GAMMA_RANGE
-    exclude_attractors: tuple = ()
-    ensemble: str = "mean"
-    weights: str = "relative"
-    exclude_eps: tuple = ()
-    free_sweep: str = "free"  # the nu_c = 0 sweep of Eq. (3) (e.g. 'deterministic')
+    gamma_range: tuple = _schema_default("gamma_range", lambda v: tuple(float(x) for x in v))
+    exclude_attractors: tuple = _schema_default("exclude_attractors", tuple, ())
+    ensemble: str = _schema_default("ensemble")
+    weights: str = _schema_default("weights")
+    exclude_eps: tuple = _schema_default("exclude_eps", tuple, ())
+    # the nu_c = 0 sweep of Eq. (3) (e.g. 'deterministic')
+    free_sweep: str = _schema_default("free_sweep", fallback="free")
     # sticking cycles of fewer events count as periodic orbits (see Ensemble.from_runs)
-    short_cycle_events: int = 0
-    # how the points of one fit count (POINT_WEIGHTS); its default is the schema's
-    point_weights: str = field(default_factory=lambda: defaults.block("fit")["point_weights"])
+    short_cycle_events: int = _schema_default("short_cycle_events", int, 0)
+    # how the points of one fit count (POINT_WEIGHTS)
+    point_weights: str = _schema_default("point_weights")
 
     @property
     def min_included(self):
@@ -83,7 +97,7 @@ POINT_WEIGHTS = ("runs", "points")
   runs (the inverse variance of their mean, the runs' scatter being alike), from one run on.
   A point where few runs end chaotic then counts little, and as its count changes from one
   set of initial conditions to another, its weight changes by as little.
-- ``points``: each point alike, from two included runs on (the earlier estimator). A point
+- ``points``: each point alike, from two included runs on. A point
   of one or two chaotic runs weighs as much as one of eight, and it enters or leaves the fit
   whole as its count crosses two: at such a point of high leverage the constants jump between
   two values from one set of initial conditions to another."""
