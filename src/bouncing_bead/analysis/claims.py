@@ -49,12 +49,7 @@ def _ensembles(runs, choices, sweeps=CLAIM_SWEEPS):
 def fit_eq3_b_fixed(eps, gamma, height, gamma_range, b, weights="relative", point_weight=None):
     """Eq. (3) with b held fixed: returns (a, gamma_s). ``weights`` and ``point_weight`` as
     in ``fit.fit_eq3``."""
-    lo, hi = gamma_range
-    sel = (gamma >= lo - 1e-9) & (gamma <= hi + 1e-9) & np.isfinite(height) & (height > 0)
-    if point_weight is not None:
-        sel &= np.asarray(point_weight) > 0
-    e, g, h = eps[sel], gamma[sel], height[sel]
-    root_w = None if point_weight is None else np.sqrt(np.asarray(point_weight, float)[sel])
+    e, g, h, root_w = fit.eq3_points(eps, gamma, height, gamma_range, point_weight)
     if len(h) < 3:
         raise ValueError(f"Eq. (3) with fixed b needs >= 3 points in {gamma_range}")
     # linear start: h D = a Gamma - a Gamma_s

@@ -306,6 +306,18 @@ def line_fits(eps, nu_c, gamma, height, gamma_range, weight=None):
 # ------------------------------------------------------------------------------------------
 # Eq. (3), Eq. (7), Eq. (8)
 # ------------------------------------------------------------------------------------------
+def eq3_points(eps, gamma, height, gamma_range, point_weight=None):
+    """The points a fit of Eq. (3) takes: inside gamma_range, of a finite positive height, of
+    a positive weight. Returns (eps, gamma, height, the square roots of their weights or
+    None), the roots being what multiplies each residual."""
+    lo, hi = gamma_range
+    sel = (gamma >= lo - 1e-9) & (gamma <= hi + 1e-9) & np.isfinite(height) & (height > 0)
+    if point_weight is not None:
+        sel &= np.asarray(point_weight) > 0
+    root_w = None if point_weight is None else np.sqrt(np.asarray(point_weight, float)[sel])
+    return eps[sel], gamma[sel], height[sel], root_w
+
+
 def fit_eq3(eps, gamma, height, gamma_range, weights="relative", point_weight=None):
     """Global fit of Eq. (3) to the nu_c = 0 points: returns (a, b, gamma_s). ``weights``:
     the residuals' form (relative or absolute); ``point_weight``: each point's weight in the
@@ -313,12 +325,7 @@ def fit_eq3(eps, gamma, height, gamma_range, weights="relative", point_weight=No
 
     The start is taken from the data, not from the paper: Gamma_s from the median of the per-eps
     lines, and a, b from the linear regression 1/beta = (1-eps)/a + (b/a)(1-eps)^2."""
-    lo, hi = gamma_range
-    sel = (gamma >= lo - 1e-9) & (gamma <= hi + 1e-9) & np.isfinite(height) & (height > 0)
-    if point_weight is not None:
-        sel &= np.asarray(point_weight) > 0
-    e, g, h = eps[sel], gamma[sel], height[sel]
-    root_w = None if point_weight is None else np.sqrt(np.asarray(point_weight, float)[sel])
+    e, g, h, root_w = eq3_points(eps, gamma, height, gamma_range, point_weight)
     if len(np.unique(e)) < 2 or len(h) < 4:
         raise ValueError(f"Eq. (3) needs points at >= 2 eps values inside gamma_range "
                          f"{gamma_range}; got {len(h)} points at eps {sorted(set(e))}")
@@ -389,7 +396,8 @@ FREE_CONSTANTS = ["a0", "b", "Gamma_s0"]
 
 def free_constants(free: Ensemble, choices: FitChoices, index=None):
     """a0, b, Gamma_s0 of Eq. (3) from the nu_c = 0 sweep, and its per-eps lines (points
-    with fewer than 2 included runs left out, see ``Ensemble.fitted``)."""
+    with fewer than ``choices.min_included`` included runs left out, see ``Ensemble.fitted``;
+    each weighted as ``choices.point_weights`` says, see ``Ensemble.weights``)."""
     free = free.fitted(choices.min_included)
     h_free = free.statistic(choices.ensemble, index)
     w_free = free.weights(choices, index)
