@@ -160,6 +160,41 @@ def test_a_resample_draws_among_all_runs_and_is_fitted_as_the_sample_is():
     assert single.any() and (counts[:, single] >= 2).any()
 
 
+def _coexistence(where, chaotic, height, seed):
+    """A sampler of free-sweep ensembles (4 eps, Gamma 1.0-2.5, 8 runs, 2 % scatter about
+    Eq. (3)) in which the points ``where(eps, gamma)`` selects are coexistence points: each
+    run there is chaotic (included) with probability ``chaotic`` and sits at ``height`` times
+    Eq. (3) (a transient of lower height); every other run is chaotic."""
+    gam = np.round(np.arange(1.0, 2.51, 0.1), 6)
+    e, g = (a.ravel() for a in np.meshgrid([0.7, 0.8, 0.88, 0.95], gam, indexing="ij"))
+    model = fit.eq3_height(g, e, TRUE["a0"], TRUE["b"], TRUE["Gamma_s0"])
+    mixed = where(e, g)
+    rng = np.random.default_rng(seed)
+
+    def sample():
+        runs = rng.random((len(g), 8)) < np.where(mixed, chaotic, 1.0)[:, None]
+        h = (model * np.where(mixed, height, 1.0))[:, None] * (
+            1 + 0.02 * rng.standard_normal((len(g), 8)))
+        return fit.Ensemble(e, np.zeros_like(g), g, np.where(runs, h, np.nan),
+                            present=np.ones(h.shape, bool))
+
+    return sample
+
+
+def _spread(samples, choices):
+    """The standard deviation of a0, b, Gamma_s0 over independent samples: the truth."""
+    return np.array([[fit.free_constants(s, choices)[0][k] for k in fit.FREE_CONSTANTS]
+                     for s in samples]).std(axis=0)
+
+
+def _bootstrap_se(sample, choices):
+    """The bootstrap error of a0, b, Gamma_s0, the mean over 4 samples: the error of one
+    sample varies with what that sample drew."""
+    return np.mean([[np.nanstd(b[k]) for k in fit.FREE_CONSTANTS]
+                    for b in (fit.bootstrap(sample(), None, choices, 150, s) for s in range(4))],
+                   axis=0)
+
+
 def test_the_bootstrap_error_is_the_estimators_over_independent_samples():
     """At coexistence points few runs end chaotic, and those sit far off Eq. (3) (transients
     of lower height): which and how many enter the fit varies with the initial conditions, and
@@ -167,29 +202,10 @@ def test_the_bootstrap_error_is_the_estimators_over_independent_samples():
     truth), the bootstrap's standard error must be neither much smaller nor much larger.
     Drawing among the included runs only (holding each point's count) gives 5-9 times too
     small an error here."""
-    gam = np.round(np.arange(1.0, 2.51, 0.1), 6)
-    e, n, g = (a.ravel() for a in np.meshgrid([0.7, 0.8, 0.88, 0.95], [0.0], gam,
-                                              indexing="ij"))
-    model = fit.eq3_height(g, e, TRUE["a0"], TRUE["b"], TRUE["Gamma_s0"])
-    low = g <= 1.15
-    rng = np.random.default_rng(1)
-
-    def sample():
-        chaotic = rng.random((len(g), 8)) < np.where(low, 0.3, 1.0)[:, None]
-        h = (model * np.where(low, 0.5, 1.0))[:, None] * (
-            1 + 0.02 * rng.standard_normal((len(g), 8)))
-        return fit.Ensemble(e, n, g, np.where(chaotic, h, np.nan),
-                            present=np.ones(h.shape, bool))
-
+    sample = _coexistence(lambda e, g: g <= 1.15, chaotic=0.3, height=0.5, seed=1)
     choices = fit.FitChoices()
-    spread = np.array([[fit.free_constants(sample(), choices)[0][k]
-                        for k in fit.FREE_CONSTANTS] for _ in range(120)]).std(axis=0)
-    # the bootstrap error of one sample varies with what that sample drew: its mean over
-    # a few samples is the one to hold to the spread
-    se = np.mean([[np.nanstd(b[k]) for k in fit.FREE_CONSTANTS]
-                  for b in (fit.bootstrap(sample(), None, choices, 150, s) for s in range(4))],
-                 axis=0)
-    ratio = se / spread
+    spread = _spread([sample() for _ in range(120)], choices)
+    ratio = _bootstrap_se(sample, choices) / spread
     assert ((0.6 < ratio) & (ratio < 1.6)).all(), dict(zip(fit.FREE_CONSTANTS, ratio, strict=True))
 
 
@@ -305,31 +321,12 @@ def test_weighting_by_runs_makes_the_estimate_smooth_at_a_switch_point():
     independent samples the spread of the estimate must then be at least twice smaller (2.4x
     here; 4.4-5.4x for a0, b and Gamma_s0 over four seeds of the full config), and
     the bootstrap's error must still match it."""
-    gam = np.round(np.arange(1.0, 2.51, 0.1), 6)
-    e, g = (a.ravel() for a in np.meshgrid([0.7, 0.8, 0.88, 0.95], gam, indexing="ij"))
-    n = np.zeros_like(g)
-    model = fit.eq3_height(g, e, TRUE["a0"], TRUE["b"], TRUE["Gamma_s0"])
-    switch = (e == 0.7) & (g == 1.0)
-    rng = np.random.default_rng(11)
-
-    def sample():
-        chaotic = rng.random((len(g), 8)) < np.where(switch, 0.2, 1.0)[:, None]
-        h = (model * np.where(switch, 0.4, 1.0))[:, None] * (
-            1 + 0.02 * rng.standard_normal((len(g), 8)))
-        return fit.Ensemble(e, n, g, np.where(chaotic, h, np.nan),
-                            present=np.ones(h.shape, bool))
-
+    sample = _coexistence(lambda e, g: (e == 0.7) & (g == 1.0), chaotic=0.2, height=0.4,
+                          seed=11)
     samples = [sample() for _ in range(150)]
-    spread = {}
-    for how in fit.POINT_WEIGHTS:
-        ch = fit.FitChoices(point_weights=how)
-        spread[how] = np.array([[fit.free_constants(s, ch)[0][k] for k in fit.FREE_CONSTANTS]
-                                for s in samples]).std(axis=0)
+    spread = {how: _spread(samples, fit.FitChoices(point_weights=how))
+              for how in fit.POINT_WEIGHTS}
     assert (spread["runs"] < spread["points"] / 2).all(), spread
-    ch = fit.FitChoices(point_weights="runs")
-    se = np.mean([[np.nanstd(b[k]) for k in fit.FREE_CONSTANTS]
-                  for b in (fit.bootstrap(sample(), None, ch, 150, s) for s in range(4))],
-                 axis=0)
-    ratio = se / spread["runs"]
+    ratio = _bootstrap_se(sample, fit.FitChoices(point_weights="runs")) / spread["runs"]
     assert ((0.6 < ratio) & (ratio < 1.6)).all(), dict(zip(fit.FREE_CONSTANTS, ratio,
                                                            strict=True))
